@@ -1,0 +1,1 @@
+"""Measurements against references: image error, shadow, UV and bake error."""

@@ -1,0 +1,123 @@
+"""Batched ray casting against a triangle mesh (Embree through ``embreex``).
+
+Embree builds a BVH over millions of triangles in seconds and traces coherent rays at
+millions per second per core. ``embreex`` releases the GIL inside ``run``, so rays are
+split into chunks traced on a thread pool (all cores). Keep rays in a coherent order
+(texel order, pixel order): it is worth several times the throughput.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Rays per chunk handed to one thread (large enough to amortize the call, small enough
+#: to balance the threads).
+CHUNK = 1 << 17
+
+
+def n_threads() -> int:
+    return max(1, os.cpu_count() or 1)
+
+
+@dataclass(frozen=True)
+class Hits:
+    """Ray hits: ``t`` (k,) float32 distance (inf on miss), ``face`` (k,) int64 (-1 on
+    miss) and barycentrics ``u``, ``v`` (k,) float32 of the hit in its face, such that the
+    hit point is ``(1 - u - v) V[F[f, 0]] + u V[F[f, 1]] + v V[F[f, 2]]``."""
+
+    t: np.ndarray
+    face: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+
+    @property
+    def hit(self) -> np.ndarray:
+        return self.face >= 0
+
+
+class RayScene:
+    """An acceleration structure over one triangle mesh.
+
+    Parameters
+    ----------
+    V : (n, 3) float
+    F : (m, 3) int
+    """
+
+    def __init__(self, V: np.ndarray, F: np.ndarray):
+        from embreex import mesh_construction, rtcore_scene
+
+        self.n_faces = int(F.shape[0])
+        self._scene = rtcore_scene.EmbreeScene()
+        self._vertices = np.ascontiguousarray(V, dtype=np.float32)
+        self._indices = np.ascontiguousarray(F, dtype=np.int32)
+        mesh_construction.TriangleMesh(self._scene, self._vertices, self._indices)
+        # Embree builds lazily on the first query: force the build now so that timings
+        # of "build" and "trace" are separate and honest.
+        self._scene.run(np.zeros((1, 3), np.float32), np.ones((1, 3), np.float32))
+        self.rays_cast = 0
+
+    def _chunks(self, k: int):
+        return [(s, min(s + CHUNK, k)) for s in range(0, k, CHUNK)]
+
+    def intersect(self, origins: np.ndarray, directions: np.ndarray, tfar: np.ndarray | float | None = None) -> Hits:
+        """Nearest hit along each ray within ``[0, tfar]``.
+
+        origins, directions : (k, 3) float; directions need not be unit (t is then in
+        units of the direction's length). tfar : (k,) float, scalar or None (infinite).
+        """
+        o = np.ascontiguousarray(origins, dtype=np.float32)
+        d = np.ascontiguousarray(directions, dtype=np.float32)
+        k = o.shape[0]
+        if tfar is None:
+            dist = np.full(k, 1e37, np.float32)
+        else:
+            dist = np.ascontiguousarray(np.broadcast_to(np.asarray(tfar, np.float32), (k,)))
+        t = np.empty(k, np.float32)
+        face = np.empty(k, np.int64)
+        u = np.empty(k, np.float32)
+        v = np.empty(k, np.float32)
+
+        def work(span):
+            a, b = span
+            r = self._scene.run(o[a:b], d[a:b], dists=dist[a:b].copy(), output=1)
+            prim = r["primID"]
+            t[a:b] = np.where(prim >= 0, r["tfar"], np.inf)
+            face[a:b] = prim
+            u[a:b] = r["u"]
+            v[a:b] = r["v"]
+
+        self._run(work, k)
+        return Hits(t=t, face=face, u=u, v=v)
+
+    def occluded(self, origins: np.ndarray, directions: np.ndarray, tfar: np.ndarray | float | None = None) -> np.ndarray:
+        """Whether anything is hit within ``[0, tfar]`` along each ray, (k,) bool."""
+        o = np.ascontiguousarray(origins, dtype=np.float32)
+        d = np.ascontiguousarray(directions, dtype=np.float32)
+        k = o.shape[0]
+        if tfar is None:
+            dist = np.full(k, 1e37, np.float32)
+        else:
+            dist = np.ascontiguousarray(np.broadcast_to(np.asarray(tfar, np.float32), (k,)))
+        out = np.empty(k, bool)
+
+        def work(span):
+            a, b = span
+            out[a:b] = self._scene.run(o[a:b], d[a:b], dists=dist[a:b].copy(), query="OCCLUDED") >= 0
+
+        self._run(work, k)
+        return out
+
+    def _run(self, work, k: int) -> None:
+        spans = self._chunks(k)
+        self.rays_cast += k
+        if len(spans) <= 1 or n_threads() == 1:
+            for span in spans:
+                work(span)
+            return
+        with ThreadPoolExecutor(n_threads()) as pool:
+            list(pool.map(work, spans))

@@ -1,0 +1,1 @@
+"""Geometry stages (no VTK rendering or Qt imports): simplify, atlas, tangents, normals."""

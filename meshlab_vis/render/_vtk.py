@@ -1,0 +1,40 @@
+"""The one module that imports VTK rendering classes (as pyvista's ``_vtk``).
+
+Importing this module also loads the OpenGL2 backend so that off-screen windows work.
+"""
+
+from vtkmodules.vtkCommonCore import (  # noqa: F401
+    vtkCommand,
+    vtkFloatArray,
+    vtkObject,
+    vtkOutputWindow,
+)
+from vtkmodules.vtkCommonDataModel import vtkDataObject, vtkPolyData  # noqa: F401
+from vtkmodules.vtkIOImage import vtkImageImport  # noqa: F401
+from vtkmodules.vtkRenderingCore import (  # noqa: F401
+    vtkActor,
+    vtkCamera,
+    vtkLight,
+    vtkRenderer,
+    vtkRenderWindow,
+    vtkTexture,
+)
+from vtkmodules.vtkRenderingOpenGL2 import (  # noqa: F401
+    vtkCameraPass,
+    vtkOpenGLPolyDataMapper,
+    vtkOpenGLRenderer,
+    vtkOpenGLTexture,
+    vtkRenderPassCollection,
+    vtkSequencePass,
+    vtkShadowMapBakerPass,
+    vtkShadowMapPass,
+    vtkOpaquePass,
+    vtkTranslucentPass,
+    vtkVolumetricPass,
+    vtkOverlayPass,
+    vtkLightsPass,
+    vtkRenderStepsPass,
+)
+import vtkmodules.vtkRenderingOpenGL2  # noqa: F401,E402  (registers the OpenGL backend)
+import vtkmodules.vtkInteractionStyle  # noqa: F401,E402
+from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy  # noqa: F401,E402
