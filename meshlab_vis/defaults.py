@@ -28,10 +28,10 @@ DEMO = DemoDefaults()
 
 @dataclass(frozen=True)
 class SimplifyDefaults:
-    #: Input faces above which a vertex-clustering pass runs before quadric collapse.
+    #: Input faces above which a fast quadric pre-pass runs before pymeshlab's QEC.
     staged_above: int = 400_000
-    #: Target face count of the clustering pass (quadric collapse then finishes).
-    staged_target: int = 60_000
+    #: Target face count of the pre-pass (pymeshlab's QEC then finishes).
+    staged_target: int = 50_000
 
 
 SIMPLIFY = SimplifyDefaults()

@@ -287,3 +287,35 @@ def mesh_stats(mesh: Mesh) -> dict:
         "has_uv": mesh.has_uv,
     }
     return stats
+
+
+def save_obj(mesh: Mesh, path: str | os.PathLike, *, mtllib: str | None = None, material: str | None = None) -> None:
+    """Write a Wavefront OBJ with positions, vertex normals and per-corner UVs.
+
+    Faces are written as ``f v/vt/vn`` (1-based) so UV seams survive. ``mtllib`` and
+    ``material`` reference a companion ``.mtl``. The caller is responsible for atomicity
+    (``report`` writes into a staging directory).
+    """
+    with open(path, "w", encoding="ascii") as fh:
+        fh.write("# written by meshlab_vis\n")
+        if mtllib:
+            fh.write(f"mtllib {mtllib}\n")
+        np.savetxt(fh, mesh.V, fmt="v %.8g %.8g %.8g")
+        if mesh.has_uv:
+            np.savetxt(fh, mesh.UV, fmt="vt %.8g %.8g")
+        if mesh.N is not None:
+            np.savetxt(fh, mesh.N, fmt="vn %.6g %.6g %.6g")
+        if material:
+            fh.write(f"usemtl {material}\n")
+        F = mesh.F + 1
+        if mesh.has_uv and mesh.N is not None:
+            idx = np.stack([F, mesh.FUV + 1, F], axis=2).reshape(-1, 9)
+            np.savetxt(fh, idx, fmt="f %d/%d/%d %d/%d/%d %d/%d/%d")
+        elif mesh.has_uv:
+            idx = np.stack([F, mesh.FUV + 1], axis=2).reshape(-1, 6)
+            np.savetxt(fh, idx, fmt="f %d/%d %d/%d %d/%d")
+        elif mesh.N is not None:
+            idx = np.stack([F, F], axis=2).reshape(-1, 6)
+            np.savetxt(fh, idx, fmt="f %d//%d %d//%d %d//%d")
+        else:
+            np.savetxt(fh, F, fmt="f %d %d %d")

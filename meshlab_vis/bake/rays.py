@@ -23,6 +23,18 @@ def n_threads() -> int:
     return max(1, os.cpu_count() or 1)
 
 
+def _prepare(origins, directions, tfar):
+    """float32 contiguous origins, directions (k, 3) and ray lengths (k,)."""
+    o = np.ascontiguousarray(origins, dtype=np.float32)
+    d = np.ascontiguousarray(directions, dtype=np.float32)
+    k = o.shape[0]
+    if tfar is None:
+        dist = np.full(k, 1e37, np.float32)
+    else:
+        dist = np.ascontiguousarray(np.broadcast_to(np.asarray(tfar, np.float32), (k,)))
+    return o, d, dist
+
+
 @dataclass(frozen=True)
 class Hits:
     """Ray hits: ``t`` (k,) float32 distance (inf on miss), ``face`` (k,) int64 (-1 on
@@ -65,18 +77,13 @@ class RayScene:
         return [(s, min(s + CHUNK, k)) for s in range(0, k, CHUNK)]
 
     def intersect(self, origins: np.ndarray, directions: np.ndarray, tfar: np.ndarray | float | None = None) -> Hits:
-        """Nearest hit along each ray within ``[0, tfar]``.
+        """Nearest hit along each ray within ``[0, tfar]``, traced on all cores.
 
         origins, directions : (k, 3) float; directions need not be unit (t is then in
         units of the direction's length). tfar : (k,) float, scalar or None (infinite).
         """
-        o = np.ascontiguousarray(origins, dtype=np.float32)
-        d = np.ascontiguousarray(directions, dtype=np.float32)
+        o, d, dist = _prepare(origins, directions, tfar)
         k = o.shape[0]
-        if tfar is None:
-            dist = np.full(k, 1e37, np.float32)
-        else:
-            dist = np.ascontiguousarray(np.broadcast_to(np.asarray(tfar, np.float32), (k,)))
         t = np.empty(k, np.float32)
         face = np.empty(k, np.int64)
         u = np.empty(k, np.float32)
@@ -84,25 +91,26 @@ class RayScene:
 
         def work(span):
             a, b = span
-            r = self._scene.run(o[a:b], d[a:b], dists=dist[a:b].copy(), output=1)
-            prim = r["primID"]
-            t[a:b] = np.where(prim >= 0, r["tfar"], np.inf)
-            face[a:b] = prim
-            u[a:b] = r["u"]
-            v[a:b] = r["v"]
+            t[a:b], face[a:b], u[a:b], v[a:b] = self._trace(o[a:b], d[a:b], dist[a:b])
 
         self._run(work, k)
         return Hits(t=t, face=face, u=u, v=v)
 
+    def intersect_serial(self, origins: np.ndarray, directions: np.ndarray, tfar=None) -> Hits:
+        """:meth:`intersect` on the calling thread only (for callers that already run a
+        thread pool); does not count rays."""
+        o, d, dist = _prepare(origins, directions, tfar)
+        return Hits(*self._trace(o, d, dist))
+
+    def _trace(self, o, d, dist):
+        r = self._scene.run(o, d, dists=dist.copy(), output=1)
+        prim = r["primID"]
+        return np.where(prim >= 0, r["tfar"], np.inf).astype(np.float32), prim.astype(np.int64), r["u"], r["v"]
+
     def occluded(self, origins: np.ndarray, directions: np.ndarray, tfar: np.ndarray | float | None = None) -> np.ndarray:
         """Whether anything is hit within ``[0, tfar]`` along each ray, (k,) bool."""
-        o = np.ascontiguousarray(origins, dtype=np.float32)
-        d = np.ascontiguousarray(directions, dtype=np.float32)
+        o, d, dist = _prepare(origins, directions, tfar)
         k = o.shape[0]
-        if tfar is None:
-            dist = np.full(k, 1e37, np.float32)
-        else:
-            dist = np.ascontiguousarray(np.broadcast_to(np.asarray(tfar, np.float32), (k,)))
         out = np.empty(k, bool)
 
         def work(span):

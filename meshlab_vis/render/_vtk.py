@@ -1,15 +1,23 @@
 """The one module that imports VTK rendering classes (as pyvista's ``_vtk``).
 
 Importing this module also loads the OpenGL2 backend so that off-screen windows work.
+Without an X display, VTK is told to open EGL windows directly (instead of trying X
+first and printing a warning on every window).
 """
+
+import os
+
+if not os.environ.get("DISPLAY"):
+    os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
 from vtkmodules.vtkCommonCore import (  # noqa: F401
     vtkCommand,
     vtkFloatArray,
+    vtkPoints,
     vtkObject,
     vtkOutputWindow,
 )
-from vtkmodules.vtkCommonDataModel import vtkDataObject, vtkPolyData  # noqa: F401
+from vtkmodules.vtkCommonDataModel import vtkCellArray, vtkDataObject, vtkImageData, vtkPolyData  # noqa: F401
 from vtkmodules.vtkIOImage import vtkImageImport  # noqa: F401
 from vtkmodules.vtkRenderingCore import (  # noqa: F401
     vtkActor,

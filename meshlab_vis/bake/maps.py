@@ -1,0 +1,271 @@
+"""Baking maps from a high-resolution mesh onto a low-poly mesh's atlas by ray casting.
+
+For every covered texel sample (see ``raster``) the point p on the low-poly surface and
+its interpolated frame (T, B, N as the shader builds it, ``tangents.fragment_frame``)
+are computed; two rays leave p, outward along N up to the cage's front distance and
+inward up to its rear distance, and the hit nearest to p wins. The high mesh's
+interpolated shading normal at the hit is expressed in (T, B, N): the exact inverse of
+the shader's decode ``n = x T + y B + z N``. Samples whose rays both miss take the
+normal of the nearest high-res vertex and are counted. Samples are averaged per texel,
+then the gutter is filled (dilation + pull-push) so no background bleeds into charts at
+any mip level.
+"""
+
+from __future__ import annotations
+
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from meshlab_vis.bake.images import fill_gutter
+from meshlab_vis.bake.raster import UVSamples, rasterize_uv
+from meshlab_vis.bake.rays import RayScene, n_threads
+from meshlab_vis.defaults import BAKE, MAX_TEXTURE_RES, MIN_TEXTURE_RES
+from meshlab_vis.errors import BakeError, MeshError, OptionError
+from meshlab_vis.geometry.normals import vertex_normals
+from meshlab_vis.geometry.tangents import fragment_frame
+from meshlab_vis.mesh import Mesh
+from meshlab_vis.progress import Progress, silent
+
+#: Bytes per texel sample the baker holds at its peak (positions, frames, hits).
+BYTES_PER_SAMPLE = 120
+#: Samples traced and shaded per work item (cache-sized; items run on all cores).
+SAMPLE_CHUNK = 1 << 18
+
+
+@dataclass(frozen=True, eq=False)
+class BakeResult:
+    """Baked maps, all indexed ``[y, x]`` with y growing with v, shape (res, res[, 3]).
+
+    normal_ts : tangent-space unit normals; normal_os : object-space unit normals;
+    height : signed distance from the low surface to the high surface along N (model
+    units, positive outward; gutter filled); coverage : fraction of each texel's
+    samples inside a chart; miss : texels with at least one sample whose rays missed.
+    ``stats`` holds timings, ray counts and miss counts.
+    """
+
+    normal_ts: np.ndarray
+    normal_os: np.ndarray
+    height: np.ndarray
+    coverage: np.ndarray
+    miss: np.ndarray
+    stats: dict = field(default_factory=dict)
+
+
+def check_resolution(res: int, samples: int = 1) -> None:
+    """Refuse sizes that are absurd, naming the memory they would take."""
+    if not MIN_TEXTURE_RES <= res <= MAX_TEXTURE_RES:
+        raise OptionError(f"--res {res}: use a map size between {MIN_TEXTURE_RES} and {MAX_TEXTURE_RES}")
+    need = res * res * samples * BYTES_PER_SAMPLE
+    if need > 16 * 1024**3:
+        raise OptionError(
+            f"--res {res} with {samples} samples needs about {need / 1024**3:.0f} GiB; "
+            "lower --res or --samples"
+        )
+
+
+def default_cage(hausdorff_max: float, diagonal: float) -> float:
+    """Cage distance (front = rear) from the measured Hausdorff distance."""
+    return max(BAKE.cage_factor * hausdorff_max, BAKE.cage_min_rel * diagonal)
+
+
+class _CornerData:
+    """Per-corner float32 arrays of the low mesh (positions, normals, tangents) and the
+    high mesh's faces and normals, gathered once for fast interpolation."""
+
+    def __init__(self, low: Mesh, high: Mesh, high_n: np.ndarray):
+        self.P = low.V[low.F].astype(np.float32)
+        self.N = low.N[low.F].astype(np.float32)
+        self.T = low.tangents.astype(np.float32)
+        self.high_F = high.F
+        self.high_N = high_n.astype(np.float32)
+
+    @staticmethod
+    def interpolate(values: np.ndarray, face: np.ndarray, bary: np.ndarray) -> np.ndarray:
+        """Barycentric interpolation of per-corner values (m, 3, c) at samples -> (k, c)."""
+        v = values[face]
+        return bary[:, 0:1] * v[:, 0] + bary[:, 1:2] * v[:, 1] + bary[:, 2:3] * v[:, 2]
+
+    def points_normals(self, face, bary):
+        return self.interpolate(self.P, face, bary), self.interpolate(self.N, face, bary)
+
+    def frames(self, face, bary):
+        return fragment_frame(self.interpolate(self.N, face, bary), self.interpolate(self.T, face, bary))
+
+
+def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage):
+    """Trace and shade one chunk of samples (runs on a worker thread).
+
+    Returns tangent-space normals (k, 3), object-space normals (k, 3), signed distance
+    along N (k,) and hit flags (k,), all float32 / bool.
+    """
+    p = corner.interpolate(corner.P, face, bary)
+    T, B, N = corner.frames(face, bary)
+    out_hits = scene.intersect_serial(p, N, cage)
+    in_hits = scene.intersect_serial(p, -N, cage)
+    use_out = out_hits.t <= in_hits.t
+    hface = np.where(use_out, out_hits.face, in_hits.face)
+    u = np.where(use_out, out_hits.u, in_hits.u)
+    v = np.where(use_out, out_hits.v, in_hits.v)
+    dist = np.where(use_out, out_hits.t, -in_hits.t)
+    hit = hface >= 0
+    hb = np.column_stack([1.0 - u - v, u, v]).astype(np.float32)
+    fh = corner.high_F[np.maximum(hface, 0)]
+    hn = corner.high_N
+    nh = hb[:, 0:1] * hn[fh[:, 0]] + hb[:, 1:2] * hn[fh[:, 1]] + hb[:, 2:3] * hn[fh[:, 2]]
+    nh /= np.maximum(np.sqrt(np.einsum("ki,ki->k", nh, nh)), 1e-30)[:, None]
+    ts = np.column_stack([np.einsum("ki,ki->k", nh, T), np.einsum("ki,ki->k", nh, B), np.einsum("ki,ki->k", nh, N)])
+    dist = np.where(hit, dist, 0.0)
+    return ts, nh, dist, hit
+
+
+def bake_normal_map(
+    high: Mesh,
+    low: Mesh,
+    *,
+    res: int = 2048,
+    samples: int = 4,
+    cage: float,
+    scene: RayScene | None = None,
+    progress: Progress | None = None,
+) -> BakeResult:
+    """Bake tangent- and object-space normal maps and a height map of ``high`` onto ``low``.
+
+    Parameters
+    ----------
+    high : Mesh
+        Dense source mesh; its ``N`` are used at hits (computed if missing).
+    low : Mesh
+        Target with UVs, vertex normals and per-corner tangents.
+    res : int
+        Map size in texels (any size 16..16384, powers of two not required).
+    samples : int
+        Stratified samples per texel (1, 4, 9, 16).
+    cage : float
+        Front and rear ray distance from the low surface (model units).
+    scene : RayScene, optional
+        A prebuilt acceleration structure over ``high`` (reused across bakes).
+
+    Raises
+    ------
+    MeshError
+        ``low`` lacks UVs, normals or tangents.
+    BakeError
+        More than ``BAKE.max_miss_fraction`` of the rays miss: the meshes do not overlap.
+    """
+    progress = progress or silent()
+    check_resolution(res, samples)
+    if not low.has_uv or low.tangents is None or low.N is None:
+        raise MeshError("the low-poly mesh needs UVs, normals and tangents before baking")
+    if not np.isfinite(cage) or cage <= 0:
+        raise OptionError(f"cage distance must be positive, got {cage}")
+    stats: dict = {"res": res, "samples": samples, "cage": float(cage)}
+    t_start = time.perf_counter()
+
+    t0 = time.perf_counter()
+    if scene is None:
+        scene = RayScene(high.V, high.F)
+    stats["build_s"] = time.perf_counter() - t0
+    high_n = high.N if high.N is not None else vertex_normals(high.V, high.F)
+
+    t0 = time.perf_counter()
+    progress.update(0.2, "rasterizing the atlas")
+    uvs = rasterize_uv(low.UV, low.FUV, res, samples)
+    stats["raster_s"] = time.perf_counter() - t0
+    if uvs.face.size == 0:
+        raise BakeError("the low-poly mesh's UV layout covers no texel; check its UVs")
+
+    t0 = time.perf_counter()
+    progress.update(0.35, f"tracing {2 * uvs.face.size:,} rays")
+    corner = _CornerData(low, high, high_n)
+    n_samples = uvs.face.size
+    spans = [(a, min(a + SAMPLE_CHUNK, n_samples)) for a in range(0, n_samples, SAMPLE_CHUNK)]
+    ts = np.empty((n_samples, 3), np.float32)
+    os_n = np.empty((n_samples, 3), np.float32)
+    dist = np.empty(n_samples, np.float32)
+    hit = np.empty(n_samples, bool)
+    done = [0]
+
+    def work(span):
+        a, b = span
+        ts[a:b], os_n[a:b], dist[a:b], hit[a:b] = _shade_samples(corner, scene, uvs.face[a:b], uvs.bary[a:b], cage)
+        done[0] += 1
+        progress.update(0.35 + 0.45 * done[0] / len(spans), "tracing")
+
+    with ThreadPoolExecutor(n_threads()) as pool:
+        list(pool.map(work, spans))
+    scene.rays_cast += 2 * n_samples
+    stats["trace_s"] = time.perf_counter() - t0
+    stats["rays"] = 2 * n_samples
+    stats["rays_per_s"] = stats["rays"] / max(stats["trace_s"], 1e-9)
+
+    miss_fraction = 1.0 - hit.mean()
+    if miss_fraction > BAKE.max_miss_fraction:
+        raise BakeError(
+            f"{100 * miss_fraction:.0f}% of the bake rays found no high-res surface within the "
+            f"cage ({cage:.4g}): the meshes do not overlap; check that LOW is a simplification "
+            "of HIGH in the same coordinates, or enlarge the cage"
+        )
+    if not hit.all():
+        # Fallback for samples whose rays both missed: the nearest high-res vertex.
+        from scipy.spatial import cKDTree
+
+        p_miss, n_miss = corner.points_normals(uvs.face[~hit], uvs.bary[~hit])
+        _, nearest = cKDTree(high.V).query(p_miss, workers=-1)
+        nh = high_n[nearest].astype(np.float32)
+        T, B, N = corner.frames(uvs.face[~hit], uvs.bary[~hit])
+        os_n[~hit] = nh
+        ts[~hit] = np.column_stack([np.sum(nh * T, 1), np.sum(nh * B, 1), np.sum(nh * N, 1)])
+        dist[~hit] = np.sum((high.V[nearest] - p_miss) * n_miss, axis=1)
+
+    t0 = time.perf_counter()
+    progress.update(0.85, "filling gutters")
+    coverage = uvs.coverage()
+    covered = coverage > 0
+    # One gutter fill for all maps: channels 0-2 tangent space, 3-5 object space, 6 height.
+    stacked = _texel_mean(uvs, np.concatenate([ts, os_n, dist[:, None]], axis=1), res)
+    stacked = fill_gutter(stacked, covered, BAKE.dilate_texels)
+    normal_ts = _unit(stacked[..., 0:3], fallback=(0.0, 0.0, 1.0))
+    normal_os = _unit(stacked[..., 3:6], fallback=(0.0, 0.0, 1.0))
+    height = stacked[..., 6]
+    miss = np.zeros(res * res, bool)
+    miss[uvs.texel[~hit]] = True
+    stats["fill_s"] = time.perf_counter() - t0
+
+    stats.update(
+        samples_total=int(n_samples),
+        miss_samples=int((~hit).sum()),
+        miss_texels=int(miss.sum()),
+        covered_texels=int(covered.sum()),
+        coverage=float(covered.mean()),
+        time_s=time.perf_counter() - t_start,
+    )
+    return BakeResult(
+        normal_ts=normal_ts.astype(np.float32),
+        normal_os=normal_os.astype(np.float32),
+        height=height.astype(np.float32),
+        coverage=coverage.astype(np.float32),
+        miss=miss.reshape(res, res),
+        stats=stats,
+    )
+
+
+def _texel_mean(uvs: UVSamples, values: np.ndarray, res: int) -> np.ndarray:
+    """Mean of sample values per texel, (res, res, c) float32; zero where uncovered.
+
+    Samples are sorted by texel, so each texel's samples are one contiguous segment.
+    """
+    starts = np.flatnonzero(np.r_[True, np.diff(uvs.texel) != 0])
+    counts = np.diff(np.r_[starts, uvs.texel.size])
+    sums = np.add.reduceat(values, starts, axis=0)
+    out = np.zeros((res * res, values.shape[1]), np.float32)
+    out[uvs.texel[starts]] = sums / counts[:, None]
+    return out.reshape(res, res, values.shape[1])
+
+
+def _unit(v: np.ndarray, fallback) -> np.ndarray:
+    length = np.linalg.norm(v, axis=-1, keepdims=True)
+    out = np.where(length > 1e-12, v / np.maximum(length, 1e-12), np.asarray(fallback))
+    return out

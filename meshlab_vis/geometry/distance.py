@@ -1,0 +1,75 @@
+"""Surface-to-surface distances (Hausdorff) between a dense mesh and its LOD.
+
+high -> low: exact point-to-triangle distances (libigl's AABB over the LOD, which is
+small) from a subsample of the dense mesh's vertices.
+low -> high: distances from points sampled on the LOD to the dense mesh's nearest
+*vertex* (a k-d tree): an AABB over millions of triangles costs ~10 s, and on a dense
+mesh the vertex distance overestimates the surface distance by at most its edge length,
+which ``edge_bound`` reports.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from meshlab_vis.mesh import Mesh, face_areas
+
+
+@dataclass(frozen=True)
+class Hausdorff:
+    """Distances in model units: ``max`` (symmetric Hausdorff), one-sided ``high_to_low``
+    and ``low_to_high`` maxima, ``mean`` and ``rms`` over all samples, and ``edge_bound``
+    (the dense mesh's mean edge length: the low -> high overestimate's bound)."""
+
+    max: float
+    high_to_low: float
+    low_to_high: float
+    mean: float
+    rms: float
+    edge_bound: float
+
+    def as_dict(self) -> dict:
+        return {k: float(getattr(self, k)) for k in self.__dataclass_fields__}
+
+
+def sample_surface(mesh: Mesh, count: int, seed: int = 0) -> np.ndarray:
+    """Area-uniform random points on the surface, (count, 3) float."""
+    rng = np.random.default_rng(seed)
+    areas = face_areas(mesh.V, mesh.F)
+    faces = rng.choice(mesh.n_faces, size=count, p=areas / areas.sum())
+    r1, r2 = rng.random(count), rng.random(count)
+    s = np.sqrt(r1)
+    b = np.column_stack([1 - s, s * (1 - r2), s * r2])
+    return np.einsum("kc,kcd->kd", b, mesh.V[mesh.F[faces]])
+
+
+def hausdorff(high: Mesh, low: Mesh, *, samples: int = 200_000, low_samples: int = 30_000,
+              seed: int = 0) -> Hausdorff:
+    """Symmetric Hausdorff distance between ``high`` (dense) and ``low`` (an LOD).
+
+    ``samples`` vertices of ``high`` are measured against ``low`` (cheap); ``low_samples``
+    points on ``low`` against ``high`` (each k-d tree query visits the hundreds of dense
+    vertices within the LOD's error, ~40 us each).
+    """
+    import igl
+    from scipy.spatial import cKDTree
+
+    rng = np.random.default_rng(seed)
+    take = rng.choice(high.n_vertices, size=min(samples, high.n_vertices), replace=False)
+    d_hl, _, _ = igl.point_mesh_squared_distance(high.V[take], low.V, low.F)
+    d_hl = np.sqrt(np.maximum(d_hl, 0.0))
+    pts = sample_surface(low, low_samples, seed)
+    d_lh, _ = cKDTree(high.V).query(pts, workers=-1)
+    e = high.V[high.F[:, 1]] - high.V[high.F[:, 0]]
+    edge = float(np.linalg.norm(e[:: max(1, high.n_faces // 100_000)], axis=1).mean())
+    both = np.concatenate([d_hl, d_lh])
+    return Hausdorff(
+        max=float(both.max()),
+        high_to_low=float(d_hl.max()),
+        low_to_high=float(d_lh.max()),
+        mean=float(both.mean()),
+        rms=float(np.sqrt(np.mean(both**2))),
+        edge_bound=edge,
+    )

@@ -1,0 +1,1 @@
+"""GLSL snippets injected into VTK's shaders (one file per replacement)."""

@@ -1,0 +1,123 @@
+"""Rasterization, gutter filling and baking against analytic normals."""
+
+import numpy as np
+import pytest
+
+from data_gen import displaced_plane, flat_plane
+from meshlab_vis.bake.images import decode_normals, encode_normals, fill_gutter, load_map, pull_push, save_map
+from meshlab_vis.bake.maps import bake_normal_map, check_resolution
+from meshlab_vis.bake.raster import rasterize_uv, sample_offsets
+from meshlab_vis.bake.rays import RayScene
+from meshlab_vis.errors import BakeError, OptionError
+from meshlab_vis.geometry.tangents import compute_tangents
+
+
+def test_rasterized_triangle_area_matches_exactly():
+    UV = np.array([[0.1, 0.1], [0.9, 0.2], [0.3, 0.8]])
+    F = np.array([[0, 1, 2]])
+    area = 0.5 * abs((UV[1, 0] - UV[0, 0]) * (UV[2, 1] - UV[0, 1]) - (UV[2, 0] - UV[0, 0]) * (UV[1, 1] - UV[0, 1]))
+    s = rasterize_uv(UV, F, 512, 16)
+    assert s.coverage().sum() / 512**2 == pytest.approx(area, rel=2e-3)
+    # Barycentrics reproduce the sample positions.
+    pts = s.bary @ UV
+    assert pts.min() >= 0.1 - 1e-6 and pts.max() <= 0.9 + 1e-6
+
+
+def test_shared_edges_lose_no_samples():
+    plane = flat_plane(7)
+    s = rasterize_uv(plane.UV, plane.FUV, 100, 4)
+    assert s.coverage().min() == 1.0
+    assert s.face.size == 100 * 100 * 4  # each sample owned once
+
+
+def test_sample_offsets_are_stratified():
+    off = sample_offsets(16, seed=3)
+    cells = np.floor(off * 4).astype(int)
+    assert len({tuple(c) for c in cells}) == 16
+    with pytest.raises(OptionError, match="square number"):
+        sample_offsets(5)
+
+
+def test_pull_push_fills_everything_and_keeps_known_texels():
+    rng = np.random.default_rng(0)
+    values = rng.random((64, 64, 2))
+    known = rng.random((64, 64)) < 0.05
+    out = pull_push(values, known.astype(float))
+    assert np.isfinite(out).all()
+    np.testing.assert_allclose(out[known], values[known])
+    # A constant field is reproduced exactly everywhere.
+    const = pull_push(np.full((33, 47, 1), 0.25), known[:33, :47].astype(float))
+    np.testing.assert_allclose(const, 0.25)
+    filled = fill_gutter(np.full((16, 16, 3), 0.5), known[:16, :16], 2)
+    np.testing.assert_allclose(filled, 0.5)
+
+
+def test_normal_encoding_round_trip(tmp_path):
+    rng = np.random.default_rng(1)
+    n = rng.normal(size=(32, 32, 3))
+    n /= np.linalg.norm(n, axis=2, keepdims=True)
+    rgb = encode_normals(n)
+    np.testing.assert_allclose(decode_normals(rgb), n, atol=1e-12)
+    save_map(tmp_path / "n.png", rgb, bits=16)
+    back = decode_normals(load_map(tmp_path / "n.png"))
+    assert np.degrees(np.arccos(np.clip((back * n).sum(2), -1, 1))).max() < 0.01
+    dx = encode_normals(n, green="directx")
+    np.testing.assert_allclose(dx[..., 1], 1.0 - rgb[..., 1])
+
+
+def test_baked_plane_normals_match_analytic_normals():
+    high, exact = displaced_plane(n=384, amplitude=0.03, waves=3)
+    low = compute_tangents(flat_plane(4))
+    res = 256
+    result = bake_normal_map(high, low, res=res, samples=4, cage=0.1)
+    c = (np.arange(res) + 0.5) / res * 2 - 1
+    X, Y = np.meshgrid(c, c, indexing="xy")
+    truth = exact(np.column_stack([X.ravel(), Y.ravel(), np.zeros(res * res)])).reshape(res, res, 3)
+    angle = np.degrees(np.arccos(np.clip((truth * result.normal_ts).sum(-1), -1, 1)))
+    assert angle.mean() < 0.1 and np.percentile(angle, 99) < 0.5
+    height = 0.03 * np.sin(3 * np.pi * X) * np.sin(3 * np.pi * Y)
+    assert np.abs(result.height - height).max() < 2e-4
+    assert result.stats["miss_texels"] == 0
+    assert result.stats["coverage"] == 1.0
+    # Flat plane: tangent space == object space.
+    np.testing.assert_allclose(result.normal_ts, result.normal_os, atol=1e-5)
+
+
+def test_bake_of_rotated_uvs_is_consistent():
+    """Rotating the UV layout rotates the tangent frame; decoding gives the same normals."""
+    high, _ = displaced_plane(n=256, amplitude=0.03, waves=2)
+    low = flat_plane(4)
+    rot = compute_tangents(low.replace(UV=low.UV[:, ::-1] * [1.0, -1.0] + [0.0, 1.0]))
+    result = bake_normal_map(high, rot, res=128, samples=1, cage=0.1)
+    # Texel (y, x) of the rotated layout sits at u' = (x+.5)/res = v, v' = 1 - u.
+    ts = result.normal_ts
+    # tangent = +y, bitangent = w cross(N, T) = z x y = -x: object = (-b, t, n)
+    obj = np.stack([-ts[..., 1], ts[..., 0], ts[..., 2]], axis=-1)
+    np.testing.assert_allclose(obj, result.normal_os, atol=1e-5)
+
+
+def test_meshes_that_do_not_overlap_are_refused():
+    high, _ = displaced_plane(n=32)
+    far = high.replace(V=high.V + [0.0, 0.0, 5.0])
+    low = compute_tangents(flat_plane(2))
+    with pytest.raises(BakeError, match="do not overlap"):
+        bake_normal_map(far, low, res=64, samples=1, cage=0.1)
+
+
+def test_absurd_sizes_are_refused_with_memory():
+    with pytest.raises(OptionError, match="between"):
+        check_resolution(100000)
+    with pytest.raises(OptionError, match="GiB"):
+        check_resolution(16384, 16)
+    check_resolution(1000, 4)  # not a power of two: fine
+
+
+def test_ray_scene_hits_and_limits():
+    plane = flat_plane(1)
+    scene = RayScene(plane.V, plane.F)
+    o = np.array([[0.2, 0.3, 1.0], [0.2, 0.3, 1.0], [5.0, 5.0, 1.0]])
+    d = np.tile([0.0, 0.0, -1.0], (3, 1))
+    hits = scene.intersect(o, d, np.array([2.0, 0.5, 2.0]))
+    assert hits.hit.tolist() == [True, False, False]
+    assert hits.t[0] == pytest.approx(1.0)
+    assert scene.occluded(o, d, np.array([2.0, 0.5, 2.0])).tolist() == [True, False, False]

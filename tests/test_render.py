@@ -1,0 +1,77 @@
+"""The project's normal-mapping shader against exact lighting."""
+
+import numpy as np
+import pytest
+
+from data_gen import flat_plane
+from meshlab_vis.bake.images import encode_normals
+from meshlab_vis.geometry.tangents import compute_tangents
+from meshlab_vis.render.materials import NormalMapMaterial, PhongMaterial
+from meshlab_vis.render.offscreen import render_view
+from meshlab_vis.render.scene import framing, make_actor
+
+SIZE = 160
+
+
+def tilted(theta_deg: float, axis: str = "x") -> np.ndarray:
+    t = np.radians(theta_deg)
+    return np.array([np.sin(t), 0.0, np.cos(t)]) if axis == "x" else np.array([0.0, np.sin(t), np.cos(t)])
+
+
+@pytest.fixture(scope="module")
+def plane():
+    mesh = flat_plane(2)
+    # VTK's shadow baker renders nothing for a scene of zero thickness (a degenerate light
+    # frustum): lift the centre vertex a little. Shading uses the given normals (+z).
+    V = mesh.V.copy()
+    V[4, 2] = 0.01
+    return compute_tangents(mesh.replace(V=V))
+
+
+@pytest.fixture(scope="module")
+def view_setup(plane):
+    return framing(plane.V, azimuth=0.0, elevation=0.0)
+
+
+@pytest.mark.parametrize("shadows", [False, True])
+@pytest.mark.parametrize("theta, axis", [(25.0, "x"), (-35.0, "y")])
+def test_constant_tilt_map_lights_like_tilted_normals(plane, view_setup, shadows, theta, axis):
+    camera, light = view_setup
+    n = tilted(theta, axis)
+    # The map stores the tilt in tangent space; T = +x, B = +y, N = +z on this plane.
+    rgb = np.broadcast_to(encode_normals(n), (8, 8, 3)).copy()
+    mapped = render_view([make_actor(plane, NormalMapMaterial(rgb))], camera, light, size=SIZE, shadows=shadows, repeats=0)
+    reference_mesh = plane.replace(N=np.tile(n, (plane.n_vertices, 1)))
+    reference = render_view([make_actor(reference_mesh, PhongMaterial())], camera, light, size=SIZE, shadows=shadows, repeats=0)
+    flat = render_view([make_actor(plane, PhongMaterial())], camera, light, size=SIZE, shadows=shadows, repeats=0)
+    diff = np.abs(mapped.image.astype(int) - reference.image.astype(int))[mapped.mask]
+    assert diff.mean() < 1.0 and diff.max() <= 4
+    # ...and the tilt is visible: differs clearly from the untilted plane.
+    assert np.abs(flat.image.astype(int) - mapped.image.astype(int))[mapped.mask].mean() > 5
+
+
+def test_map_orientation_follows_uv(plane, view_setup):
+    """A tilt stored only in the upper-left quadrant (u < 1/2, v > 1/2) changes only the
+    upper-left of the image (camera looks down -z with +y up, u = +x, v = +y)."""
+    camera, light = view_setup
+    res = 64
+    normals = np.tile([0.0, 0.0, 1.0], (res, res, 1))
+    normals[res // 2 :, : res // 2] = tilted(40.0)  # rows are v (up), columns u
+    mapped = render_view([make_actor(plane, NormalMapMaterial(encode_normals(normals)))], camera, light, size=SIZE, repeats=0)
+    flat = render_view([make_actor(plane, PhongMaterial())], camera, light, size=SIZE, repeats=0)
+    changed = np.abs(mapped.image.astype(int) - flat.image.astype(int)).sum(axis=2) > 6
+    ys, xs = np.nonzero(mapped.mask)
+    cy, cx = ys.mean(), xs.mean()
+    quadrant = changed & mapped.mask
+    rows, cols = np.nonzero(quadrant)
+    assert rows.size > 0.15 * mapped.mask.sum()
+    # Image row 0 is the top: changed pixels lie above and left of the centre (give or
+    # take the 3-pixel band that bilinear filtering blurs across the quadrant's border).
+    assert np.all(rows < cy + 3) and np.all(cols < cx + 3)
+    assert np.mean(rows < cy) > 0.9 and np.mean(cols < cx) > 0.9
+
+
+def test_frame_time_is_measured(plane, view_setup):
+    camera, light = view_setup
+    view = render_view([make_actor(plane, PhongMaterial())], camera, light, size=96, repeats=2)
+    assert len(view.frame_times_s) == 2 and view.frame_time_s > 0
