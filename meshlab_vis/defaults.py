@@ -49,3 +49,37 @@ class BakeDefaults:
 
 
 BAKE = BakeDefaults()
+
+
+@dataclass(frozen=True)
+class AtlasDefaults:
+    #: Target texture resolution (texels per side) and gap between charts in texels.
+    resolution: int = 1024
+    gutter: int = 4
+    #: Unfolding used inside each chart by ``build_atlas(method="auto")``.
+    auto_unfold: str = "slim"
+    #: A chart whose own normalized L2 stretch exceeds this is split (method "auto").
+    max_chart_stretch: float = 1.01
+    #: Weight of the normal deviation (1 - cos) against distance when growing charts:
+    #: high values put seams on creases.
+    crease_weight: float = 8.0
+    #: Lloyd iterations that move chart seeds to chart centers.
+    lloyd_iterations: int = 4
+    #: Initial number of charts per unit of integrated absolute Gaussian curvature
+    #: (4 pi for a sphere); charts that fail the checks are split afterwards.
+    charts_per_curvature: float = 1.0
+    #: Most splits of failing charts before giving up (each split adds one chart).
+    max_splits: int = 100_000
+    #: SLIM iterations (symmetric Dirichlet) after the start map.
+    slim_iterations: int = 8
+    #: Inverse-iteration steps of the spectral (free-boundary) conformal map.
+    spectral_iterations: int = 30
+    #: Rotations tried per chart when packing (evenly spaced over 360 degrees).
+    pack_rotations: int = 4
+    #: Relative precision of the search for the largest texel density that fits.
+    pack_precision: float = 0.005
+    #: A UV triangle with signed area below this fraction of the mean is a fold.
+    fold_area_rel: float = 1e-12
+
+
+ATLAS = AtlasDefaults()

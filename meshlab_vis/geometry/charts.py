@@ -1,0 +1,273 @@
+"""Charts: the face graph, segmentation into disk-like regions, and per-chart patches.
+
+Two faces are neighbours in the face graph only across an edge that is manifold (exactly
+two faces), consistently oriented (the two half-edges run opposite ways) and between two
+faces of non-zero area. Non-manifold edges, orientation flips and degenerate faces thus
+become seams by construction, and every chart grown over the graph is an orientable
+manifold patch.
+
+Segmentation is a geodesic Voronoi partition of the face graph with a crease-aware
+metric (crossing a sharp dihedral angle costs more than walking a flat region), whose
+seeds Lloyd iterations move to the chart centers: charts come out compact (good for
+packing) with seams on creases (where they are least visible). Charts that fail a check
+downstream are bisected with :func:`bisect`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse import csgraph
+
+from meshlab_vis.geometry.normals import face_normals
+
+
+@dataclass(frozen=True)
+class FaceGraph:
+    """Face adjacency across manifold, consistently oriented edges.
+
+    Attributes
+    ----------
+    pairs : (e, 2) int64
+        Adjacent faces ``(f, g)``.
+    corners : (e, 2, 2) int64
+        Corner ids (``3 * face + slot``) that the shared edge glues together:
+        ``corners[k, 0] = (corner of f at a, corner of g at a)`` and ``corners[k, 1]`` the
+        same at the other end ``b`` of the edge.
+    weight : (e,) float
+        Crease-aware length of the dual edge (model units, > 0).
+    n_faces : int
+    """
+
+    pairs: np.ndarray
+    corners: np.ndarray
+    weight: np.ndarray
+    n_faces: int
+
+    def matrix(self, faces: np.ndarray | None = None) -> sp.csr_matrix:
+        """Symmetric weighted adjacency, (m, m) or restricted to ``faces`` (sorted local
+        numbering), as a sparse matrix for ``scipy.sparse.csgraph``."""
+        pairs, weight, n = self.pairs, self.weight, self.n_faces
+        if faces is not None:
+            local = np.full(self.n_faces, -1, dtype=np.int64)
+            local[faces] = np.arange(faces.size)
+            lp = local[pairs]
+            keep = (lp >= 0).all(axis=1)
+            pairs, weight, n = lp[keep], weight[keep], faces.size
+        rows = np.concatenate([pairs[:, 0], pairs[:, 1]])
+        cols = np.concatenate([pairs[:, 1], pairs[:, 0]])
+        return sp.csr_matrix((np.concatenate([weight, weight]), (rows, cols)), shape=(n, n))
+
+
+def face_graph(V: np.ndarray, F: np.ndarray, usable: np.ndarray, *, crease_weight: float) -> FaceGraph:
+    """Build the :class:`FaceGraph` of a mesh.
+
+    Parameters
+    ----------
+    V : (n, 3) float
+    F : (m, 3) int
+    usable : (m,) bool
+        Faces that may join a chart (non-degenerate ones).
+    crease_weight : float
+        Dual-edge length multiplier per unit of ``1 - cos(dihedral)``.
+    """
+    m = F.shape[0]
+    start = F.ravel()
+    end = np.roll(F, -1, axis=1).ravel()
+    lo, hi = np.minimum(start, end), np.maximum(start, end)
+    order = np.lexsort((hi, lo))
+    key_lo, key_hi = lo[order], hi[order]
+    new = np.ones(order.size, bool)
+    new[1:] = (key_lo[1:] != key_lo[:-1]) | (key_hi[1:] != key_hi[:-1])
+    group_start = np.flatnonzero(new)
+    counts = np.diff(np.append(group_start, order.size))
+    two = group_start[counts == 2]
+    c1, c2 = order[two], order[two + 1]
+    f1, f2 = c1 // 3, c2 // 3
+    ok = (start[c1] == end[c2]) & (end[c1] == start[c2]) & usable[f1] & usable[f2] & (f1 != f2)
+    c1, c2, f1, f2 = c1[ok], c2[ok], f1[ok], f2[ok]
+    nxt1 = 3 * f1 + (c1 % 3 + 1) % 3
+    nxt2 = 3 * f2 + (c2 % 3 + 1) % 3
+    # Half-edge c1 runs a -> b in f1, c2 runs b -> a in f2: the corner of f1 at a is c1,
+    # of f2 at a is nxt2; at b they are nxt1 and c2.
+    corners = np.stack([np.column_stack([c1, nxt2]), np.column_stack([nxt1, c2])], axis=1)
+    centroid = V[F].mean(axis=1)
+    mid = 0.5 * (V[start[c1]] + V[end[c1]])
+    dual = np.linalg.norm(centroid[f1] - mid, axis=1) + np.linalg.norm(mid - centroid[f2], axis=1)
+    n = face_normals(V, F)
+    bend = 1.0 - np.einsum("ij,ij->i", n[f1], n[f2])
+    scale = np.sqrt(np.mean(dual**2)) if dual.size else 1.0
+    # Strictly positive weights: csgraph would read a zero-weight edge as no edge.
+    weight = dual * (1.0 + crease_weight * bend) + 1e-9 * scale
+    return FaceGraph(np.column_stack([f1, f2]), corners, weight, m)
+
+
+@dataclass(frozen=True)
+class Patch:
+    """One chart as a stand-alone mesh with split seam vertices.
+
+    Attributes
+    ----------
+    faces : (mc,) int64
+        Global ids of the chart's faces (sorted).
+    V : (k, 3) float
+        Positions of the chart's UV vertices.
+    F : (mc, 3) int64
+        Local UV-vertex ids per corner.
+    vertex : (k,) int64
+        Global mesh vertex of each local UV vertex.
+    is_disk : bool
+        Connected, one boundary loop, genus 0 (Euler characteristic 1).
+    """
+
+    faces: np.ndarray
+    V: np.ndarray
+    F: np.ndarray
+    vertex: np.ndarray
+    is_disk: bool
+
+
+def patch(V: np.ndarray, F: np.ndarray, graph: FaceGraph, faces: np.ndarray) -> Patch:
+    """Cut the chart made of ``faces`` (sorted global ids) out of the mesh.
+
+    Corners of one mesh vertex become one UV vertex where chart faces glue them through
+    graph edges inside the chart; everywhere else (seams, non-manifold vertices) they stay
+    apart, so the patch is a manifold surface.
+    """
+    mc = faces.size
+    local = np.full(graph.n_faces, -1, dtype=np.int64)
+    local[faces] = np.arange(mc)
+    keep = (local[graph.pairs] >= 0).all(axis=1)
+    glued = graph.corners[keep].reshape(-1, 2)
+    glued = 3 * local[glued // 3] + glued % 3
+    n_corners = 3 * mc
+    union = sp.coo_matrix((np.ones(glued.shape[0]), (glued[:, 0], glued[:, 1])),
+                          shape=(n_corners, n_corners))
+    k, label = csgraph.connected_components(union, directed=False)
+    Fl = label.reshape(mc, 3).astype(np.int64)
+    vertex = np.empty(k, dtype=np.int64)
+    vertex[label] = F[faces].ravel()
+    edges = np.unique(np.sort(np.concatenate([Fl[:, [0, 1]], Fl[:, [1, 2]], Fl[:, [2, 0]]]), axis=1), axis=0)
+    n_face_parts = csgraph.connected_components(graph.matrix(faces), directed=False)[0]
+    is_disk = n_face_parts == 1 and (k - edges.shape[0] + mc) == 1
+    return Patch(faces, V[vertex], Fl, vertex, bool(is_disk))
+
+
+def grow(adjacency: sp.csr_matrix, seeds: np.ndarray) -> np.ndarray:
+    """Assign every node to its nearest seed along the graph, (n,) int64 seed index
+    (-1 where no seed is reachable)."""
+    _, _, source = csgraph.dijkstra(adjacency, directed=False, indices=seeds, min_only=True,
+                                    return_predecessors=True)
+    lookup = np.full(adjacency.shape[0], -1, dtype=np.int64)
+    lookup[seeds] = np.arange(seeds.size)
+    label = np.full(adjacency.shape[0], -1, dtype=np.int64)
+    reached = source >= 0
+    label[reached] = lookup[source[reached]]
+    return label
+
+
+def centers(adjacency: sp.csr_matrix, label: np.ndarray, k: int) -> np.ndarray:
+    """Per region the node farthest from the region's border, (k,) int64.
+
+    Border nodes have a neighbour in another region or fewer than the typical number of
+    neighbours (they lie on a mesh boundary or a cut).
+    """
+    coo = adjacency.tocoo()
+    same = label[coo.row] == label[coo.col]
+    inside = sp.csr_matrix((coo.data[same], (coo.row[same], coo.col[same])), shape=adjacency.shape)
+    degree_all = np.diff(adjacency.indptr)
+    degree_in = np.diff(inside.indptr)
+    full = degree_all.max() if degree_all.size else 0
+    border = np.flatnonzero((degree_in < degree_all) | (degree_all < full))
+    if border.size == 0:
+        border = np.array([0])
+    depth = csgraph.dijkstra(inside, directed=False, indices=border, min_only=True)
+    depth[~np.isfinite(depth)] = 0.0
+    # Deepest node per region: sort by (region, depth) and take each region's last.
+    order = np.lexsort((depth, label))
+    last = np.flatnonzero(np.diff(np.append(label[order], k + 1)) != 0)
+    best = np.full(k, -1, dtype=np.int64)
+    regions = label[order][last]
+    ok = regions >= 0
+    best[regions[ok]] = order[last][ok]
+    return best
+
+
+def lloyd(adjacency: sp.csr_matrix, seeds: np.ndarray, iterations: int) -> np.ndarray:
+    """Geodesic Lloyd relaxation: grow regions, move seeds to their centers, repeat.
+    Returns the region label of every node, (n,) int64."""
+    label = grow(adjacency, seeds)
+    for _ in range(iterations):
+        moved = centers(adjacency, label, seeds.size)
+        moved = np.where(moved >= 0, moved, seeds)
+        if np.array_equal(moved, seeds):
+            break
+        seeds = moved
+        label = grow(adjacency, seeds)
+    return label
+
+
+def farthest_seeds(adjacency: sp.csr_matrix, k: int, first: np.ndarray) -> np.ndarray:
+    """``first`` seeds plus farthest-point samples up to ``k`` seeds, (k',) int64."""
+    seeds = list(np.asarray(first, dtype=np.int64))
+    dist = csgraph.dijkstra(adjacency, directed=False, indices=np.array(seeds), min_only=True)
+    while len(seeds) < k:
+        far = int(np.argmax(np.where(np.isfinite(dist), dist, -1.0)))
+        if not dist[far] > 0:
+            break
+        seeds.append(far)
+        dist = np.minimum(dist, csgraph.dijkstra(adjacency, directed=False, indices=far))
+    return np.array(seeds, dtype=np.int64)
+
+
+def split_components(adjacency: sp.csr_matrix, label: np.ndarray) -> np.ndarray:
+    """Relabel so that every region is edge-connected, (n,) int64 labels 0..r-1."""
+    coo = adjacency.tocoo()
+    same = label[coo.row] == label[coo.col]
+    inside = sp.csr_matrix((np.ones(same.sum()), (coo.row[same], coo.col[same])), shape=adjacency.shape)
+    return csgraph.connected_components(inside, directed=False)[1].astype(np.int64)
+
+
+def segment(graph: FaceGraph, usable: np.ndarray, n_charts: int, *, iterations: int) -> np.ndarray:
+    """Partition the usable faces into about ``n_charts`` compact connected charts.
+
+    Every connected component of the face graph gets at least one chart.
+
+    Returns
+    -------
+    chart : (m,) int64
+        Chart id per face, 0..c-1 for usable faces, -1 for the others.
+    """
+    A = graph.matrix()
+    faces = np.flatnonzero(usable)
+    A = A[faces][:, faces].tocsr()
+    n_comp, comp = csgraph.connected_components(A, directed=False)
+    first = np.unique(comp, return_index=True)[1]
+    seeds = farthest_seeds(A, max(n_charts, n_comp), first)
+    label = split_components(A, lloyd(A, seeds, iterations))
+    chart = np.full(graph.n_faces, -1, dtype=np.int64)
+    chart[faces] = label
+    return chart
+
+
+def bisect(graph: FaceGraph, faces: np.ndarray, *, iterations: int = 2) -> list[np.ndarray]:
+    """Split a chart (sorted global face ids) into two or more connected parts.
+
+    Seeds are two faces far apart (two farthest-point sweeps), relaxed by Lloyd steps.
+    Returns the parts as sorted global face ids (each non-empty, together ``faces``).
+    """
+    if faces.size < 2:
+        return [faces]
+    A = graph.matrix(faces)
+    d0 = csgraph.dijkstra(A, directed=False, indices=0)
+    if not np.isfinite(d0).all():  # already disconnected: its components are the parts
+        label = csgraph.connected_components(A, directed=False)[1]
+    else:
+        a = int(np.argmax(d0))
+        b = int(np.argmax(csgraph.dijkstra(A, directed=False, indices=a)))
+        if a == b:
+            b = (a + 1) % faces.size
+        label = split_components(A, lloyd(A, np.array([a, b]), iterations))
+    return [faces[label == r] for r in np.unique(label)]

@@ -1,0 +1,323 @@
+"""Disk unfoldings: map a triangulated topological disk to the plane.
+
+Every function takes one chart, ``V (n, 3)`` and ``F (m, 3)`` with every vertex used and
+exactly one boundary loop, and returns ``uv (n, 2)`` in model units (an isometric
+unfolding keeps lengths). libigl does the solves:
+
+- :func:`harmonic`: boundary pinned to a circle or a square by arc length, interior the
+  solution of a Laplace equation with cotangent or uniform (Tutte) weights. Uniform weights
+  on a convex boundary are provably flip-free; cotangent weights are closer to conformal.
+- :func:`lscm`: least-squares conformal map (Levy et al. 2002) with two pinned boundary
+  vertices, or with the whole boundary free (the spectral variant of Mullen et al. 2008:
+  the minimizer of the conformal energy under a boundary-norm constraint).
+- :func:`slim`: scalable locally injective maps (Rabinovich et al. 2017) minimizing the
+  symmetric Dirichlet energy from a flip-free start; it keeps the map flip-free and drives
+  it toward an isometry (the lowest stretch).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from meshlab_vis.defaults import ATLAS
+from meshlab_vis.errors import MeshError, OptionError
+
+#: Names accepted by :func:`unfold`.
+UNFOLD_METHODS = (
+    "lscm",
+    "lscm-free",
+    "harmonic",
+    "harmonic-uniform",
+    "harmonic-square",
+    "slim",
+)
+
+
+def boundary_loop(F: np.ndarray) -> np.ndarray:
+    """The longest boundary loop of a manifold triangle mesh, (b,) int64 vertex ids.
+
+    Raises
+    ------
+    MeshError
+        The mesh has no boundary (a closed surface cannot be unfolded as one disk).
+    """
+    import igl
+
+    loop = np.asarray(igl.boundary_loop(np.ascontiguousarray(F, dtype=np.int64)), dtype=np.int64)
+    if loop.size < 3:
+        raise MeshError(
+            f"the {F.shape[0]}-face patch has no boundary; cut a closed surface into charts "
+            "(build_atlas) before unfolding it"
+        )
+    # Return the loop in the direction of the faces' boundary half-edges: then a
+    # counter-clockwise plane curve gives counter-clockwise triangles.
+    a, b = loop[0], loop[1]
+    forward = ((F == a) & (np.roll(F, -1, axis=1) == b)).any()
+    return loop if forward else loop[::-1].copy()
+
+
+def _arc_length(V: np.ndarray, loop: np.ndarray) -> np.ndarray:
+    """Cumulative boundary arc length at each loop vertex as a fraction of the perimeter,
+    (b,) float in [0, 1) starting at 0."""
+    seg = np.linalg.norm(V[np.roll(loop, -1)] - V[loop], axis=1)
+    total = seg.sum()
+    if not total > 0:
+        raise MeshError("the patch boundary has zero length (all boundary vertices coincide)")
+    return np.concatenate([[0.0], np.cumsum(seg)[:-1]]) / total
+
+
+def _perimeter(V: np.ndarray, loop: np.ndarray) -> float:
+    return float(np.linalg.norm(V[np.roll(loop, -1)] - V[loop], axis=1).sum())
+
+
+def circle_boundary(V: np.ndarray, loop: np.ndarray) -> np.ndarray:
+    """Boundary positions on a circle of the boundary's perimeter, by arc length, (b, 2).
+
+    With the loop from :func:`boundary_loop` (the faces' direction) the map keeps the
+    faces counter-clockwise.
+    """
+    t = 2.0 * np.pi * _arc_length(V, loop)
+    radius = _perimeter(V, loop) / (2.0 * np.pi)
+    return radius * np.column_stack([np.cos(t), np.sin(t)])
+
+
+def square_boundary(V: np.ndarray, loop: np.ndarray) -> np.ndarray:
+    """Boundary positions on a square of the boundary's perimeter, by arc length, (b, 2).
+
+    Corners fall at quarters of the perimeter (counter-clockwise from (0, 0)).
+    """
+    s = 4.0 * _arc_length(V, loop)
+    side = np.floor(s).astype(np.int64)
+    f = s - side
+    # Counter-clockwise walk: bottom (+x), right (+y), top (-x), left (-y).
+    start = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    step = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
+    return (start[side] + f[:, None] * step[side]) * (_perimeter(V, loop) / 4.0)
+
+
+def uniform_laplacian(F: np.ndarray, n: int) -> sp.csr_matrix:
+    """Graph Laplacian with unit edge weights, (n, n) sparse, negative semi-definite
+    (libigl's sign convention for ``cotmatrix``)."""
+    e = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    e = np.unique(np.sort(e, axis=1), axis=0)
+    rows = np.concatenate([e[:, 0], e[:, 1]])
+    cols = np.concatenate([e[:, 1], e[:, 0]])
+    A = sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(n, n))
+    return (A - sp.diags(np.asarray(A.sum(axis=1)).ravel())).tocsr()
+
+
+def _solve_dirichlet(L: sp.spmatrix, fixed: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Solve ``L x = 0`` on the free rows with ``x[fixed] = values``; (n, k)."""
+    n = L.shape[0]
+    free = np.ones(n, bool)
+    free[fixed] = False
+    L = L.tocsr()
+    Lff = L[free][:, free].tocsc()
+    rhs = -(L[free][:, fixed] @ values)
+    x = np.empty((n, values.shape[1]))
+    x[fixed] = values
+    if free.any():
+        # The Laplacian is symmetric: MMD on A^T + A keeps the fill of a 2D mesh low.
+        lu = spla.splu(Lff, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
+        x[free] = lu.solve(np.ascontiguousarray(rhs))
+    return x
+
+
+def harmonic(V: np.ndarray, F: np.ndarray, *, weights: str = "cotangent",
+             boundary: str = "circle") -> np.ndarray:
+    """Harmonic (Tutte / Floater-style) map of a disk with a fixed convex boundary.
+
+    Parameters
+    ----------
+    V : (n, 3) float
+    F : (m, 3) int
+    weights : {"cotangent", "uniform"}
+        Laplacian edge weights. Uniform weights guarantee a flip-free map (Tutte's theorem).
+    boundary : {"circle", "square"}
+        Convex shape the boundary loop is mapped to, by arc length, with its perimeter
+        equal to the boundary's length in 3D.
+
+    Returns
+    -------
+    uv : (n, 2) float
+    """
+    loop = boundary_loop(F)
+    if boundary == "circle":
+        bc = circle_boundary(V, loop)
+    elif boundary == "square":
+        bc = square_boundary(V, loop)
+    else:
+        raise OptionError(f"harmonic boundary must be 'circle' or 'square', got {boundary!r}")
+    if weights == "cotangent":
+        import igl
+
+        L = igl.cotmatrix(V, F)
+    elif weights == "uniform":
+        L = uniform_laplacian(F, V.shape[0])
+    else:
+        raise OptionError(f"harmonic weights must be 'cotangent' or 'uniform', got {weights!r}")
+    return _solve_dirichlet(L, loop, bc)
+
+
+def farthest_boundary_pair(V: np.ndarray, loop: np.ndarray) -> tuple[int, int]:
+    """Two boundary vertices far apart (two sweeps of farthest point), as loop positions."""
+    p = V[loop]
+    a = int(np.argmax(np.linalg.norm(p - p[0], axis=1)))
+    b = int(np.argmax(np.linalg.norm(p - p[a], axis=1)))
+    return a, b
+
+
+def lscm(V: np.ndarray, F: np.ndarray, *, pins: str = "two") -> np.ndarray:
+    """Least-squares conformal map of a disk.
+
+    Parameters
+    ----------
+    V : (n, 3) float
+    F : (m, 3) int
+    pins : {"two", "free"}
+        ``"two"``: the two boundary vertices farthest apart are pinned at their 3D
+        distance (so the map is roughly to scale) and the rest of the boundary is free
+        (natural boundary conditions). ``"free"``: nothing pinned; the conformal energy
+        is minimized under a unit boundary norm (spectral conformal parametrization), which
+        does not depend on a choice of pins.
+
+    Returns
+    -------
+    uv : (n, 2) float
+    """
+    if pins == "free":
+        return _spectral_conformal(V, F)
+    if pins != "two":
+        raise OptionError(f"LSCM pins must be 'two' or 'free', got {pins!r}")
+    import igl
+
+    loop = boundary_loop(F)
+    a, b = farthest_boundary_pair(V, loop)
+    d = float(np.linalg.norm(V[loop[b]] - V[loop[a]]))
+    pinned = np.array([loop[a], loop[b]], dtype=np.int64)
+    bc = np.array([[0.0, 0.0], [d, 0.0]])
+    uv, _ = igl.lscm(V, F, pinned, bc)
+    return np.asarray(uv, dtype=np.float64)
+
+
+def _conformal_energy(V: np.ndarray, F: np.ndarray) -> sp.csc_matrix:
+    """Quadratic form of the LSCM energy on ``[u; v]`` stacked, (2n, 2n) sparse PSD:
+    Dirichlet energy minus twice the signed area."""
+    import igl
+
+    L = igl.cotmatrix(V, F)
+    A = igl.vector_area_matrix(F)
+    return (-sp.block_diag([L, L]) - 2.0 * A).tocsc()
+
+
+def _spectral_conformal(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """Spectral conformal map: smallest non-trivial generalized eigenvector of the LSCM
+    energy against the boundary mass, by inverse iteration (one factorization)."""
+    n = V.shape[0]
+    loop = boundary_loop(F)
+    Q = _conformal_energy(V, F)
+    mass = np.zeros(n)
+    mass[loop] = 1.0
+    B = np.concatenate([mass, mass])
+    # Q is singular (translations have zero energy). Shifting by a multiple of B makes it
+    # factorable and keeps the generalized eigenvectors exactly (eigenvalues move by it).
+    shift = 1e-6 * abs(Q.diagonal()).mean()
+    lu = spla.splu((Q + shift * sp.diags(B)).tocsc(), permc_spec="MMD_AT_PLUS_A")
+    ones_u = np.concatenate([np.ones(n), np.zeros(n)])
+    ones_v = np.concatenate([np.zeros(n), np.ones(n)])
+    basis = np.column_stack([ones_u, ones_v])
+    x = np.concatenate([V[:, 0], V[:, 1]]) - np.concatenate([V[:, 0], V[:, 1]]).mean()
+    for _ in range(ATLAS.spectral_iterations):
+        # B-orthogonal projection away from the translations, then normalize.
+        coef = np.linalg.solve(basis.T @ (B[:, None] * basis), basis.T @ (B * x))
+        x = x - basis @ coef
+        x = x / np.sqrt(x @ (B * x))
+        x = lu.solve(B * x)
+    coef = np.linalg.solve(basis.T @ (B[:, None] * basis), basis.T @ (B * x))
+    x = x - basis @ coef
+    uv = np.column_stack([x[:n], x[n:]])
+    return _orient_and_scale(V, F, uv)
+
+
+def _orient_and_scale(V: np.ndarray, F: np.ndarray, uv: np.ndarray) -> np.ndarray:
+    """Mirror a map that came out clockwise and scale it to the 3D area."""
+    from meshlab_vis.mesh import face_areas
+
+    signed = _signed_areas(uv, F)
+    if signed.sum() < 0:
+        uv = uv * np.array([1.0, -1.0])
+        signed = -signed
+    total = signed.sum()
+    if total > 0:
+        uv = uv * np.sqrt(face_areas(V, F).sum() / total)
+    return uv
+
+
+def _signed_areas(uv: np.ndarray, F: np.ndarray) -> np.ndarray:
+    a, b, c = uv[F[:, 0]], uv[F[:, 1]], uv[F[:, 2]]
+    return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+
+
+def slim(V: np.ndarray, F: np.ndarray, uv0: np.ndarray, *, iterations: int | None = None,
+         energy: str = "symmetric_dirichlet") -> np.ndarray:
+    """Refine a flip-free map with SLIM, the boundary free.
+
+    Parameters
+    ----------
+    V : (n, 3) float
+    F : (m, 3) int
+    uv0 : (n, 2) float
+        Start map; must be flip-free (every triangle counter-clockwise), which SLIM keeps.
+    iterations : int, optional
+        Default ``ATLAS.slim_iterations``.
+    energy : {"symmetric_dirichlet", "arap", "conformal", "log_arap"}
+
+    Returns
+    -------
+    uv : (n, 2) float
+    """
+    import igl
+
+    kinds = {
+        "symmetric_dirichlet": igl.MappingEnergyType.SYMMETRIC_DIRICHLET,
+        "arap": igl.MappingEnergyType.ARAP,
+        "conformal": igl.MappingEnergyType.CONFORMAL,
+        "log_arap": igl.MappingEnergyType.LOG_ARAP,
+    }
+    if energy not in kinds:
+        raise OptionError(f"SLIM energy must be one of {sorted(kinds)}, got {energy!r}")
+    if (_signed_areas(uv0, F) <= 0).any():
+        raise MeshError("SLIM needs a flip-free start map; start from a uniform harmonic map")
+    iterations = ATLAS.slim_iterations if iterations is None else iterations
+    data = igl.slim_precompute(
+        np.asfortranarray(V), np.asfortranarray(F, dtype=np.int32), np.asfortranarray(uv0),
+        kinds[energy], np.zeros(0, np.int32), np.zeros((0, 2), order="F"), 0.0,
+    )
+    uv = igl.slim_solve(data, iterations)
+    return np.ascontiguousarray(uv, dtype=np.float64)
+
+
+def unfold(V: np.ndarray, F: np.ndarray, method: str = "lscm") -> np.ndarray:
+    """Unfold one disk with a named method (see ``UNFOLD_METHODS``), (n, 2) float.
+
+    ``"slim"`` starts from LSCM when that is flip-free and from a uniform harmonic map
+    (always flip-free) otherwise.
+    """
+    if method == "lscm":
+        return lscm(V, F)
+    if method == "lscm-free":
+        return lscm(V, F, pins="free")
+    if method == "harmonic":
+        return harmonic(V, F)
+    if method == "harmonic-uniform":
+        return harmonic(V, F, weights="uniform")
+    if method == "harmonic-square":
+        return harmonic(V, F, boundary="square")
+    if method == "slim":
+        start = lscm(V, F)
+        if (_signed_areas(start, F) <= 0).any():
+            start = harmonic(V, F, weights="uniform")
+        return slim(V, F, start)
+    raise OptionError(f"unknown unfolding method {method!r}; use one of {', '.join(UNFOLD_METHODS)}")

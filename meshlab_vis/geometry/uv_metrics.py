@@ -1,0 +1,257 @@
+"""Distortion and layout metrics of a UV parametrization (pure functions).
+
+Per-face quantities come from the Jacobian of the map from texture space to the surface
+(Sander et al. 2001, "Texture mapping progressive meshes"): its singular values
+``Gamma >= gamma`` are the largest and smallest length a unit texture vector gets on the
+surface. Every stretch is normalized by the global scale ``sqrt(sum A_uv / sum A_3d)`` so
+that 1.0 is ideal (an isometry up to one uniform scale) whatever the atlas size:
+
+- L2 stretch ``sqrt((Gamma^2 + gamma^2) / 2)``, over the mesh the area-weighted RMS;
+- L-infinity stretch ``Gamma``;
+- angle distortion ``Gamma / gamma`` (1 for a conformal map);
+- area distortion ``max(s, 1 / s)`` with ``s = Gamma gamma`` after the global scale;
+- folds: faces whose UV triangle is clockwise or collapsed;
+- overlap area: texture area covered twice or more (rasterized);
+- utilization: UV area over atlas area (the unit square);
+- seam length: 3D length of the mesh edges cut in UV;
+- texel density spread: ratio of the 95th to the 5th percentile of texels per unit length.
+
+Faces of zero 3D area carry no weight. Percentiles and means are area-weighted (3D).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from meshlab_vis.geometry.uv_raster import coverage
+from meshlab_vis.mesh import Mesh, face_areas
+
+
+def signed_uv_areas(UV: np.ndarray, FUV: np.ndarray) -> np.ndarray:
+    """Signed UV triangle areas, (m,) float; positive for counter-clockwise."""
+    a, b, c = UV[FUV[:, 0]], UV[FUV[:, 1]], UV[FUV[:, 2]]
+    return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+
+
+def singular_values(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray) -> np.ndarray:
+    """Singular values ``(Gamma, gamma)`` of the texture-to-surface Jacobian, (m, 2) float.
+
+    Faces with a collapsed UV triangle get ``inf``; a folded face uses its absolute area
+    (the fold itself is reported by :func:`folded_faces`).
+    """
+    p = V[F]  # (m, 3, 3)
+    s, t = UV[FUV][..., 0], UV[FUV][..., 1]
+    area2 = (s[:, 1] - s[:, 0]) * (t[:, 2] - t[:, 0]) - (s[:, 2] - s[:, 0]) * (t[:, 1] - t[:, 0])
+    good = area2 != 0
+    denom = np.where(good, area2, 1.0)[:, None]
+    Ss = (p[:, 0] * (t[:, 1] - t[:, 2])[:, None] + p[:, 1] * (t[:, 2] - t[:, 0])[:, None]
+          + p[:, 2] * (t[:, 0] - t[:, 1])[:, None]) / denom
+    St = (p[:, 0] * (s[:, 2] - s[:, 1])[:, None] + p[:, 1] * (s[:, 0] - s[:, 2])[:, None]
+          + p[:, 2] * (s[:, 1] - s[:, 0])[:, None]) / denom
+    a = np.einsum("ij,ij->i", Ss, Ss)
+    b = np.einsum("ij,ij->i", Ss, St)
+    c = np.einsum("ij,ij->i", St, St)
+    root = np.sqrt((a - c) ** 2 + 4.0 * b * b)
+    big = np.sqrt(0.5 * (a + c + root))
+    small = np.sqrt(np.maximum(0.5 * (a + c - root), 0.0))
+    out = np.column_stack([big, small])
+    out[~good] = np.inf
+    return out
+
+
+def global_scale(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray) -> float:
+    """``sqrt(sum |A_uv| / sum A_3d)``: multiplies every stretch so 1.0 is ideal."""
+    a3 = face_areas(V, F).sum()
+    a2 = np.abs(signed_uv_areas(UV, FUV)).sum()
+    return float(np.sqrt(a2 / a3)) if a3 > 0 else 0.0
+
+
+def face_distortion(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray) -> dict[str, np.ndarray]:
+    """Per-face normalized distortion, each (m,) float (1.0 ideal, inf where collapsed).
+
+    Keys: ``l2_stretch``, ``linf_stretch``, ``angle``, ``area``.
+    """
+    sv = singular_values(V, F, UV, FUV) * global_scale(V, F, UV, FUV)
+    big, small = sv[:, 0], sv[:, 1]
+    finite = np.isfinite(big)
+    l2 = np.sqrt(0.5 * (big**2 + small**2))
+    angle = np.full(big.shape, np.inf)
+    ok = finite & (small > 0)
+    angle[ok] = big[ok] / small[ok]
+    s = big * small
+    area = np.full(big.shape, np.inf)
+    area[ok] = np.maximum(s[ok], 1.0 / s[ok])
+    return {"l2_stretch": l2, "linf_stretch": big, "angle": angle, "area": area}
+
+
+def weighted_percentile(values: np.ndarray, weights: np.ndarray, q: float) -> float:
+    """Weighted ``q``-th percentile (0..100) of ``values`` (inverted CDF, no interpolation)."""
+    order = np.argsort(values)
+    cdf = np.cumsum(weights[order])
+    if cdf.size == 0 or cdf[-1] <= 0:
+        return float("nan")
+    i = int(np.searchsorted(cdf, q / 100.0 * cdf[-1], side="left"))
+    return float(values[order][min(i, values.size - 1)])
+
+
+def _aggregate(values: np.ndarray, weights: np.ndarray) -> dict[str, float]:
+    """Area-weighted mean, p95 and max over faces with weight and a finite value."""
+    keep = (weights > 0) & np.isfinite(values)
+    v, w = values[keep], weights[keep]
+    if v.size == 0:
+        return {"mean": float("nan"), "p95": float("nan"), "max": float("nan")}
+    return {
+        "mean": float(np.sum(v * w) / np.sum(w)),
+        "p95": weighted_percentile(v, w, 95.0),
+        "max": float(v.max()),
+    }
+
+
+def l2_stretch(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray) -> float:
+    """Sander's normalized L2 stretch of the whole mesh: area-weighted RMS of the per-face
+    L2 stretch (1.0 ideal; inf if any face of non-zero area is collapsed in UV)."""
+    w = face_areas(V, F)
+    l2 = face_distortion(V, F, UV, FUV)["l2_stretch"]
+    keep = w > 0
+    return float(np.sqrt(np.sum(w[keep] * l2[keep] ** 2) / np.sum(w[keep])))
+
+
+def folded_faces(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray, *,
+                 rel_tol: float = 1e-12) -> np.ndarray:
+    """Faces of non-zero 3D area whose UV triangle is clockwise or collapsed, (f,) int64.
+
+    Collapsed means a signed area below ``rel_tol`` times the mean absolute UV area.
+    """
+    a2 = signed_uv_areas(UV, FUV)
+    tol = rel_tol * np.abs(a2).mean() if a2.size else 0.0
+    return np.flatnonzero((a2 <= tol) & (face_areas(V, F) > 0))
+
+
+def overlap_area(UV: np.ndarray, FUV: np.ndarray, resolution: int = 1024) -> float:
+    """Texture area (unit square = 1) covered by two or more UV triangles, estimated on a
+    ``resolution``^2 grid of texel centers (error about one texel row per overlap edge)."""
+    count = coverage(UV * resolution, FUV, (resolution, resolution))
+    return float((count >= 2).sum()) / resolution**2
+
+
+def utilization(UV: np.ndarray, FUV: np.ndarray) -> float:
+    """Total UV triangle area over the atlas area (the unit square)."""
+    return float(np.abs(signed_uv_areas(UV, FUV)).sum())
+
+
+def seam_edges(F: np.ndarray, FUV: np.ndarray) -> np.ndarray:
+    """Mesh edges cut in UV, (s, 2) int64 sorted vertex pairs.
+
+    An edge is a seam when its faces do not share both UV corners along it, or when more
+    than two faces use it (a non-manifold edge is always cut). Boundary edges are not seams.
+    """
+    start, end = F.ravel(), np.roll(F, -1, axis=1).ravel()
+    ustart, uend = FUV.ravel(), np.roll(FUV, -1, axis=1).ravel()
+    flip = start > end
+    lo, hi = np.where(flip, end, start), np.where(flip, start, end)
+    ulo, uhi = np.where(flip, uend, ustart), np.where(flip, ustart, uend)
+    keys = np.column_stack([lo, hi])
+    _, edge, count = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
+    edge = edge.ravel()
+    # A manifold edge is glued iff both half-edges carry the same UV pair.
+    uv_key = np.column_stack([edge, ulo, uhi])
+    distinct = np.unique(uv_key, axis=0)
+    n_uv = np.bincount(distinct[:, 0], minlength=count.size)
+    seam = (count >= 2) & ((n_uv > 1) | (count > 2))
+    unique_keys = np.unique(keys, axis=0)
+    return unique_keys[seam]
+
+
+def seam_length(V: np.ndarray, F: np.ndarray, FUV: np.ndarray) -> float:
+    """Total 3D length of the seam edges (model units)."""
+    e = seam_edges(F, FUV)
+    return float(np.linalg.norm(V[e[:, 0]] - V[e[:, 1]], axis=1).sum())
+
+
+def texel_density(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray,
+                  resolution: int) -> np.ndarray:
+    """Texels per model unit length on each face, (m,) float (0 for zero-area faces)."""
+    a3 = face_areas(V, F)
+    a2 = np.abs(signed_uv_areas(UV, FUV))
+    out = np.zeros(a3.shape)
+    np.sqrt(a2 / a3, out=out, where=a3 > 0)
+    return resolution * out
+
+
+def loop_self_intersects(points: np.ndarray, loop: np.ndarray, *, chunk: int = 2048) -> bool:
+    """Whether a closed polyline crosses or touches itself (non-adjacent edges meet).
+
+    Parameters
+    ----------
+    points : (k, 2) float
+    loop : (b,) int
+        Vertex order of the closed polyline.
+    """
+    a = points[loop]
+    b = np.roll(a, -1, axis=0)
+    n = a.shape[0]
+    if n < 4:
+        return False
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    idx = np.arange(n)
+    for s in range(0, n, chunk):
+        i = idx[s:s + chunk]
+        # Candidate pairs: bounding boxes meet, j > i, and the edges are not neighbours.
+        box = ((lo[i, None, 0] <= hi[None, :, 0]) & (lo[None, :, 0] <= hi[i, None, 0])
+               & (lo[i, None, 1] <= hi[None, :, 1]) & (lo[None, :, 1] <= hi[i, None, 1]))
+        box &= idx[None, :] > i[:, None] + 1
+        box[i == 0, n - 1] = False
+        ii, jj = np.nonzero(box)
+        if ii.size == 0:
+            continue
+        ii = i[ii]
+        p1, p2, q1, q2 = a[ii], b[ii], a[jj], b[jj]
+        d1 = _orient(p1, p2, q1)
+        d2 = _orient(p1, p2, q2)
+        d3 = _orient(q1, q2, p1)
+        d4 = _orient(q1, q2, p2)
+        if np.any((d1 * d2 <= 0) & (d3 * d4 <= 0)):
+            return True
+    return False
+
+
+def _orient(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:
+    return (q[:, 0] - p[:, 0]) * (r[:, 1] - p[:, 1]) - (q[:, 1] - p[:, 1]) * (r[:, 0] - p[:, 0])
+
+
+def uv_report(mesh: Mesh, *, resolution: int = 1024, chart: np.ndarray | None = None) -> dict:
+    """All metrics of a mesh with UVs as a JSON-ready dict.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        Must have ``UV`` and ``FUV``.
+    resolution : int
+        Texture resolution for texel density and the overlap raster.
+    chart : (m,) int, optional
+        Chart id per face; adds ``charts``.
+    """
+    V, F, UV, FUV = mesh.V, mesh.F, mesh.UV, mesh.FUV
+    w = face_areas(V, F)
+    dist = face_distortion(V, F, UV, FUV)
+    density = texel_density(V, F, UV, FUV, resolution)
+    lo = weighted_percentile(density, w, 5.0)
+    hi = weighted_percentile(density, w, 95.0)
+    report = {
+        "faces": int(F.shape[0]),
+        "l2_stretch": l2_stretch(V, F, UV, FUV),
+        "l2_stretch_faces": _aggregate(dist["l2_stretch"], w),
+        "linf_stretch": _aggregate(dist["linf_stretch"], w),
+        "angle_distortion": _aggregate(dist["angle"], w),
+        "area_distortion": _aggregate(dist["area"], w),
+        "folded_faces": int(folded_faces(V, F, UV, FUV).size),
+        "overlap_area": overlap_area(UV, FUV, resolution),
+        "utilization": utilization(UV, FUV),
+        "seam_length": seam_length(V, F, FUV),
+        "texel_density_mean": float(np.sum(density * w) / np.sum(w)) if w.sum() > 0 else 0.0,
+        "texel_density_spread": float(hi / lo) if lo > 0 else float("inf"),
+        "uv_in_unit_square": bool(UV.size == 0 or (UV.min() >= 0.0 and UV.max() <= 1.0)),
+    }
+    if chart is not None:
+        report["charts"] = int(np.unique(chart).size)
+    return report

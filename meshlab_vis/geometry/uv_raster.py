@@ -1,0 +1,144 @@
+"""Rasterization of UV layouts on a texel grid (vectorized numpy).
+
+Texel ``(i, j)`` (column ``i``, row ``j``) is the square ``[i, i+1] x [j, j+1]`` in texel
+coordinates (``uv * resolution``) with its center at ``(i + 0.5, j + 0.5)``.
+
+- :func:`coverage` counts, per texel center, the triangles that cover it, with a
+  top-left fill rule evaluated so that the two triangles of a shared edge agree bit for
+  bit: a center on a shared edge counts once, a center covered twice is a true overlap.
+- :func:`footprint` is conservative: every texel that a polygon touches at all (its
+  interior or its outline), what a bake writes and a bilinear filter reads.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: Triangles per chunk in :func:`coverage` (bounds the temporary arrays).
+_CHUNK = 1 << 15
+
+
+def _edge_function(p: np.ndarray, q: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """cross(q - p, (x, y) - p), evaluated from the lexicographically smaller end so that
+    the edge (q, p) gives exactly the negated value."""
+    swap = (p[:, 0] > q[:, 0]) | ((p[:, 0] == q[:, 0]) & (p[:, 1] > q[:, 1]))
+    a = np.where(swap[:, None], q, p)
+    b = np.where(swap[:, None], p, q)
+    e = (b[:, 0] - a[:, 0]) * (y - a[:, 1]) - (b[:, 1] - a[:, 1]) * (x - a[:, 0])
+    return np.where(swap, -e, e)
+
+
+def _owns_ties(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Top-left rule for a counter-clockwise triangle (y up): the edge p -> q keeps the
+    centers exactly on it if it runs downward, or horizontally to the left."""
+    dx, dy = q[:, 0] - p[:, 0], q[:, 1] - p[:, 1]
+    return (dy < 0) | ((dy == 0) & (dx < 0))
+
+
+def coverage(points: np.ndarray, tris: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """How many triangles cover each texel center.
+
+    Parameters
+    ----------
+    points : (k, 2) float
+        Vertex positions in texel units.
+    tris : (t, 3) int
+        Triangles; either orientation (a clockwise, folded triangle still covers texels).
+    shape : (rows, cols)
+
+    Returns
+    -------
+    count : (rows, cols) int32
+    """
+    rows, cols = shape
+    count = np.zeros(rows * cols, dtype=np.int32)
+    P = points[tris]  # (t, 3, 2)
+    area2 = ((P[:, 1, 0] - P[:, 0, 0]) * (P[:, 2, 1] - P[:, 0, 1])
+             - (P[:, 1, 1] - P[:, 0, 1]) * (P[:, 2, 0] - P[:, 0, 0]))
+    P = np.where((area2 < 0)[:, None, None], P[:, ::-1], P)[area2 != 0]
+    for s in range(0, P.shape[0], _CHUNK):
+        _accumulate(P[s:s + _CHUNK], rows, cols, count)
+    return count.reshape(rows, cols)
+
+
+def _accumulate(P: np.ndarray, rows: int, cols: int, count: np.ndarray) -> None:
+    lo = np.clip(np.ceil(P.min(axis=1) - 0.5), 0, [cols, rows]).astype(np.int64)
+    hi = np.clip(np.floor(P.max(axis=1) - 0.5) + 1, 0, [cols, rows]).astype(np.int64)
+    w = np.maximum(hi[:, 0] - lo[:, 0], 0)
+    h = np.maximum(hi[:, 1] - lo[:, 1], 0)
+    n = w * h
+    if n.sum() == 0:
+        return
+    tri = np.repeat(np.arange(P.shape[0]), n)
+    k = np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)
+    ix = lo[tri, 0] + k % w[tri]
+    iy = lo[tri, 1] + k // w[tri]
+    x, y = ix + 0.5, iy + 0.5
+    inside = np.ones(tri.size, bool)
+    for a, b in ((0, 1), (1, 2), (2, 0)):
+        p, q = P[tri, a], P[tri, b]
+        e = _edge_function(p, q, x, y)
+        inside &= (e > 0) | ((e == 0) & _owns_ties(p, q))
+    np.add.at(count, iy[inside] * cols + ix[inside], 1)
+
+
+def polygon_fill(loop: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """Texels whose center lies inside a closed polygon (even-odd rule), (rows, cols) bool.
+
+    Parameters
+    ----------
+    loop : (b, 2) float
+        Polygon vertices in order, texel units.
+    """
+    rows, cols = shape
+    p, q = loop, np.roll(loop, -1, axis=0)
+    y0, y1 = np.minimum(p[:, 1], q[:, 1]), np.maximum(p[:, 1], q[:, 1])
+    # Rows whose center y + 0.5 lies in [y0, y1): half-open, so a vertex is crossed once.
+    r0 = np.clip(np.ceil(y0 - 0.5), 0, rows).astype(np.int64)
+    r1 = np.clip(np.ceil(y1 - 0.5), 0, rows).astype(np.int64)
+    n = np.maximum(r1 - r0, 0)
+    edge = np.repeat(np.arange(p.shape[0]), n)
+    row = r0[edge] + np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)
+    yc = row + 0.5
+    t = (yc - p[edge, 1]) / (q[edge, 1] - p[edge, 1])
+    xc = p[edge, 0] + t * (q[edge, 0] - p[edge, 0])
+    order = np.lexsort((xc, row))
+    row, xc = row[order], xc[order]
+    diff = np.zeros((rows, cols + 1), dtype=np.int32)
+    if row.size:
+        # Crossings pair up along each row: inside between the 1st and 2nd, 3rd and 4th...
+        start = np.clip(np.ceil(xc[0::2] - 0.5), 0, cols).astype(np.int64)
+        stop = np.clip(np.ceil(xc[1::2] - 0.5), 0, cols).astype(np.int64)
+        np.add.at(diff, (row[0::2], start), 1)
+        np.add.at(diff, (row[1::2], stop), -1)
+    return np.cumsum(diff, axis=1)[:, :cols] > 0
+
+
+def outline(loop: np.ndarray, shape: tuple[int, int], step: float = 0.25) -> np.ndarray:
+    """Every texel a closed polyline touches, conservatively, (rows, cols) bool.
+
+    Samples every ``step`` texels along each edge mark the texels within ``step / 2`` of
+    the sample in each axis: any point of the edge is that close to a sample, so no
+    touched texel is missed (texels closer than ``step / 2`` may be marked in addition).
+    """
+    rows, cols = shape
+    p, q = loop, np.roll(loop, -1, axis=0)
+    length = np.abs(q - p).max(axis=1)
+    n = np.ceil(length / step).astype(np.int64) + 1
+    edge = np.repeat(np.arange(p.shape[0]), n)
+    k = np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)
+    t = k / np.maximum(n[edge] - 1, 1)
+    s = p[edge] + t[:, None] * (q[edge] - p[edge])
+    mask = np.zeros((rows, cols), bool)
+    h = 0.5 * step
+    for dx in (-h, h):
+        for dy in (-h, h):
+            ix = np.clip(np.floor(s[:, 0] + dx), 0, cols - 1).astype(np.int64)
+            iy = np.clip(np.floor(s[:, 1] + dy), 0, rows - 1).astype(np.int64)
+            mask[iy, ix] = True
+    return mask
+
+
+def footprint(loop: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """Texels a simple polygon touches (interior and outline), (rows, cols) bool."""
+    return polygon_fill(loop, shape) | outline(loop, shape)

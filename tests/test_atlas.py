@@ -1,0 +1,259 @@
+"""Disk unfoldings and atlases: analytic truth, validity on the bunny, bad input."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from scipy import ndimage
+
+from data_gen import bunny_path, flat_plane
+from data_gen.uv_shapes import closed_cylinder, cut_cylinder, hemisphere
+from meshlab_vis.errors import MeshError, OptionError
+from meshlab_vis.geometry import parametrize as pz
+from meshlab_vis.geometry import uv_metrics as um
+from meshlab_vis.geometry.atlas import ATLAS_METHODS, build_atlas
+from meshlab_vis.geometry.uv_raster import coverage
+from meshlab_vis.mesh import as_mesh, load_mesh
+
+#: Supersampling of the independent gutter check (texel touched = any subsample covered).
+SUPERSAMPLE = 2
+
+
+@pytest.fixture(scope="module")
+def bunny():
+    return load_mesh(bunny_path())
+
+
+@pytest.fixture(scope="module")
+def lod(bunny):
+    import pymeshlab
+
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(bunny.V, bunny.F.astype(np.int32)))
+    ms.meshing_decimation_quadric_edge_collapse(targetfacenum=500, preservenormal=True,
+                                                preservetopology=True)
+    m = ms.current_mesh()
+    return as_mesh(m.vertex_matrix(), m.face_matrix())
+
+
+def touched_texels(atlas) -> np.ndarray:
+    """Chart id per texel (-1 empty), from supersampled coverage, independent of the
+    packer; raises if two charts touch one texel."""
+    res, ss = atlas.resolution, SUPERSAMPLE
+    label = np.full((res, res), -1, dtype=np.int64)
+    uv, fuv = atlas.mesh.UV, atlas.mesh.FUV
+    for c in range(atlas.n_charts):
+        tri = fuv[atlas.chart == c]
+        pts = uv[np.unique(tri)] * res
+        lo = np.maximum(np.floor(pts.min(axis=0)).astype(int) - 1, 0)
+        hi = np.minimum(np.ceil(pts.max(axis=0)).astype(int) + 1, res)
+        shape = ((hi[1] - lo[1]) * ss, (hi[0] - lo[0]) * ss)
+        cov = coverage((uv * res - lo) * ss, tri, shape) > 0
+        cov = cov.reshape(shape[0] // ss, ss, shape[1] // ss, ss).any(axis=(1, 3))
+        window = label[lo[1]:hi[1], lo[0]:hi[0]]
+        assert not (cov & (window >= 0)).any(), f"chart {c} shares texels with another chart"
+        window[cov] = c
+    return label
+
+
+def assert_valid_atlas(atlas, mesh):
+    """Same mesh, every face in a chart, UVs finite in [0, 1], CCW, no overlap, gutter."""
+    out = atlas.mesh
+    np.testing.assert_array_equal(out.V, mesh.V)
+    np.testing.assert_array_equal(out.F, mesh.F)
+    assert np.isfinite(out.UV).all()
+    assert out.UV.min() >= 0.0 and out.UV.max() <= 1.0
+    assert atlas.chart.shape == (mesh.n_faces,)
+    assert atlas.chart.min() == 0 and atlas.chart.max() == atlas.n_charts - 1
+    assert um.folded_faces(out.V, out.F, out.UV, out.FUV).size == 0
+    assert um.overlap_area(out.UV, out.FUV, atlas.resolution) == 0.0
+    label = touched_texels(atlas)
+    # Another chart within Chebyshev distance g of a touched texel shows up as a different
+    # extreme label in the (2g+1)^2 window around it.
+    size = 2 * atlas.gutter + 1
+    high = ndimage.maximum_filter(label, size=size, mode="constant", cval=-1)
+    low = ndimage.minimum_filter(np.where(label >= 0, label, atlas.n_charts), size=size,
+                                 mode="constant", cval=atlas.n_charts)
+    touched = label >= 0
+    assert (high[touched] == label[touched]).all(), f"charts closer than {atlas.gutter} texels"
+    assert (low[touched] == label[touched]).all(), f"charts closer than {atlas.gutter} texels"
+
+
+# --------------------------------------------------------------------------- disk maps
+
+
+def test_cut_cylinder_unrolls_isometrically():
+    mesh = cut_cylinder(n_around=24, n_along=6)
+    for method in ("lscm", "lscm-free", "slim"):
+        uv = pz.unfold(mesh.V, mesh.F, method)
+        d = um.face_distortion(mesh.V, mesh.F, uv, mesh.F)
+        np.testing.assert_allclose(d["l2_stretch"], 1.0, atol=1e-6, err_msg=method)
+        np.testing.assert_allclose(d["angle"], 1.0, atol=1e-5, err_msg=method)
+    # Up to one scale, the unrolled width is the polygon's perimeter and the height 2.
+    uv = pz.unfold(mesh.V, mesh.F, "slim")
+    edge = np.linalg.norm(uv[mesh.F[:, 1]] - uv[mesh.F[:, 0]], axis=1)
+    edge3 = np.linalg.norm(mesh.V[mesh.F[:, 1]] - mesh.V[mesh.F[:, 0]], axis=1)
+    np.testing.assert_allclose(edge / edge3, 1.0, atol=1e-4)
+
+
+def test_flat_square_unfolds_with_stretch_exactly_one():
+    plane = flat_plane(n=6)
+    for method in ("lscm", "lscm-free", "harmonic-square", "slim"):
+        uv = pz.unfold(plane.V, plane.F, method)
+        assert um.l2_stretch(plane.V, plane.F, uv, plane.F) == pytest.approx(1.0, abs=1e-9), method
+
+
+@pytest.mark.parametrize("weights", ["cotangent", "uniform"])
+def test_hemisphere_harmonic_map_is_flip_free(weights):
+    mesh = hemisphere(subdivisions=3)
+    uv = pz.harmonic(mesh.V, mesh.F, weights=weights)
+    assert (um.signed_uv_areas(uv, mesh.F) > 0).all()
+    loop = pz.boundary_loop(mesh.F)
+    radius = np.linalg.norm(uv[loop], axis=1)
+    np.testing.assert_allclose(radius, radius[0], rtol=1e-12)  # boundary on a circle
+    # The circle keeps the boundary's 3D length.
+    perimeter = np.linalg.norm(mesh.V[np.roll(loop, -1)] - mesh.V[loop], axis=1).sum()
+    assert radius[0] == pytest.approx(perimeter / (2 * np.pi), rel=1e-12)
+
+
+def test_square_boundary_puts_corners_at_quarters():
+    mesh = hemisphere(subdivisions=2)
+    uv = pz.harmonic(mesh.V, mesh.F, boundary="square")
+    loop = pz.boundary_loop(mesh.F)
+    side = uv[loop].max(axis=0) - uv[loop].min(axis=0)
+    np.testing.assert_allclose(side, side[0], rtol=1e-12)
+    on_edge = np.isclose(uv[loop], uv[loop].min(axis=0)) | np.isclose(uv[loop], uv[loop].max(axis=0))
+    assert on_edge.any(axis=1).all()
+    assert (um.signed_uv_areas(uv, mesh.F) > 0).all()
+
+
+def test_lscm_is_flip_free_and_nearly_conformal_on_a_hemisphere():
+    mesh = hemisphere(subdivisions=3)
+    uv = pz.lscm(mesh.V, mesh.F)
+    assert (um.signed_uv_areas(uv, mesh.F) > 0).all()
+    angle = um.face_distortion(mesh.V, mesh.F, uv, mesh.F)["angle"]
+    assert np.median(angle) < 1.1
+
+
+def test_closed_surface_cannot_be_one_disk():
+    with pytest.raises(MeshError, match="no boundary"):
+        pz.boundary_loop(_tetra()[1])
+
+
+def _tetra():
+    V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
+    F = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    return V, F
+
+
+# --------------------------------------------------------------------------- atlases
+
+
+def test_lod_atlas_is_valid_and_low_stretch(lod):
+    atlas = build_atlas(lod)
+    assert_valid_atlas(atlas, lod)
+    out = atlas.mesh
+    assert um.l2_stretch(out.V, out.F, out.UV, out.FUV) <= 1.02
+    assert um.utilization(out.UV, out.FUV) >= 0.6
+
+
+@pytest.mark.parametrize("method", [m for m in ATLAS_METHODS if m != "auto"])
+def test_every_method_gives_a_valid_atlas(lod, method):
+    assert_valid_atlas(build_atlas(lod, method=method, resolution=512, gutter=2), lod)
+
+
+def test_full_bunny_atlas_is_valid(bunny):
+    atlas = build_atlas(bunny)
+    assert_valid_atlas(atlas, bunny)
+    out = atlas.mesh
+    assert um.l2_stretch(out.V, out.F, out.UV, out.FUV) <= 1.02
+
+
+def test_flat_square_atlas_is_one_isometric_chart():
+    plane = flat_plane(n=8)
+    atlas = build_atlas(plane, resolution=256, gutter=4)
+    assert atlas.n_charts == 1
+    out = atlas.mesh
+    assert um.l2_stretch(out.V, out.F, out.UV, out.FUV) == pytest.approx(1.0, abs=1e-9)
+    assert_valid_atlas(atlas, plane)
+
+
+def test_closed_cylinder_is_cut_into_disks():
+    mesh = closed_cylinder(n_around=32, n_along=8)
+    atlas = build_atlas(mesh, resolution=256, gutter=2)
+    assert atlas.n_charts >= 2
+    assert_valid_atlas(atlas, mesh)
+    out = atlas.mesh
+    assert um.l2_stretch(out.V, out.F, out.UV, out.FUV) == pytest.approx(1.0, abs=1e-3)
+
+
+# --------------------------------------------------------------------------- bad input
+
+
+def _bowtie_and_fin():
+    """Two triangles meeting at one vertex (non-manifold vertex) and three faces on one
+    edge (non-manifold edge)."""
+    V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [-1, 0, 0], [0, -1, 0],
+                  [0.5, 0.5, 1.0], [0.5, 0.5, -1.0]], float)
+    F = np.array([[0, 1, 2], [0, 3, 4], [1, 2, 5], [2, 1, 6]])
+    return V, F
+
+
+@pytest.mark.parametrize("case", ["nonmanifold", "zero_area", "isolated_vertex", "duplicate",
+                                  "components", "single"])
+def test_bad_input_gives_a_valid_atlas(case):
+    plane = flat_plane(n=3)
+    V, F = plane.V, plane.F
+    if case == "nonmanifold":
+        V, F = _bowtie_and_fin()
+    elif case == "zero_area":
+        # A sliver with three distinct but collinear vertices, glued to the grid.
+        V = np.concatenate([V, [[0.0, -1.0, 0.0]]])
+        F = np.concatenate([F, [[0, 1, V.shape[0] - 1]]])
+    elif case == "isolated_vertex":
+        V = np.concatenate([V, [[5.0, 5.0, 5.0]]])
+    elif case == "duplicate":
+        F = np.concatenate([F, F[:3], F[3:5, ::-1]])
+    elif case == "components":
+        V = np.concatenate([V, V + [3.0, 0.0, 0.0], hemisphere(1).V + [0, 4.0, 0]])
+        F = np.concatenate([F, F + plane.n_vertices, hemisphere(1).F + 2 * plane.n_vertices])
+    elif case == "single":
+        V, F = V[[0, 1, 4]], np.array([[0, 1, 2]])
+    mesh = as_mesh(V, F)
+    atlas = build_atlas(mesh, resolution=128, gutter=2)
+    assert_valid_atlas(atlas, mesh)
+
+
+def test_isolated_zero_area_face_is_named():
+    plane = flat_plane(n=2)
+    V = np.concatenate([plane.V, [[5, 5, 5], [6, 6, 6], [7, 7, 7]]])
+    F = np.concatenate([plane.F, [[plane.n_vertices, plane.n_vertices + 1, plane.n_vertices + 2]]])
+    with pytest.raises(MeshError, match=rf"\[{plane.n_faces}\]"):
+        build_atlas(as_mesh(V, F))
+
+
+@pytest.mark.parametrize("kwargs", [{"method": "nope"}, {"resolution": 4}, {"gutter": -1},
+                                    {"gutter": 500}])
+def test_bad_options_are_refused(kwargs):
+    with pytest.raises(OptionError):
+        build_atlas(flat_plane(n=2), **kwargs)
+
+
+def test_the_gutter_check_catches_charts_too_close():
+    plane = flat_plane(n=2)
+    mesh = as_mesh(np.concatenate([plane.V, plane.V + [3.0, 0, 0]]),
+                   np.concatenate([plane.F, plane.F + plane.n_vertices]))
+    atlas = build_atlas(mesh, resolution=128, gutter=4)
+    assert atlas.n_charts == 2
+    assert_valid_atlas(atlas, mesh)
+    # Slide chart 1 to 2 texels right of chart 0: it must be refused.
+    uv = atlas.mesh.UV.copy()
+    ids0 = np.unique(atlas.mesh.FUV[atlas.chart == 0])
+    ids1 = np.unique(atlas.mesh.FUV[atlas.chart == 1])
+    uv[ids1] += [uv[ids0, 0].max() + 2.0 / 128 - uv[ids1, 0].min(), uv[ids0, 1].min() - uv[ids1, 1].min()]
+    uv[ids1] -= [max(uv[ids1, 0].max() - 1.0, 0.0), 0.0]
+    moved = dataclasses.replace(atlas, mesh=atlas.mesh.replace(UV=np.clip(uv, 0, 1)))
+    with pytest.raises(AssertionError, match="closer than 4 texels"):
+        assert_valid_atlas(moved, mesh)

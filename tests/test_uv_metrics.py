@@ -1,0 +1,123 @@
+"""UV distortion metrics against hand-made layouts with known distortion."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from data_gen import flat_plane
+from meshlab_vis.geometry import uv_metrics as um
+from meshlab_vis.geometry.uv_raster import coverage
+from meshlab_vis.mesh import as_mesh
+
+
+def _square_with_uv(n: int, uv_fn):
+    """Flat [-1, 1]^2 grid with UV = uv_fn(x, y) per vertex (shared corners, no seams)."""
+    plane = flat_plane(n=n)
+    return plane.V, plane.F, uv_fn(plane.V[:, :2]), plane.F.copy()
+
+
+def test_identity_layout_is_ideal_everywhere():
+    V, F, UV, FUV = _square_with_uv(4, lambda xy: (xy + 1.0) / 2.0)
+    d = um.face_distortion(V, F, UV, FUV)
+    for key in ("l2_stretch", "linf_stretch", "angle", "area"):
+        np.testing.assert_allclose(d[key], 1.0, rtol=0, atol=1e-12)
+    assert um.l2_stretch(V, F, UV, FUV) == pytest.approx(1.0, abs=1e-12)
+    assert um.folded_faces(V, F, UV, FUV).size == 0
+    assert um.utilization(UV, FUV) == pytest.approx(1.0, abs=1e-12)
+    assert um.overlap_area(UV, FUV, 256) == 0.0
+    # 1 model unit = half the texture: 128 texels per unit at 256.
+    np.testing.assert_allclose(um.texel_density(V, F, UV, FUV, 256), 128.0, rtol=1e-12)
+    assert um.seam_length(V, F, FUV) == 0.0
+
+
+def test_anisotropic_scaling_has_the_analytic_stretch():
+    # u = 2x, v = y (then shifted into the square): texture-to-surface singular values are
+    # 1 and 1/2; the global scale sqrt(area ratio) = sqrt(2) normalizes them to
+    # sqrt(2) and 1/sqrt(2).
+    V, F, UV, FUV = _square_with_uv(3, lambda xy: np.column_stack([2.0 * xy[:, 0], xy[:, 1]]) * 0.2 + 0.5)
+    d = um.face_distortion(V, F, UV, FUV)
+    np.testing.assert_allclose(d["linf_stretch"], np.sqrt(2.0), rtol=1e-12)
+    np.testing.assert_allclose(d["l2_stretch"], np.sqrt((2.0 + 0.5) / 2.0), rtol=1e-12)
+    np.testing.assert_allclose(d["angle"], 2.0, rtol=1e-12)
+    np.testing.assert_allclose(d["area"], 1.0, rtol=1e-12)
+    assert um.l2_stretch(V, F, UV, FUV) == pytest.approx(np.sqrt(1.25), rel=1e-12)
+
+
+def test_nonuniform_area_shows_in_area_distortion_not_in_angle():
+    # Two separate squares, one scaled by 2 in UV: conformal everywhere, area off by 4.
+    V = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
+    V = np.concatenate([V, V + [2.0, 0.0, 0.0]])
+    F = np.array([[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]])
+    UV = np.concatenate([V[:4, :2] * 0.1, V[:4, :2] * 0.2 + 0.5])
+    d = um.face_distortion(V, F, UV, F)
+    np.testing.assert_allclose(d["angle"], 1.0, rtol=1e-12)
+    # Areas 0.01 and 0.04 for 3D area 1 each: global ratio 0.025, so s = 0.4 and 1.6.
+    np.testing.assert_allclose(d["area"], [2.5, 2.5, 1.6, 1.6], rtol=1e-12)
+    # L2^2 = 1/s per face: the mean of 2.5 and 0.625.
+    assert um.l2_stretch(V, F, UV, F) == pytest.approx(np.sqrt((2.5 + 0.625) / 2.0), rel=1e-12)
+
+
+def test_a_fold_is_caught():
+    V, F, UV, FUV = _square_with_uv(4, lambda xy: (xy + 1.0) / 2.0)
+    # Push the center vertex past its neighbours: the faces around it flip.
+    center = int(np.argmin(np.linalg.norm(V[:, :2], axis=1)))
+    UV = UV.copy()
+    UV[center] = [0.9, 0.52]
+    folded = um.folded_faces(V, F, UV, FUV)
+    assert folded.size > 0
+    assert np.isin(folded, np.flatnonzero((F == center).any(axis=1))).all()
+    assert um.overlap_area(UV, FUV, 512) > 0.01
+
+
+def test_an_overlap_is_measured():
+    # Two unit squares of UV side 0.5 overlapping on [0.25, 0.5]^2: area 1/16 exactly on
+    # a grid whose texel edges fall on 0.25 and 0.5.
+    quad = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
+    V = np.concatenate([quad, quad + [3.0, 0.0, 0.0]])
+    F = np.array([[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]])
+    UV = np.concatenate([quad[:, :2] * 0.5, quad[:, :2] * 0.5 + 0.25])
+    assert um.folded_faces(V, F, UV, F).size == 0
+    assert um.overlap_area(UV, F, 1024) == pytest.approx(1.0 / 16.0, abs=1e-12)
+    assert um.utilization(UV, F) == pytest.approx(0.5, abs=1e-12)
+
+
+def test_shared_edges_are_not_overlaps():
+    # A fine grid whose diagonals pass exactly through texel centers.
+    V, F, UV, FUV = _square_with_uv(8, lambda xy: (xy + 1.0) / 2.0)
+    count = coverage(UV * 64, FUV, (64, 64))
+    assert count.min() == 1 and count.max() == 1
+
+
+def test_seam_length_of_a_cut_square():
+    plane = flat_plane(n=1)  # two triangles sharing the diagonal of [-1, 1]^2
+    UV = np.array([[0, 0], [0.4, 0], [0.4, 0.4], [0.5, 0.5], [0.9, 0.9], [0.5, 0.9]], float)
+    FUV = np.array([[0, 1, 2], [3, 4, 5]])
+    assert um.seam_edges(plane.F, FUV).shape == (1, 2)
+    assert um.seam_length(plane.V, plane.F, FUV) == pytest.approx(2.0 * np.sqrt(2.0), rel=1e-12)
+
+
+def test_loop_self_intersection():
+    square = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+    assert not um.loop_self_intersects(square, np.arange(4))
+    bowtie = np.array([[0, 0], [1, 1], [1, 0], [0, 1]], float)
+    assert um.loop_self_intersects(bowtie, np.arange(4))
+    # A C-shaped polygon is simple even though its bounding boxes overlap.
+    c_shape = np.array([[0, 0], [3, 0], [3, 1], [1, 1], [1, 2], [3, 2], [3, 3], [0, 3]], float)
+    assert not um.loop_self_intersects(c_shape, np.arange(8))
+
+
+def test_texel_density_spread_and_report():
+    V, F, UV, FUV = _square_with_uv(4, lambda xy: (xy + 1.0) / 2.0)
+    report = um.uv_report(as_mesh(V, F, UV=UV, FUV=FUV), resolution=128)
+    assert report["texel_density_spread"] == pytest.approx(1.0, abs=1e-12)
+    assert report["l2_stretch"] == pytest.approx(1.0, abs=1e-12)
+    assert report["folded_faces"] == 0 and report["overlap_area"] == 0.0
+    assert report["uv_in_unit_square"]
+
+
+def test_weighted_percentile():
+    values = np.array([1.0, 2.0, 3.0, 4.0])
+    weights = np.array([1.0, 1.0, 1.0, 7.0])
+    assert um.weighted_percentile(values, weights, 50.0) == 4.0
+    assert um.weighted_percentile(values, weights, 20.0) == 2.0
