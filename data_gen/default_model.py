@@ -89,8 +89,11 @@ def scale_height_field(points: np.ndarray, normals: np.ndarray, area: float, *, 
     return height * (1.0 - ratio**2)
 
 
-def build_default_model(progress: Progress | None = None) -> Mesh:
-    """Build the default model from scratch (about 10 s on 2 cores)."""
+def build_default_model(progress: Progress | None = None, *, subdivisions: int = SUBDIVISIONS) -> Mesh:
+    """Build the default model from scratch (about 10 s on 2 cores).
+
+    ``subdivisions`` below the default gives the same recipe on fewer faces (tests).
+    """
     import pymeshlab
 
     progress = progress or silent()
@@ -98,7 +101,7 @@ def build_default_model(progress: Progress | None = None) -> Mesh:
     progress.update(0.1, "Loop subdivision")
     ms = pymeshlab.MeshSet()
     ms.add_mesh(pymeshlab.Mesh(base.V, base.F.astype(np.int32)))
-    ms.meshing_surface_subdivision_loop(iterations=SUBDIVISIONS, threshold=pymeshlab.PercentageValue(0))
+    ms.meshing_surface_subdivision_loop(iterations=subdivisions, threshold=pymeshlab.PercentageValue(0))
     m = ms.current_mesh()
     V = np.ascontiguousarray(m.vertex_matrix(), dtype=np.float64)
     F = np.ascontiguousarray(m.face_matrix(), dtype=np.int64)

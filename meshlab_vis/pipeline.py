@@ -66,6 +66,7 @@ class DemoResult:
     high: Mesh
     lod: LodResult
     views: dict
+    error_maps: dict = field(default_factory=dict)
     metrics: dict = field(default_factory=dict)
 
 
@@ -130,19 +131,26 @@ def render_comparison(high: Mesh, lod: LodResult, *, size: int, repeats: int, sh
     return views
 
 
-def compare(views: dict) -> dict:
-    """FLIP and SSIM of ``low`` and ``mapped`` against ``high`` over the model's pixels."""
-    from meshlab_vis.analysis.image_metrics import flip, psnr, ssim
+def compare(views: dict) -> tuple[dict, dict]:
+    """FLIP, SSIM and PSNR of ``low`` and ``mapped`` against ``high`` over the model's
+    pixels (the union of both views' masks).
+
+    Returns the numbers and the per-pixel FLIP maps ``{name: (map (h, w), mask (h, w))}``.
+    """
+    from meshlab_vis.analysis.image_metrics import flip_map, psnr, ssim
 
     ref = views["high"]
     out: dict = {"flip": {}, "ssim": {}, "psnr": {}}
+    maps = {}
     for name in ("low", "mapped"):
         mask = ref.mask | views[name].mask
-        out["flip"][name] = flip(ref.image, views[name].image, mask)
+        error = flip_map(ref.image, views[name].image)
+        maps[name] = (error, mask)
+        out["flip"][name] = float(error[mask].mean())
         out["ssim"][name] = ssim(ref.image, views[name].image, mask)
         out["psnr"][name] = psnr(ref.image, views[name].image, mask)
     out["mask_pixels"] = int((ref.mask | views["low"].mask | views["mapped"].mask).sum())
-    return out
+    return out, maps
 
 
 def run_demo(options: DemoOptions, progress: Progress | None = None) -> DemoResult:
@@ -158,7 +166,7 @@ def run_demo(options: DemoOptions, progress: Progress | None = None) -> DemoResu
     views = render_comparison(high, lod, size=options.view_size, repeats=options.frame_repeats,
                               shadows=options.shadows, progress=progress)
     with progress.stage("compare"):
-        image_metrics = compare(views)
+        image_metrics, error_maps = compare(views)
     flip_ratio = image_metrics["flip"]["mapped"] / max(image_metrics["flip"]["low"], 1e-12)
     frame_ratio = views["mapped"].frame_time_s / max(views["high"].frame_time_s, 1e-12)
     metrics = {
@@ -186,4 +194,5 @@ def run_demo(options: DemoOptions, progress: Progress | None = None) -> DemoResu
             "frame_time_ratio_met": bool(frame_ratio <= 0.05),
         },
     }
-    return DemoResult(options=options, input_path=input_path, high=high, lod=lod, views=views, metrics=metrics)
+    return DemoResult(options=options, input_path=input_path, high=high, lod=lod, views=views,
+                      error_maps=error_maps, metrics=metrics)

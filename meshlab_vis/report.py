@@ -171,7 +171,6 @@ def _mtl(name: str, normal_map: str, color) -> str:
 
 def write_demo(result, out_dir: str | os.PathLike, progress=None) -> Path:
     """Write every demo output (``DEMO_FILES``) into ``out_dir``; returns the directory."""
-    from meshlab_vis.analysis.image_metrics import flip_map
     from meshlab_vis.bake.images import encode_normals, save_map, write_png_atomic
     from meshlab_vis.mesh import save_obj
     from meshlab_vis.render.materials import Surface
@@ -182,10 +181,8 @@ def write_demo(result, out_dir: str | os.PathLike, progress=None) -> Path:
         (stage / "views").mkdir()
         for name, view in views.items():
             write_png_atomic(stage / "views" / f"{name}.png", view.image)
-        ref = views["high"]
-        for name in ("low", "mapped"):
-            mask = ref.mask | views[name].mask
-            write_png_atomic(stage / "views" / f"flip_{name}.png", heatmap(flip_map(ref.image, views[name].image), mask))
+        for name, (error, mask) in result.error_maps.items():
+            write_png_atomic(stage / "views" / f"flip_{name}.png", heatmap(error, mask))
         labels = [
             f"original: {m['high_faces']:,} triangles",
             f"LOD: {m['low_faces']:,} triangles",

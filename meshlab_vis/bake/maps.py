@@ -5,8 +5,9 @@ its interpolated frame (T, B, N as the shader builds it, ``tangents.fragment_fra
 are computed; two rays leave p, outward along N up to the cage's front distance and
 inward up to its rear distance, and the hit nearest to p wins. The high mesh's
 interpolated shading normal at the hit is expressed in (T, B, N): the exact inverse of
-the shader's decode ``n = x T + y B + z N``. Samples whose rays both miss take the
-normal of the nearest high-res vertex and are counted. Samples are averaged per texel,
+the shader's decode ``n = x T + y B + z N``. Samples whose rays both miss are traced
+again with a ``RETRY_CAGE`` times deeper cage; any still missing take the normal of the
+nearest high-res vertex and are counted as misses. Samples are averaged per texel,
 then the gutter is filled (dilation + pull-push) so no background bleeds into charts at
 any mip level.
 """
@@ -31,6 +32,8 @@ from meshlab_vis.progress import Progress, silent
 
 #: Bytes per texel sample the baker holds at its peak (positions, frames, hits).
 BYTES_PER_SAMPLE = 120
+#: Cage multiplier of the second pass for samples whose rays missed.
+RETRY_CAGE = 4.0
 #: Samples traced and shaded per work item (cache-sized; items run on all cores).
 SAMPLE_CHUNK = 1 << 18
 
@@ -208,8 +211,20 @@ def bake_normal_map(
             f"cage ({cage:.4g}): the meshes do not overlap; check that LOW is a simplification "
             "of HIGH in the same coordinates, or enlarge the cage"
         )
+    stats["retraced_samples"] = int((~hit).sum())
     if not hit.all():
-        # Fallback for samples whose rays both missed: the nearest high-res vertex.
+        # Second chance with a cage RETRY_CAGE times deeper (ear tips and other places
+        # where the LOD's normal runs nearly parallel to the high surface).
+        retry = np.flatnonzero(~hit)
+        r_ts, r_os, r_dist, r_hit = _shade_samples(
+            corner, scene, uvs.face[retry], uvs.bary[retry], cage * RETRY_CAGE
+        )
+        scene.rays_cast += 2 * retry.size
+        stats["rays"] += 2 * retry.size
+        ok = retry[r_hit]
+        ts[ok], os_n[ok], dist[ok], hit[ok] = r_ts[r_hit], r_os[r_hit], r_dist[r_hit], True
+    if not hit.all():
+        # Last resort for samples whose rays all missed: the nearest high-res vertex.
         from scipy.spatial import cKDTree
 
         p_miss, n_miss = corner.points_normals(uvs.face[~hit], uvs.bary[~hit])

@@ -19,6 +19,7 @@ from vtkmodules.vtkCommonCore import (  # noqa: F401
 )
 from vtkmodules.vtkCommonDataModel import vtkCellArray, vtkDataObject, vtkImageData, vtkPolyData  # noqa: F401
 from vtkmodules.vtkIOImage import vtkImageImport  # noqa: F401
+from vtkmodules.vtkRenderingCore import vtkWindowToImageFilter  # noqa: F401
 from vtkmodules.vtkRenderingCore import (  # noqa: F401
     vtkActor,
     vtkCamera,

@@ -21,7 +21,7 @@ class Surface:
     """Phong reflectance shared by every material (colours are linear RGB in [0, 1])."""
 
     color: tuple[float, float, float] = (0.82, 0.70, 0.55)
-    ambient: float = 0.18
+    ambient: float = 0.22
     diffuse: float = 0.85
     specular: float = 0.25
     specular_power: float = 24.0

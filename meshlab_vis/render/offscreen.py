@@ -25,12 +25,48 @@ class View:
     frame_times_s: tuple
 
 
-def render_view(actors, camera: Camera, light: KeyLight, *, size: int = 1024, shadows: bool = True,
-                repeats: int = 3) -> View:
-    """Render ``actors`` off-screen and time ``repeats`` further identical frames.
+def read_buffer(window, *, depth: bool = False) -> np.ndarray:
+    """The last rendered frame without rendering again: RGB (h, w, 3) uint8 or the depth
+    buffer (h, w) float32 in [0, 1] (1 = background), top row first."""
+    from meshlab_vis.render import _vtk
 
-    The first frame (shader compilation, uploads) is not timed. Each timed frame is a
-    full ``Render()`` of the window followed by ``WaitForCompletion``.
+    grab = _vtk.vtkWindowToImageFilter()
+    grab.SetInput(window)
+    grab.ReadFrontBufferOff()
+    grab.ShouldRerenderOff()
+    if depth:
+        grab.SetInputBufferTypeToZBuffer()
+    else:
+        grab.SetInputBufferTypeToRGB()
+    grab.Update()
+    out = grab.GetOutput()
+    w, h, _ = out.GetDimensions()
+    arr = _vtk.vtk_to_numpy(out.GetPointData().GetScalars())
+    arr = arr.reshape(h, w, -1)[::-1]
+    return np.ascontiguousarray(arr[..., 0] if depth else arr[..., :3])
+
+
+def time_frames(window, *, max_frames: int, budget_s: float = 1.0) -> list[float]:
+    """Time full re-renders of ``window``: at least one frame, then more until
+    ``max_frames`` or until ``budget_s`` seconds are spent (a 3.6M-triangle view costs
+    seconds per frame, a 500-triangle view milliseconds)."""
+    times: list[float] = []
+    spent = 0.0
+    while len(times) < max(1, max_frames) and (not times or spent < budget_s):
+        start = time.perf_counter()
+        window.Render()
+        window.WaitForCompletion()
+        times.append(time.perf_counter() - start)
+        spent += times[-1]
+    return times
+
+
+def render_view(actors, camera: Camera, light: KeyLight, *, size: int = 1024, shadows: bool = True,
+                repeats: int = 3, budget_s: float = 1.0) -> View:
+    """Render ``actors`` off-screen once, read colour and depth, then time re-renders.
+
+    The first frame (shader compilation, uploads) is not timed; then between one and
+    ``repeats`` frames are timed (see :func:`time_frames`); ``repeats=0`` times none.
     """
     import pyvista as pv
 
@@ -45,17 +81,11 @@ def render_view(actors, camera: Camera, light: KeyLight, *, size: int = 1024, sh
         pl.renderer.ResetCameraClippingRange()
         if shadows:
             pl.enable_shadows()
-        pl.render()
-        image = np.asarray(pl.screenshot(return_img=True))[..., :3].copy()
-        depth = pl.get_image_depth(fill_value=np.nan)
-        mask = np.isfinite(np.asarray(depth))
-        times = []
         window = pl.ren_win
-        for _ in range(max(0, repeats)):
-            start = time.perf_counter()
-            window.Render()
-            window.WaitForCompletion()
-            times.append(time.perf_counter() - start)
+        window.Render()
+        image = read_buffer(window)
+        mask = read_buffer(window, depth=True) < 1.0
+        times = time_frames(window, max_frames=repeats, budget_s=budget_s) if repeats > 0 else []
     except RenderError:
         raise
     except Exception as exc:  # VTK raises plain RuntimeErrors for context failures

@@ -39,7 +39,7 @@ class KeyLight:
     focal_point: tuple[float, float, float]
     cone_angle: float = 30.0
     intensity: float = 1.0
-    fill: float = 0.25
+    fill: float = 0.3
 
 
 def _direction(azimuth: float, elevation: float) -> np.ndarray:
