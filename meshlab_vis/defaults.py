@@ -49,3 +49,37 @@ class BakeDefaults:
 
 
 BAKE = BakeDefaults()
+
+
+@dataclass(frozen=True)
+class ShadowDefaults:
+    #: Shadow map side, texels, and the accepted range.
+    resolution: int = 2048
+    min_resolution: int = 64
+    max_resolution: int = 4096
+    kernel: str = "5x5"
+    #: Poisson-disk radius, texels (box kernels use a spacing of 1 texel).
+    poisson_radius: float = 2.5
+    #: Constant depth bias, world units (the scenes are about 2 units across).
+    bias_constant: float = 0.002
+    #: Slope-scaled bias, multiples of the receiver's depth change per texel.
+    bias_slope: float = 1.0
+    receiver_plane: bool = True
+    #: Largest PCSS blocker-search and filter radius, texels.
+    pcss_max_radius: float = 48.0
+    #: Multi-sample area light: point lights over the light's disk, and their map size.
+    area_samples: int = 16
+    max_area_samples: int = 24
+    area_resolution: int = 1024
+    #: Ambient share of the shading (the rest is diffuse).
+    ambient: float = 0.25
+    #: Monte Carlo rays per pixel of the area-light reference (stratified).
+    mc_samples: int = 1024
+    #: Half-width of the band around shadow edges, pixels.
+    edge_band: int = 3
+    #: Image size of the report's renders, pixels.
+    view_size: int = 512
+    out: str = "out/shadows"
+
+
+SHADOWS = ShadowDefaults()

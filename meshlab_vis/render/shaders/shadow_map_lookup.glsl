@@ -1,0 +1,183 @@
+// Shadow-map lookup that replaces VTK's exponential test. It is a post-replacement of the
+// head of VTK's calcShadow(): this text defines a calcShadow() with the same signature and
+// ends by renaming VTK's own function, which stays in the source, unused.
+//
+// The baker stores exp(depthC * d) per texel, d = light-space depth in [0, 1], linear
+// from the light camera's near to far plane; log(texel) / depthC decodes it exactly.
+// Texels are read unfiltered (texelFetch): a depth compare per tap, then the taps are
+// averaged (percentage-closer filtering).
+//
+// Custom uniforms (declared by VTK):
+//   mlvKernel        0: one tap, 1: 3x3, 2: 5x5, 3: rotated Poisson disk (32 taps)
+//   mlvRadius        tap spacing (3x3, 5x5) or disk radius (Poisson), texels
+//   mlvBiasConstant  constant bias, world units along the light's view axis
+//   mlvBiasSlope     slope-scaled bias: multiples of the receiver's depth change per texel
+//   mlvReceiverPlane 1: compare each tap with the receiver plane extended to that texel
+//   mlvAspect        aspect ratio the baker rendered the light camera with (viewport w/h)
+//   mlvPcss          1: percentage-closer soft shadows (blocker search, variable PCF)
+//   mlvLightRadius   area light radius, world units (PCSS)
+//   mlvPcssMaxRadius largest blocker-search / filter radius, texels (PCSS)
+
+const vec2 mlvDisk16[16] = vec2[16](
+  vec2(+0.2502, +0.7944), vec2(+0.5514, -0.5496), vec2(-0.3997, +0.7471), vec2(+0.5941, -0.0641),
+  vec2(-0.3939, -0.4431), vec2(+0.0091, +0.1070), vec2(+0.2251, -0.9121), vec2(-0.9286, +0.0298),
+  vec2(-0.0063, -0.5050), vec2(+0.9575, +0.1800), vec2(-0.6680, +0.3557), vec2(+0.7256, +0.5943),
+  vec2(-0.7485, -0.6315), vec2(-0.4341, +0.0323), vec2(+0.4057, +0.2874), vec2(-0.0668, +0.5109));
+
+const vec2 mlvDisk32[32] = vec2[32](
+  vec2(+0.0073, -0.3239), vec2(+0.6536, -0.2381), vec2(+0.6895, +0.5705), vec2(-0.1054, +0.4258),
+  vec2(-0.9312, -0.2204), vec2(+0.7207, +0.1591), vec2(+0.3553, +0.1672), vec2(-0.1587, -0.6330),
+  vec2(-0.4147, -0.4142), vec2(-0.2949, -0.1052), vec2(-0.2567, +0.1629), vec2(+0.3711, -0.8534),
+  vec2(+0.4131, +0.5410), vec2(-0.8751, +0.3658), vec2(-0.5077, +0.2867), vec2(-0.4874, -0.8650),
+  vec2(-0.0513, -0.9699), vec2(-0.4607, +0.5849), vec2(+0.6337, -0.6782), vec2(+0.3878, -0.1579),
+  vec2(-0.7356, -0.6315), vec2(+0.8560, -0.4432), vec2(+0.1002, +0.6932), vec2(+0.4616, -0.4426),
+  vec2(+0.4775, +0.8451), vec2(-0.9886, +0.0434), vec2(-0.0937, +0.9371), vec2(-0.6150, -0.0609),
+  vec2(+0.1521, -0.5799), vec2(-0.7436, +0.6023), vec2(+0.9673, -0.0804), vec2(-0.3598, +0.8542));
+
+// The fragment seen from one light.
+struct MlvLightPoint
+{
+  vec2 texel;           // continuous texel coordinates in the map
+  float depth;          // light-space depth in [0, 1]
+  vec2 slope;           // receiver plane: d depth / d texel
+  float texelsPerWorld; // map texels per world unit across the light direction
+  bool facing;          // the surface faces the light
+};
+
+MlvLightPoint mlvProject(vec4 vert, mat4 S, int parallel, float nearZ, float farZ, ivec2 size)
+{
+  MlvLightPoint lp;
+  // Two tangents of the surface with cross(t1, t2) = normal: the projected winding of
+  // (t1, t2) says whether the light camera sees the front of the surface (as culling
+  // would), and their images give the receiver plane in the map.
+  vec3 n = mlvNormalVC;
+  vec3 helper = abs(n.x) < 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0);
+  vec3 t1 = normalize(cross(helper, n));
+  vec3 t2 = cross(n, t1);
+  vec4 q = S * vert;
+  vec4 a = S * vec4(t1, 0.0);
+  vec4 b = S * vec4(t2, 0.0);
+  vec2 uv = q.xy / q.w;
+  vec2 dua = (a.xy * q.w - q.xy * a.w) / (q.w * q.w);
+  vec2 dub = (b.xy * q.w - q.xy * b.w) / (q.w * q.w);
+  // VTK's lookup matrix assumes aspect 1 but the baker drew with the viewport's aspect:
+  // undo the horizontal squeeze so non-square viewports get correct shadows.
+  vec2 squeeze = vec2(1.0 / mlvAspect, 1.0);
+  uv.x = 0.5 + (uv.x - 0.5) / mlvAspect;
+  lp.texel = uv * vec2(size);
+  mat2 J = mat2(dua * squeeze * vec2(size), dub * squeeze * vec2(size));  // columns
+  float dda = parallel == 1 ? a.z : a.w / (farZ - nearZ);
+  float ddb = parallel == 1 ? b.z : b.w / (farZ - nearZ);
+  lp.depth = parallel == 1 ? q.z : (q.w - nearZ) / (farZ - nearZ);
+  float det = determinant(J);
+  lp.facing = det > 0.0;
+  // Largest singular value of J: texels per world unit where the surface is not
+  // foreshortened, i.e. across the light direction.
+  float fro = dot(J[0], J[0]) + dot(J[1], J[1]);
+  lp.texelsPerWorld = sqrt(0.5 * (fro + sqrt(max(fro * fro - 4.0 * det * det, 0.0))));
+  vec2 slope = abs(det) > 1e-12 * fro ? transpose(inverse(J)) * vec2(dda, ddb) : vec2(0.0);
+  // Clamp at a grazing angle of about 85 degrees (tan = 11.4): steeper receivers would
+  // get a bias so large that shadows detach.
+  float maxSlope = 11.4 / (lp.texelsPerWorld * (farZ - nearZ));
+  float len = length(slope);
+  lp.slope = len > maxSlope ? slope * (maxSlope / len) : slope;
+  return lp;
+}
+
+// Depth of the nearest surface in texel t, or 2.0 (beyond the far plane) if none.
+float mlvOccluder(sampler2D map, ivec2 t, ivec2 size)
+{
+  if (any(lessThan(t, ivec2(0))) || any(greaterThanEqual(t, size))) { return 2.0; }
+  float raw = texelFetch(map, t, 0).r;
+  // exp(depthC * d) >= 1 where geometry was drawn; the cleared background reads 0.
+  return raw < 0.5 ? 2.0 : log(raw) / depthC;
+}
+
+// Receiver depth compared with texel t: the plane extended to the texel centre.
+float mlvReceiver(MlvLightPoint lp, ivec2 t)
+{
+  return mlvReceiverPlane == 1 ? lp.depth + dot(lp.slope, vec2(t) + 0.5 - lp.texel) : lp.depth;
+}
+
+// 1.0 if the light reaches the point through the tap at offset off (texels).
+float mlvTap(sampler2D map, ivec2 size, MlvLightPoint lp, vec2 off, float bias)
+{
+  ivec2 t = ivec2(floor(lp.texel + off));
+  return mlvReceiver(lp, t) - bias <= mlvOccluder(map, t, size) ? 1.0 : 0.0;
+}
+
+// A per-pixel rotation of the Poisson disk (interleaved gradient noise): banding becomes
+// fine noise.
+mat2 mlvRotation()
+{
+  float angle = 6.2831853 * fract(52.9829189 * fract(dot(gl_FragCoord.xy, vec2(0.06711056, 0.00583715))));
+  float c = cos(angle);
+  float s = sin(angle);
+  return mat2(c, s, -s, c);
+}
+
+float mlvFilter(sampler2D map, ivec2 size, MlvLightPoint lp, int kernel, float radius, float bias)
+{
+  if (kernel == 0) { return mlvTap(map, size, lp, vec2(0.0), bias); }
+  float sum = 0.0;
+  if (kernel == 1 || kernel == 2)
+  {
+    int h = kernel;  // 3x3: offsets -1..1, 5x5: -2..2
+    for (int j = -h; j <= h; ++j)
+    {
+      for (int i = -h; i <= h; ++i) { sum += mlvTap(map, size, lp, vec2(i, j) * radius, bias); }
+    }
+    return sum / float((2 * h + 1) * (2 * h + 1));
+  }
+  mat2 rot = mlvRotation();
+  for (int k = 0; k < 32; ++k) { sum += mlvTap(map, size, lp, rot * mlvDisk32[k] * radius, bias); }
+  return sum / 32.0;
+}
+
+// Percentage-closer soft shadows for a spherical light of radius mlvLightRadius at the
+// light camera's eye. Eye depths z: the cone from the receiver (depth zr) to the light
+// has world radius R (zr - z) / zr at depth z, and a world length there covers zr / z
+// times the texels it covers at the receiver.
+float mlvPcssFilter(sampler2D map, ivec2 size, MlvLightPoint lp, float bias, float nearZ, float farZ)
+{
+  float zr = nearZ + lp.depth * (farZ - nearZ);
+  float lightTexels = mlvLightRadius * lp.texelsPerWorld;  // light radius, texels at zr
+  float search = min(lightTexels * (zr - nearZ) / nearZ, mlvPcssMaxRadius);
+  mat2 rot = mlvRotation();
+  float blockers = 0.0;
+  float depthSum = 0.0;
+  for (int k = 0; k < 16; ++k)
+  {
+    ivec2 t = ivec2(floor(lp.texel + rot * mlvDisk16[k] * search));
+    float occ = mlvOccluder(map, t, size);
+    if (occ < mlvReceiver(lp, t) - bias) { blockers += 1.0; depthSum += occ; }
+  }
+  if (blockers == 0.0) { return 1.0; }
+  float zb = nearZ + (depthSum / blockers) * (farZ - nearZ);
+  float penumbra = clamp(lightTexels * (zr - zb) / zb, 1.0, mlvPcssMaxRadius);
+  return mlvFilter(map, size, lp, 3, penumbra, bias);
+}
+
+vec2 calcShadow(in vec4 vert, in sampler2D shadowMap, in mat4 shadowTransform, in float attenuation,
+                in int shadowParallel, in float sNearZ, in float sFarZ)
+{
+  float vis = 1.0;
+  bool facing = true;
+  if ((shadowTransform * vert).w > 0.0)
+  {
+    ivec2 size = textureSize(shadowMap, 0);
+    MlvLightPoint lp = mlvProject(vert, shadowTransform, shadowParallel, sNearZ, sFarZ, size);
+    facing = lp.facing;
+    if (all(greaterThanEqual(lp.texel, vec2(0.0))) && all(lessThan(lp.texel, vec2(size))))
+    {
+      float bias = mlvBiasConstant / (sFarZ - sNearZ) + mlvBiasSlope * length(lp.slope);
+      vis = mlvPcss == 1 ? mlvPcssFilter(shadowMap, size, lp, bias, sNearZ, sFarZ)
+                         : mlvFilter(shadowMap, size, lp, mlvKernel, mlvRadius, bias);
+    }
+  }
+  mlvVisSum += facing ? vis : 0.0;
+  mlvVisCount += 1;
+  return vec2(1.0 - attenuation + attenuation * vis, 0.0);
+}
+
+vec2 mlvUnusedVtkCalcShadow(in vec4 vert,

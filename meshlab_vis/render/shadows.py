@@ -1,0 +1,405 @@
+"""Shadow maps in VTK: bias, PCF kernels, PCSS and a multi-sample area light.
+
+VTK's ``vtkShadowMapBakerPass`` renders the depth from each shadow light; its
+``vtkShadowMapPass`` injects a lookup into every actor's shader. We keep both passes
+(and their caching: the baker re-renders only when a light or a prop changed) but build
+the pass chain ourselves, camera -> [baker, shadow, translucent, volumetric, overlay],
+so translucent actors are drawn, and replace the pass's exponential test with our own
+lookup (``shaders/shadow_map_lookup.glsl``) through per-actor post replacements: a depth
+compare with constant + slope-scaled bias, PCF kernels, PCSS, and a fix for the light
+camera's aspect ratio in non-square viewports.
+
+Each technique is one small class. A :class:`ShadowView` draws a
+:class:`~meshlab_vis.render.shadow_scene.ShadowScene` off-screen with one technique,
+either shaded (``mode="lit"``) or as a visibility mask (``mode="mask"``: red = light
+reaching the visible point, green = covered) that the ray-traced reference compares with.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from meshlab_vis.defaults import SHADOWS
+from meshlab_vis.errors import OptionError, RenderError
+from meshlab_vis.render import _vtk
+from meshlab_vis.render.shader_files import glsl
+from meshlab_vis.render.shadow_scene import Camera, Light, SceneMesh, ShadowScene
+
+#: PCF kernels by name -> the shader's ``mlvKernel``.
+KERNELS = {"1": 0, "3x3": 1, "5x5": 2, "poisson": 3}
+
+#: Shader replacements of every shadow-mapped actor: (tag, pre?, shader file).
+_MAP_REPLACEMENTS = (
+    ("//VTK::Normal::Dec", True, "shadow_globals"),
+    ("//VTK::Normal::Impl", True, "shadow_normal_capture"),
+    ("vec2 calcShadow(in vec4 vert,", False, "shadow_map_lookup"),
+    ("//VTK::Light::Impl", False, "shadow_output"),
+)
+
+
+# --------------------------------------------------------------------------- scene -> VTK
+
+
+def polydata(mesh) -> "_vtk.vtkPolyData":
+    """A vtkPolyData of the mesh's triangles (no normals: shading uses the geometric one)."""
+    import pyvista as pv
+
+    return pv.PolyData.from_regular_faces(mesh.V, mesh.F)
+
+
+def make_actor(sm: SceneMesh) -> "_vtk.vtkActor":
+    """An actor for one scene mesh: flat grey-ish material, scalar colouring off."""
+    mapper = _vtk.vtkOpenGLPolyDataMapper()
+    mapper.SetInputData(polydata(sm.mesh))
+    mapper.ScalarVisibilityOff()
+    actor = _vtk.vtkActor()
+    actor.SetMapper(mapper)
+    prop = actor.GetProperty()
+    prop.SetColor(*sm.color)
+    prop.SetAmbient(SHADOWS.ambient)
+    prop.SetDiffuse(1.0 - SHADOWS.ambient)
+    prop.SetSpecular(0.0)
+    prop.SetOpacity(sm.opacity)
+    return actor
+
+
+def vtk_light(light: Light, *, position=None, intensity: float = 1.0) -> "_vtk.vtkLight":
+    """A VTK scene light for ``light`` (optionally moved to ``position``)."""
+    vl = _vtk.vtkLight()
+    vl.SetLightTypeToSceneLight()
+    pos = light.position if position is None else position
+    vl.SetPosition(*map(float, pos))
+    vl.SetFocalPoint(*map(float, light.focal_point))
+    vl.SetIntensity(intensity)
+    if light.kind == "spot":
+        vl.SetPositional(True)
+        vl.SetConeAngle(light.cone_angle)
+        vl.SetExponent(0.0)
+        vl.SetAttenuationValues(1.0, 0.0, 0.0)
+    else:
+        vl.SetPositional(False)
+    return vl
+
+
+def set_vtk_camera(cam: "_vtk.vtkCamera", camera: Camera) -> None:
+    cam.SetPosition(*map(float, camera.position))
+    cam.SetFocalPoint(*map(float, camera.focal_point))
+    cam.SetViewUp(*map(float, camera.view_up))
+    cam.SetViewAngle(camera.view_angle)
+    cam.SetClippingRange(*camera.clipping_range)
+
+
+def set_uniforms(actor, **values) -> None:
+    """Set custom fragment uniforms: ints (and bools) as int, the rest as float."""
+    u = actor.GetShaderProperty().GetFragmentCustomUniforms()
+    for name, value in values.items():
+        if isinstance(value, (bool, int, np.integer)):
+            u.SetUniformi(name, int(value))
+        else:
+            u.SetUniformf(name, float(value))
+
+
+# --------------------------------------------------------------------------- techniques
+
+
+class NoShadows:
+    """VTK's default rendering, no shadows: the baseline for frame-time ratios."""
+
+    label = "none"
+    needs_stencil = False
+
+    def install(self, view: "ShadowView") -> None:
+        view.renderer.AddLight(vtk_light(view.scene.light))
+        for a in view.actors:
+            for tag, pre, name in _MAP_REPLACEMENTS[:2] + _MAP_REPLACEMENTS[3:]:
+                a.GetShaderProperty().AddFragmentShaderReplacement(tag, pre, glsl(name), False)
+
+    def before_render(self, view: "ShadowView", mode: str) -> None:
+        for a in view.actors:
+            set_uniforms(a, mlvOutputMode=int(mode == "mask"))
+
+    def after_render(self, view: "ShadowView") -> None:
+        pass
+
+
+class ShadowMap:
+    """Two-pass shadow map with constant + slope-scaled bias and PCF.
+
+    Parameters
+    ----------
+    resolution : int, texels
+        Side of the square shadow map (64 to 4096).
+    kernel : "1", "3x3", "5x5" or "poisson"
+        PCF kernel: one tap (hard), a box of taps, or 32 taps of a Poisson disk rotated
+        per pixel.
+    radius : float, texels
+        Tap spacing of the box kernels, radius of the Poisson disk.
+    bias_constant : float, world units
+        Constant depth bias along the light's view axis.
+    bias_slope : float
+        Slope-scaled bias: multiples of the receiver's depth change across one texel.
+    receiver_plane : bool
+        Compare each tap with the receiver's plane extended to that texel instead of the
+        fragment's own depth (wide kernels then need no larger bias).
+
+    Attributes
+    ----------
+    bakes : int
+        How many frames re-rendered the shadow map (the cache counter: moving only the
+        camera leaves it unchanged).
+    """
+
+    needs_stencil = False
+
+    def __init__(self, resolution: int = SHADOWS.resolution, kernel: str = SHADOWS.kernel,
+                 radius: float | None = None, bias_constant: float = SHADOWS.bias_constant,
+                 bias_slope: float = SHADOWS.bias_slope, receiver_plane: bool = SHADOWS.receiver_plane):
+        if not SHADOWS.min_resolution <= int(resolution) <= SHADOWS.max_resolution:
+            raise OptionError(f"shadow map resolution must be in {SHADOWS.min_resolution}..{SHADOWS.max_resolution}, "
+                              f"got {resolution}")
+        if kernel not in KERNELS:
+            raise OptionError(f"PCF kernel must be one of {', '.join(KERNELS)}; got {kernel!r}")
+        self.resolution = int(resolution)
+        self.kernel = kernel
+        self.radius = float(radius if radius is not None else (SHADOWS.poisson_radius if kernel == "poisson" else 1.0))
+        if self.radius <= 0:
+            raise OptionError(f"PCF radius must be > 0 texels, got {self.radius}")
+        self.bias_constant = float(bias_constant)
+        self.bias_slope = float(bias_slope)
+        self.receiver_plane = bool(receiver_plane)
+        self.bakes = 0
+        self.baker = None
+        self._aspect = None
+
+    @property
+    def label(self) -> str:
+        return f"shadowmap_{self.resolution}_{self.kernel}"
+
+    # -- setup
+    def shadow_lights(self, light: Light) -> list:
+        return [vtk_light(light)]
+
+    def install(self, view: "ShadowView") -> None:
+        for vl in self.shadow_lights(view.scene.light):
+            view.renderer.AddLight(vl)
+        self.baker = _vtk.vtkShadowMapBakerPass()
+        self.baker.SetResolution(self.resolution)
+        shadow = _vtk.vtkShadowMapPass()
+        shadow.SetShadowMapBakerPass(self.baker)
+        # Our own chain: VTK's default puts the shadow pass after the translucent step,
+        # which makes translucent actors vanish.
+        passes = _vtk.vtkRenderPassCollection()
+        for p in (self.baker, shadow, _vtk.vtkTranslucentPass(), _vtk.vtkVolumetricPass(), _vtk.vtkOverlayPass()):
+            passes.AddItem(p)
+        seq = _vtk.vtkSequencePass()
+        seq.SetPasses(passes)
+        cam_pass = _vtk.vtkCameraPass()
+        cam_pass.SetDelegatePass(seq)
+        view.renderer.SetPass(cam_pass)
+        self._keep = (shadow, seq, cam_pass, passes)
+        for a in view.actors:
+            sp = a.GetShaderProperty()
+            for tag, pre, name in _MAP_REPLACEMENTS:
+                sp.AddFragmentShaderReplacement(tag, pre, glsl(name), False)
+            set_uniforms(a, **self.uniforms(view.scene))
+
+    def uniforms(self, scene: ShadowScene) -> dict:
+        return dict(mlvKernel=KERNELS[self.kernel], mlvRadius=self.radius, mlvBiasConstant=self.bias_constant,
+                    mlvBiasSlope=self.bias_slope, mlvReceiverPlane=int(self.receiver_plane), mlvPcss=0,
+                    mlvLightRadius=scene.light.radius, mlvPcssMaxRadius=SHADOWS.pcss_max_radius,
+                    mlvAspect=1.0, mlvOutputMode=0)
+
+    def set_resolution(self, resolution: int, view: "ShadowView") -> None:
+        """Change the map size (the baker allocates its maps once: release them)."""
+        if int(resolution) != self.resolution:
+            self.resolution = int(resolution)
+            self.baker.ReleaseGraphicsResources(view.window)
+            self.baker.SetResolution(self.resolution)
+            # The baker re-bakes only if a light or prop is newer than its last bake; its
+            # maps are gone now, so make it bake (the shadow pass would read freed maps).
+            view.renderer.GetLights().GetItemAsObject(0).Modified()
+
+    def configure(self, view: "ShadowView", **options) -> None:
+        """Change kernel / radius / bias options between frames (no re-bake needed)."""
+        for k, v in options.items():
+            if not hasattr(self, k):
+                raise OptionError(f"unknown shadow-map option {k!r}")
+            setattr(self, k, v)
+        if "kernel" in options and "radius" not in options:
+            self.radius = SHADOWS.poisson_radius if self.kernel == "poisson" else 1.0
+        for a in view.actors:
+            set_uniforms(a, **{k: v for k, v in self.uniforms(view.scene).items()
+                               if k not in ("mlvAspect", "mlvOutputMode")})
+
+    # -- per frame
+    def before_render(self, view: "ShadowView", mode: str) -> None:
+        w, h = view.renderer.GetSize()
+        aspect = w / h
+        for a in view.actors:
+            set_uniforms(a, mlvOutputMode=int(mode == "mask"), mlvAspect=aspect)
+
+    def after_render(self, view: "ShadowView") -> None:
+        # The baker counts the props it drew; zero on frames that reused the map.
+        if self.baker.GetNumberOfRenderedProps() > 0:
+            self.bakes += 1
+
+
+class PCSS(ShadowMap):
+    """Percentage-closer soft shadows from the scene's spherical light.
+
+    A blocker search (16 rotated Poisson taps over the region through which the light can
+    be occluded) gives the mean blocker depth, similar triangles the penumbra width, and a
+    Poisson PCF of that radius the visibility. Needs a spot light with ``radius > 0``.
+    """
+
+    def __init__(self, resolution: int = SHADOWS.resolution, **kw):
+        kw.setdefault("kernel", "poisson")
+        super().__init__(resolution, **kw)
+
+    @property
+    def label(self) -> str:
+        return f"pcss_{self.resolution}_poisson"
+
+    def install(self, view: "ShadowView") -> None:
+        light = view.scene.light
+        if light.kind != "spot" or light.radius <= 0:
+            raise OptionError("PCSS needs an area light: a spot light with radius > 0")
+        super().install(view)
+
+    def uniforms(self, scene: ShadowScene) -> dict:
+        return {**super().uniforms(scene), "mlvPcss": 1}
+
+
+class MultiSampleAreaLight(ShadowMap):
+    """Reference-quality soft shadows: ``samples`` shadow-casting spot lights spread over
+    the area light's disk, one shadow map each, visibilities averaged.
+
+    Parameters
+    ----------
+    samples : int
+        Number of point lights (and shadow maps) over the light's area.
+    """
+
+    def __init__(self, samples: int = SHADOWS.area_samples, resolution: int = SHADOWS.area_resolution, **kw):
+        if not 1 <= int(samples) <= SHADOWS.max_area_samples:
+            raise OptionError(f"area light samples must be in 1..{SHADOWS.max_area_samples}, got {samples}")
+        kw.setdefault("kernel", "1")
+        super().__init__(resolution, **kw)
+        self.samples = int(samples)
+
+    @property
+    def label(self) -> str:
+        return f"multisample{self.samples}_{self.resolution}_{self.kernel}"
+
+    def shadow_lights(self, light: Light) -> list:
+        if light.kind != "spot" or light.radius <= 0:
+            raise OptionError("a multi-sample area light needs a spot light with radius > 0")
+        pts = light.disk_samples(self.samples)
+        return [vtk_light(light, position=p, intensity=1.0 / self.samples) for p in pts]
+
+
+# --------------------------------------------------------------------------- the view
+
+
+class ShadowView:
+    """An off-screen window that draws a scene with one shadow technique.
+
+    Parameters
+    ----------
+    scene : ShadowScene
+    technique : NoShadows, ShadowMap, PCSS, MultiSampleAreaLight or ShadowVolumes
+        Owned by this view from now on (it holds per-window GPU state).
+    size : (width, height) int, pixels
+    """
+
+    def __init__(self, scene: ShadowScene, technique, size: tuple[int, int] = (512, 512)):
+        self.scene = scene
+        self.technique = technique
+        self.size = (int(size[0]), int(size[1]))
+        self.window = _vtk.vtkRenderWindow()
+        self.window.SetOffScreenRendering(1)
+        self.window.SetMultiSamples(0)  # the masks are compared pixel by pixel: no blending
+        self.window.SetSize(*self.size)
+        if technique.needs_stencil:
+            self.window.SetStencilCapable(True)
+        self.renderer = _vtk.vtkRenderer()
+        self.renderer.SetBackground(0.0, 0.0, 0.0)
+        self.renderer.SetAutomaticLightCreation(False)
+        self.window.AddRenderer(self.renderer)
+        self.actors = [make_actor(sm) for sm in scene.meshes]
+        for a in self.actors:
+            self.renderer.AddActor(a)
+        self.set_camera(scene.camera)
+        technique.install(self)
+        self.frames = 0
+
+    @property
+    def renderers(self) -> list:
+        """Every renderer of the window (layered ones included), bottom first."""
+        rens = self.window.GetRenderers()
+        return [rens.GetItemAsObject(i) for i in range(rens.GetNumberOfItems())]
+
+    def set_camera(self, camera: Camera) -> None:
+        self.scene = self.scene.with_camera(camera)
+        set_vtk_camera(self.renderer.GetActiveCamera(), camera)
+
+    def render(self, mode: str = "lit") -> np.ndarray:
+        """Render one frame; returns the image, (height, width, 4) uint8, row 0 at the top."""
+        if mode not in ("lit", "mask"):
+            raise OptionError(f"render mode must be 'lit' or 'mask', got {mode!r}")
+        self.technique.before_render(self, mode)
+        self.window.Render()
+        self.technique.after_render(self)
+        self.frames += 1
+        return self.read_pixels()
+
+    def read_pixels(self) -> np.ndarray:
+        w, h = self.size
+        arr = _vtk.vtkUnsignedCharArray()
+        if not self.window.GetRGBACharPixelData(0, 0, w - 1, h - 1, 1, arr):
+            raise RenderError("could not read the rendered image back from OpenGL")
+        img = _vtk.vtk_to_numpy(arr).reshape(h, w, 4)
+        return np.ascontiguousarray(img[::-1])
+
+    def mask(self) -> tuple[np.ndarray, np.ndarray]:
+        """Render the visibility mask.
+
+        Returns
+        -------
+        visibility : (h, w) float in [0, 1]
+            Light reaching the visible point (8-bit quantized).
+        covered : (h, w) bool
+        """
+        img = self.render("mask")
+        return img[..., 0] / 255.0, img[..., 1] > 127
+
+    def frame_time(self, repeats: int = 5, *, warmup: int = 1, camera_step: float = 0.0) -> float:
+        """Median seconds per lit frame (each waits for the GPU: the pixels are read).
+
+        ``camera_step`` orbits the camera by that many degrees between frames, as an
+        interactive view would (the shadow map stays cached).
+        """
+        for _ in range(warmup):
+            self.render("lit")
+        times = []
+        cam0 = self.scene.camera
+        for i in range(repeats):
+            if camera_step:
+                self.set_camera(cam0.orbit(camera_step * (i + 1)))
+            t0 = time.perf_counter()
+            self.render("lit")
+            times.append(time.perf_counter() - t0)
+        if camera_step:
+            self.set_camera(cam0)
+        return float(np.median(times))
+
+    def close(self) -> None:
+        self.window.Finalize()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
