@@ -54,6 +54,8 @@ def make_actor(sm: SceneMesh) -> "_vtk.vtkActor":
     mapper = _vtk.vtkOpenGLPolyDataMapper()
     mapper.SetInputData(polydata(sm.mesh))
     mapper.ScalarVisibilityOff()
+    # No coordinate shift/scale: shadow-volume caps must get bit-identical depths.
+    mapper.SetVBOShiftScaleMethod(0)
     actor = _vtk.vtkActor()
     actor.SetMapper(mapper)
     prop = actor.GetProperty()
