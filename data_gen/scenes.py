@@ -143,6 +143,16 @@ def square_occluder_scene(*, side: float = 0.6, height: float = 0.5, tilt: float
     return ShadowScene(meshes, light, camera, name="square")
 
 
+def camera_in_shadow(scene: ShadowScene) -> ShadowScene:
+    """:func:`square_occluder_scene` seen from inside the square's shadow (below the
+    slab, on the line towards the light), looking out over the ground."""
+    L = scene.light.direction
+    slab = scene.meshes[1].mesh
+    centre = 0.5 * (slab.V.max(0) + slab.V.min(0))
+    eye = centre - 0.5 * centre[2] * L / L[2]
+    return scene.with_camera(Camera(tuple(eye), (0.9, -0.9, 0.0), (0.0, 0.0, 1.0), 60.0, (0.01, 8.0)))
+
+
 def _convex_hull_2d(p: np.ndarray) -> np.ndarray:
     """Counter-clockwise convex hull of (k, 2) points (monotone chain over 8 points)."""
     from scipy.spatial import ConvexHull
@@ -252,3 +262,24 @@ def sphere_penumbra(scene: ShadowScene, points: np.ndarray) -> np.ndarray:
     a_occ = np.arcsin(np.clip(r / no, 0, 1))
     g = np.arccos(np.clip(np.sum(dl * do, axis=1) / (nl * no), -1, 1))
     return 1.0 - cap_overlap(a_light, a_occ, g) / (2 * np.pi * (1 - np.cos(a_light)))
+
+
+def sphere_penumbra_image(scene: ShadowScene, size: tuple[int, int]):
+    """The exact visibility at every ground pixel of :func:`sphere_area_light_scene`.
+
+    Returns
+    -------
+    hits : SurfaceHits
+        The visible surface (reusable by the Monte Carlo reference).
+    ground : (h, w) bool
+        Pixels that see the ground plane.
+    truth : (h, w) float
+        :func:`sphere_penumbra` there, 0 elsewhere.
+    """
+    from meshlab_vis.analysis.shadow_reference import surface_hits
+
+    hits = surface_hits(scene, size)
+    ground_px = hits.owner == 0
+    truth = np.zeros(ground_px.shape)
+    truth[ground_px] = sphere_penumbra(scene, hits.points[ground_px])
+    return hits, ground_px, truth

@@ -71,10 +71,12 @@ class ShadowDefaults:
     area_samples: int = 16
     max_area_samples: int = 24
     area_resolution: int = 1024
+    #: Radius of the sweep scene's spherical area light, world units.
+    area_radius: float = 0.2
     #: Ambient share of the shading (the rest is diffuse).
     ambient: float = 0.25
     #: Monte Carlo rays per pixel of the area-light reference (stratified).
-    mc_samples: int = 1024
+    mc_samples: int = 400
     #: Half-width of the band around shadow edges, pixels.
     edge_band: int = 3
     #: Image size of the report's renders, pixels.

@@ -15,9 +15,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from meshlab_vis.bake.rays import RayScene
+from meshlab_vis.defaults import SHADOWS
 from meshlab_vis.geometry.normals import face_normals
 from meshlab_vis.progress import Progress, silent
-from meshlab_vis.render.shadow_scene import ShadowScene, _frame
+from meshlab_vis.render.shadow_scene import ShadowScene
 
 #: Shadow-ray origins move off the surface by this fraction of the scene diagonal, so a
 #: ray does not hit the triangle it starts on.
@@ -119,7 +120,7 @@ def _cone_samples(n_side: int, rng: np.random.Generator, k: int) -> tuple[np.nda
     return u1, u2
 
 
-def area_light_visibility(scene: ShadowScene, size: tuple[int, int], *, samples: int = 1024, seed: int = 0,
+def area_light_visibility(scene: ShadowScene, size: tuple[int, int], *, samples: int = SHADOWS.mc_samples, seed: int = 0,
                           hits: SurfaceHits | None = None, progress: Progress | None = None,
                           batch_rays: int = 1 << 22) -> tuple[np.ndarray, np.ndarray]:
     """Monte Carlo visibility of the scene's spherical area light at every pixel.
@@ -175,6 +176,9 @@ def area_light_visibility(scene: ShadowScene, size: tuple[int, int], *, samples:
         e1 = np.cross(axis, helper)
         e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
         e2 = np.cross(axis, e1)
+        # float32 from here: these are the big (pixels x samples x 3) arrays.
+        cos_t, sin_t, phi = cos_t.astype(np.float32), sin_t.astype(np.float32), phi.astype(np.float32)
+        axis, e1, e2 = axis.astype(np.float32), e1.astype(np.float32), e2.astype(np.float32)
         d = (cos_t[..., None] * axis[:, None, :]
              + (sin_t * np.cos(phi))[..., None] * e1[:, None, :]
              + (sin_t * np.sin(phi))[..., None] * e2[:, None, :])
@@ -192,17 +196,16 @@ def area_light_visibility(scene: ShadowScene, size: tuple[int, int], *, samples:
     return out.reshape(hits.covered.shape), hits.covered
 
 
-def monte_carlo_error(scene: ShadowScene, size: tuple[int, int], *, samples: int, seed: int = 0,
-                      hits: SurfaceHits | None = None) -> float:
-    """Mean absolute difference between two independent estimates, divided by sqrt(2).
+def monte_carlo_error(estimate: np.ndarray, other: np.ndarray, covered: np.ndarray) -> dict:
+    """The error of a Monte Carlo estimate, from a second independent one.
 
     Two estimates with independent errors e1, e2 of equal spread differ by e1 - e2, whose
-    spread is sqrt(2) times that of one: this measures the estimator's own mean error.
+    spread is sqrt(2) times that of one: their mean absolute difference over sqrt(2)
+    measures the estimator's own mean error (overall and in the penumbra, as
+    :func:`visibility_error`).
     """
-    hits = hits or surface_hits(scene, size)
-    v1, cov = area_light_visibility(scene, size, samples=samples, seed=seed, hits=hits)
-    v2, _ = area_light_visibility(scene, size, samples=samples, seed=seed + 1, hits=hits)
-    return float(np.abs(v1 - v2)[cov].mean() / np.sqrt(2.0))
+    err = visibility_error(estimate, covered, other, covered)
+    return {k: (v / np.sqrt(2.0) if k != "penumbra_pixels" else v) for k, v in err.items()}
 
 
 # --------------------------------------------------------------------------- metrics

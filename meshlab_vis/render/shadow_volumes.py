@@ -302,3 +302,9 @@ class ShadowVolumes:
 
     def after_render(self, view) -> None:
         pass
+
+    def move_light(self, view, light: Light) -> None:
+        """Move the light; the volumes are rebuilt before the next frame."""
+        nl = vtk_light(light)
+        self.light.SetPosition(nl.GetPosition())
+        self.light.SetFocalPoint(nl.GetFocalPoint())

@@ -125,6 +125,18 @@ class NoShadows:
     def after_render(self, view: "ShadowView") -> None:
         pass
 
+    def move_light(self, view: "ShadowView", light: Light) -> None:
+        _move_vtk_lights(view.renderer, [vtk_light(light)])
+
+
+def _move_vtk_lights(renderer, new: list) -> None:
+    """Give the renderer's lights the placement of ``new`` (same count and order)."""
+    lights = renderer.GetLights()
+    for i, nl in enumerate(new):
+        vl = lights.GetItemAsObject(i)
+        vl.SetPosition(nl.GetPosition())
+        vl.SetFocalPoint(nl.GetFocalPoint())
+
 
 class ShadowMap:
     """Two-pass shadow map with constant + slope-scaled bias and PCF.
@@ -242,6 +254,10 @@ class ShadowMap:
         for a in view.actors:
             set_uniforms(a, mlvOutputMode=int(mode == "mask"), mlvAspect=aspect)
 
+    def move_light(self, view: "ShadowView", light: Light) -> None:
+        """Move the light(s); the next frame re-bakes (the lights are newer than the map)."""
+        _move_vtk_lights(view.renderer, self.shadow_lights(light))
+
     def after_render(self, view: "ShadowView") -> None:
         # The baker counts the props it drew; zero on frames that reused the map.
         if self.baker.GetNumberOfRenderedProps() > 0:
@@ -346,6 +362,11 @@ class ShadowView:
     def set_camera(self, camera: Camera) -> None:
         self.scene = self.scene.with_camera(camera)
         set_vtk_camera(self.renderer.GetActiveCamera(), camera)
+
+    def move_light(self, light: Light) -> None:
+        """Move the scene's light (same kind and radius expected)."""
+        self.scene = self.scene.with_light(light)
+        self.technique.move_light(self, light)
 
     def render(self, mode: str = "lit") -> np.ndarray:
         """Render one frame; returns the image, (height, width, 4) uint8, row 0 at the top."""
