@@ -8,6 +8,7 @@ non-zero; nothing else is printed as a traceback unless ``MESHLAB_VIS_DEBUG=1``.
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import os
 import sys
@@ -91,6 +92,13 @@ def cmd_demo(args) -> int:
     return 0
 
 
+#: (command, module with add_arguments(parser) and run(args) -> int, help)
+MODULE_COMMANDS = [
+    ("shadows", "meshlab_vis.shadow_report",
+     "shadow maps, PCF, PCSS, area lights and shadow volumes vs ray-traced references"),
+]
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="meshlab-vis",
@@ -116,6 +124,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, default=Path(DEMO.out), help=f"output directory (default {DEMO.out})")
     p.add_argument("--quiet", action="store_true", help="no per-stage progress")
     p.set_defaults(func=cmd_demo)
+
+    # Commands whose options and work live in their own report modules.
+    for name, module, help_text in MODULE_COMMANDS:
+        mod = importlib.import_module(module)
+        p = sub.add_parser(name, help=help_text)
+        mod.add_arguments(p)
+        p.set_defaults(func=mod.run)
     return parser
 
 
