@@ -46,6 +46,9 @@ class BakeDefaults:
     #: Fraction of rays that may miss before baking is refused as "meshes do not overlap".
     max_miss_fraction: float = 0.5
     dilate_texels: int = 2
+    #: Ambient-occlusion ray length, relative to the bounding-box diagonal.
+    ao_distance_rel: float = 0.1
+    ao_rays: int = 32
 
 
 BAKE = BakeDefaults()

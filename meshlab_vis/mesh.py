@@ -225,8 +225,16 @@ def load_mesh(path: str | os.PathLike) -> Mesh:
     verts = getattr(loaded, "vertices", None)
     if faces is None or verts is None or len(faces) == 0:
         raise MeshError(f"{path}: contains no triangles (a point cloud or lines only?); a triangle mesh is needed")
+    V, F = np.asarray(verts), np.asarray(faces)
+    uv = getattr(getattr(loaded, "visual", None), "uv", None)
     try:
-        return as_mesh(np.asarray(verts), np.asarray(faces))
+        if uv is not None and len(uv) == len(V) and np.isfinite(np.asarray(uv, float)).all():
+            # trimesh splits vertices along UV seams; weld positions back so shading
+            # normals stay smooth across seams, and keep the UVs per corner.
+            welded, remap = np.unique(np.asarray(V, np.float64), axis=0, return_inverse=True)
+            F_int = np.asarray(F, np.int64)
+            return as_mesh(welded, remap.ravel()[F_int], UV=np.asarray(uv, np.float64), FUV=F_int)
+        return as_mesh(V, F)
     except MeshError as exc:
         raise MeshError(f"{path}: {exc}") from None
 

@@ -5,7 +5,7 @@ import pytest
 
 from data_gen import displaced_plane, flat_plane
 from meshlab_vis.bake.images import decode_normals, encode_normals, fill_gutter, load_map, pull_push, save_map
-from meshlab_vis.bake.maps import bake_normal_map, check_resolution
+from meshlab_vis.bake.maps import bake_maps, bake_normal_map, check_resolution
 from meshlab_vis.bake.raster import rasterize_uv, sample_offsets
 from meshlab_vis.bake.rays import RayScene
 from meshlab_vis.errors import BakeError, OptionError
@@ -121,3 +121,66 @@ def test_ray_scene_hits_and_limits():
     assert hits.hit.tolist() == [True, False, False]
     assert hits.t[0] == pytest.approx(1.0)
     assert scene.occluded(o, d, np.array([2.0, 0.5, 2.0])).tolist() == [True, False, False]
+
+
+def _two_planes(h):
+    floor = flat_plane(8, half=1.0)
+    ceiling = flat_plane(8, half=30.0)
+    V = np.concatenate([floor.V, ceiling.V + [0.0, 0.0, h]])
+    F = np.concatenate([floor.F, ceiling.F[:, ::-1] + floor.n_vertices])  # ceiling faces down
+    N = np.concatenate([floor.N, -ceiling.N])
+    from meshlab_vis.mesh import as_mesh
+
+    return as_mesh(V, F, N=N)
+
+
+def test_ambient_occlusion_under_a_ceiling_is_h_over_d_squared():
+    """Cosine-weighted rays of length D from a floor under a ceiling at height h escape
+    when cos(theta) < h / D; P(cos >= c) = 1 - c^2, so AO = (h / D)^2."""
+    h, D = 0.3, 0.6
+    high = _two_planes(h)
+    low = compute_tangents(flat_plane(2, half=1.0))
+    result = bake_maps(high, low, res=32, samples=4, cage=0.05, ao_rays=256, ao_distance=D)
+    centre = result.ao[8:24, 8:24]
+    assert centre.mean() == pytest.approx((h / D) ** 2, abs=0.01)
+    open_sky = bake_maps(high, low, res=16, samples=1, cage=0.05, ao_rays=64, ao_distance=0.25)
+    np.testing.assert_allclose(open_sky.ao, 1.0)
+
+
+def test_light_map_cosine_falloff_and_shadow():
+    from meshlab_vis.bake.maps import BakeLight
+    from meshlab_vis.mesh import as_mesh
+
+    floor = flat_plane(8)
+    H = 2.0
+    res = 64
+    lit = bake_maps(floor, compute_tangents(floor), res=res, samples=1, cage=0.05,
+                    light=BakeLight(position=(0.0, 0.0, H)))
+    c = (np.arange(res) + 0.5) / res * 2 - 1
+    X, Y = np.meshgrid(c, c, indexing="xy")
+    expected = H / np.sqrt(H**2 + X**2 + Y**2)
+    np.testing.assert_allclose(lit.light, expected, atol=2e-3)
+    # A small square occluder at z = 1 under the light casts a square shadow of twice
+    # its size on the floor (similar triangles).
+    occ = flat_plane(1, half=0.25)
+    V = np.concatenate([floor.V, occ.V + [0.0, 0.0, 1.0]])
+    F = np.concatenate([floor.F, occ.F + floor.n_vertices])
+    scene_mesh = as_mesh(V, F, N=np.tile([0.0, 0.0, 1.0], (len(V), 1)))
+    shadowed = bake_maps(scene_mesh, compute_tangents(floor), res=res, samples=1, cage=0.05,
+                         light=BakeLight(position=(0.0, 0.0, H)))
+    inside = (np.abs(X) < 0.45) & (np.abs(Y) < 0.45)
+    outside = (np.abs(X) > 0.55) | (np.abs(Y) > 0.55)
+    assert shadowed.light[inside].max() == 0.0
+    np.testing.assert_allclose(shadowed.light[outside], expected[outside], atol=2e-3)
+
+
+def test_overlapping_uv_faces_are_named():
+    from meshlab_vis.bake.raster import overlapping_faces
+
+    plane = flat_plane(2)
+    assert overlapping_faces(plane.UV, plane.FUV, 64).size == 0
+    # Move face 0's UVs onto face 5's.
+    FUV = plane.FUV.copy()
+    UV = np.concatenate([plane.UV, plane.UV[plane.FUV[5]]])
+    FUV[0] = [len(plane.UV), len(plane.UV) + 1, len(plane.UV) + 2]
+    assert overlapping_faces(UV, FUV, 64).tolist() == [0, 5]

@@ -108,3 +108,36 @@ def test_default_model_recipe_on_fewer_faces():
     d = hausdorff(mesh, base, samples=50000, low_samples=5000)
     assert SCALE_HEIGHT * 0.5 < d.high_to_low < SCALE_HEIGHT * 3
     assert np.allclose(np.linalg.norm(mesh.N, axis=1), 1.0)
+
+
+def test_bake_command_writes_maps_and_json(tmp_path, capsys):
+    from data_gen import displaced_plane, flat_plane
+    from meshlab_vis.mesh import save_npz, save_obj
+
+    high, _ = displaced_plane(n=128, amplitude=0.03)
+    save_npz(high, tmp_path / "high.npz")
+    save_obj(flat_plane(4), tmp_path / "low.obj")
+    out = tmp_path / "bake"
+    code = main(["bake", str(tmp_path / "high.npz"), str(tmp_path / "low.obj"), "--maps", "normal,height,ao,light",
+                 "--res", "64", "--samples", "1", "--ao-rays", "8", "--out", str(out), "--quiet"])
+    assert code == 0, capsys.readouterr().err
+    for name in ("normal.png", "height.png", "ao.png", "light.png", "mask.png", "bake.json"):
+        assert (out / name).is_file()
+    info = json.loads((out / "bake.json").read_text())
+    assert info["miss_texels"] == 0 and info["rays"] > 0 and info["time_s"] > 0
+    assert info["parametrized"] is False  # the OBJ's UVs were kept
+    assert info["height_range"][0] == pytest.approx(-0.03, abs=3e-3)
+
+
+def test_bake_command_refuses_meshes_that_do_not_overlap(tmp_path, capsys):
+    from data_gen import displaced_plane, flat_plane
+    from meshlab_vis.mesh import save_npz, save_obj
+
+    high, _ = displaced_plane(n=32)
+    save_npz(high.replace(V=high.V + [0, 0, 3.0]), tmp_path / "high.npz")
+    save_obj(flat_plane(2), tmp_path / "low.obj")
+    code = main(["bake", str(tmp_path / "high.npz"), str(tmp_path / "low.obj"), "--res", "32",
+                 "--samples", "1", "--cage", "0.1", "--out", str(tmp_path / "o"), "--quiet"])
+    assert code == 2
+    assert "do not overlap" in capsys.readouterr().err
+    assert not (tmp_path / "o" / "normal.png").exists()

@@ -105,3 +105,18 @@ def test_corrupt_npz(tmp_path):
     path = write(tmp_path, "x.npz", b"PK\x03\x04garbage")
     with pytest.raises(MeshError, match="npz"):
         load_mesh(path)
+
+
+def test_obj_uvs_survive_a_round_trip_with_seams_welded(tmp_path):
+    plane = flat_plane(2)
+    # Split the UVs along x = 0 (a seam): the right half gets its own UV vertices.
+    right = plane.V[plane.F].mean(axis=1)[:, 0] > 0
+    UV = np.concatenate([plane.UV, plane.UV + [0.0, 0.0]])
+    FUV = np.where(right[:, None], plane.FUV + len(plane.UV), plane.FUV)
+    seamed = plane.replace(UV=UV, FUV=FUV)
+    save_obj(seamed, tmp_path / "s.obj")
+    back = load_mesh(tmp_path / "s.obj")
+    assert back.n_vertices == plane.n_vertices  # positions welded again
+    assert back.has_uv
+    np.testing.assert_allclose(back.UV[back.FUV], seamed.UV[seamed.FUV], atol=1e-7)
+    np.testing.assert_allclose(back.V[back.F], seamed.V[seamed.F], atol=1e-7)

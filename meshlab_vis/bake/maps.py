@@ -38,15 +38,27 @@ RETRY_CAGE = 4.0
 SAMPLE_CHUNK = 1 << 18
 
 
+@dataclass(frozen=True)
+class BakeLight:
+    """A light for light-map baking: a sphere of ``radius`` (0 = point light) at
+    ``position`` (model units); ``samples`` shadow rays per texel sample for area lights."""
+
+    position: tuple[float, float, float]
+    radius: float = 0.0
+    samples: int = 16
+
+
 @dataclass(frozen=True, eq=False)
 class BakeResult:
     """Baked maps, all indexed ``[y, x]`` with y growing with v, shape (res, res[, 3]).
 
     normal_ts : tangent-space unit normals; normal_os : object-space unit normals;
     height : signed distance from the low surface to the high surface along N (model
-    units, positive outward; gutter filled); coverage : fraction of each texel's
-    samples inside a chart; miss : texels with at least one sample whose rays missed.
-    ``stats`` holds timings, ray counts and miss counts.
+    units, positive outward; gutter filled); ao : ambient occlusion in [0, 1] (1 =
+    unoccluded) or None; light : direct irradiance factor cos(theta) * visibility in
+    [0, 1] or None; coverage : fraction of each texel's samples inside a chart; miss :
+    texels with at least one sample whose rays missed. ``stats`` holds timings, ray
+    counts and miss counts.
     """
 
     normal_ts: np.ndarray
@@ -54,6 +66,8 @@ class BakeResult:
     height: np.ndarray
     coverage: np.ndarray
     miss: np.ndarray
+    ao: np.ndarray | None = None
+    light: np.ndarray | None = None
     stats: dict = field(default_factory=dict)
 
 
@@ -98,11 +112,69 @@ class _CornerData:
         return fragment_frame(self.interpolate(self.N, face, bary), self.interpolate(self.T, face, bary))
 
 
-def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage):
+def _frame_around(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors completing unit ``n`` (k, 3) to an orthonormal frame."""
+    helper = np.where(np.abs(n[:, :1]) < 0.9, np.float32([[1, 0, 0]]), np.float32([[0, 1, 0]]))
+    a = np.cross(helper, n)
+    a /= np.linalg.norm(a, axis=1, keepdims=True)
+    return a, np.cross(n, a)
+
+
+def cosine_directions(n: np.ndarray, count: int, rng: np.random.Generator) -> np.ndarray:
+    """``count`` stratified cosine-weighted directions about each unit normal.
+
+    n : (k, 3). Returns (k, count, 3) unit vectors in the hemisphere of ``n``.
+    """
+    k = n.shape[0]
+    strata = (np.arange(count) + rng.random((k, count))) / count
+    r1, r2 = strata, rng.random((k, count))
+    r = np.sqrt(r1)
+    local = np.stack([r * np.cos(2 * np.pi * r2), r * np.sin(2 * np.pi * r2), np.sqrt(1.0 - r1)], axis=-1)
+    a, b = _frame_around(n)
+    return (local[..., 0:1] * a[:, None] + local[..., 1:2] * b[:, None] + local[..., 2:3] * n[:, None]).astype(np.float32)
+
+
+def _ambient_occlusion(scene, q, nh, rays: int, distance: float, eps: float, rng) -> np.ndarray:
+    dirs = cosine_directions(nh, rays, rng).reshape(-1, 3)
+    origins = np.repeat(q + eps * nh, rays, axis=0)
+    blocked = scene.occluded_serial(origins, dirs, distance)
+    return 1.0 - blocked.reshape(-1, rays).mean(axis=1)
+
+
+def _direct_light(scene, q, nh, light: BakeLight, eps: float, rng) -> np.ndarray:
+    count = light.samples if light.radius > 0 else 1
+    centre = np.asarray(light.position, np.float32)
+    if light.radius > 0:
+        g = rng.normal(size=(q.shape[0], count, 3)).astype(np.float32)
+        targets = centre + light.radius * g / np.linalg.norm(g, axis=2, keepdims=True)
+    else:
+        targets = np.broadcast_to(centre, (q.shape[0], 1, 3))
+    to = targets - q[:, None]
+    length = np.linalg.norm(to, axis=2)
+    dirs = to / np.maximum(length, 1e-30)[..., None]
+    cos = np.clip(np.einsum("kj,ksj->ks", nh, dirs), 0.0, 1.0)
+    origins = np.repeat(q + eps * nh, count, axis=0)
+    blocked = scene.occluded_serial(origins, dirs.reshape(-1, 3), (length - 2 * eps).reshape(-1))
+    return (cos * ~blocked.reshape(-1, count)).mean(axis=1)
+
+
+@dataclass(frozen=True)
+class _Extras:
+    """What else to bake per sample: AO rays and distance, a light, the ray offset."""
+
+    ao_rays: int = 0
+    ao_distance: float = 0.0
+    light: BakeLight | None = None
+    eps: float = 1e-5
+    seed: int = 0
+
+
+def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage, extras: _Extras, chunk_id: int = 0):
     """Trace and shade one chunk of samples (runs on a worker thread).
 
-    Returns tangent-space normals (k, 3), object-space normals (k, 3), signed distance
-    along N (k,) and hit flags (k,), all float32 / bool.
+    Returns per-sample channels (k, c) float32 — tangent-space normal (3), object-space
+    normal (3), signed distance along N (1), then AO (1) and light (1) if asked — and
+    hit flags (k,) bool.
     """
     p = corner.interpolate(corner.P, face, bary)
     T, B, N = corner.frames(face, bary)
@@ -114,27 +186,42 @@ def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage):
     v = np.where(use_out, out_hits.v, in_hits.v)
     dist = np.where(use_out, out_hits.t, -in_hits.t)
     hit = hface >= 0
+    dist = np.where(hit, dist, 0.0).astype(np.float32)
     hb = np.column_stack([1.0 - u - v, u, v]).astype(np.float32)
     fh = corner.high_F[np.maximum(hface, 0)]
     hn = corner.high_N
     nh = hb[:, 0:1] * hn[fh[:, 0]] + hb[:, 1:2] * hn[fh[:, 1]] + hb[:, 2:3] * hn[fh[:, 2]]
     nh /= np.maximum(np.sqrt(np.einsum("ki,ki->k", nh, nh)), 1e-30)[:, None]
-    ts = np.column_stack([np.einsum("ki,ki->k", nh, T), np.einsum("ki,ki->k", nh, B), np.einsum("ki,ki->k", nh, N)])
-    dist = np.where(hit, dist, 0.0)
-    return ts, nh, dist, hit
+    columns = [
+        np.einsum("ki,ki->k", nh, T), np.einsum("ki,ki->k", nh, B), np.einsum("ki,ki->k", nh, N),
+        nh[:, 0], nh[:, 1], nh[:, 2], dist,
+    ]
+    if extras.ao_rays or extras.light is not None:
+        rng = np.random.default_rng([extras.seed, chunk_id])
+        q = p + dist[:, None] * N  # the hit point on the high surface
+        if extras.ao_rays:
+            columns.append(_ambient_occlusion(scene, q, nh, extras.ao_rays, extras.ao_distance, extras.eps, rng))
+        if extras.light is not None:
+            columns.append(_direct_light(scene, q, nh, extras.light, extras.eps, rng))
+    return np.column_stack(columns).astype(np.float32), hit
 
 
-def bake_normal_map(
+def bake_maps(
     high: Mesh,
     low: Mesh,
     *,
     res: int = 2048,
     samples: int = 4,
     cage: float,
+    ao_rays: int = 0,
+    ao_distance: float | None = None,
+    light: BakeLight | None = None,
     scene: RayScene | None = None,
     progress: Progress | None = None,
+    seed: int = 0,
 ) -> BakeResult:
-    """Bake tangent- and object-space normal maps and a height map of ``high`` onto ``low``.
+    """Bake normal (tangent and object space), height, and optionally AO and light maps
+    of ``high`` onto ``low``'s atlas.
 
     Parameters
     ----------
@@ -148,6 +235,12 @@ def bake_normal_map(
         Stratified samples per texel (1, 4, 9, 16).
     cage : float
         Front and rear ray distance from the low surface (model units).
+    ao_rays : int
+        Cosine-weighted occlusion rays per texel (spread over its samples); 0 = no AO.
+    ao_distance : float, optional
+        Occlusion ray length (default ``BAKE.ao_distance_rel`` of the bbox diagonal).
+    light : BakeLight, optional
+        Bake a light map of this light's direct irradiance with shadow rays.
     scene : RayScene, optional
         A prebuilt acceleration structure over ``high`` (reused across bakes).
 
@@ -164,6 +257,16 @@ def bake_normal_map(
         raise MeshError("the low-poly mesh needs UVs, normals and tangents before baking")
     if not np.isfinite(cage) or cage <= 0:
         raise OptionError(f"cage distance must be positive, got {cage}")
+    if ao_rays < 0 or ao_rays > 1024:
+        raise OptionError(f"AO rays per texel must be between 0 and 1024, got {ao_rays}")
+    diag = high.bbox_diagonal()
+    extras = _Extras(
+        ao_rays=int(np.ceil(ao_rays / samples)) if ao_rays else 0,
+        ao_distance=float(ao_distance if ao_distance is not None else BAKE.ao_distance_rel * diag),
+        light=light,
+        eps=1e-5 * diag,
+        seed=seed,
+    )
     stats: dict = {"res": res, "samples": samples, "cage": float(cage)}
     t_start = time.perf_counter()
 
@@ -184,25 +287,22 @@ def bake_normal_map(
     progress.update(0.35, f"tracing {2 * uvs.face.size:,} rays")
     corner = _CornerData(low, high, high_n)
     n_samples = uvs.face.size
+    rays_before = scene.rays_cast
     spans = [(a, min(a + SAMPLE_CHUNK, n_samples)) for a in range(0, n_samples, SAMPLE_CHUNK)]
-    ts = np.empty((n_samples, 3), np.float32)
-    os_n = np.empty((n_samples, 3), np.float32)
-    dist = np.empty(n_samples, np.float32)
+    n_channels = 7 + bool(extras.ao_rays) + (light is not None)
+    channels = np.empty((n_samples, n_channels), np.float32)
     hit = np.empty(n_samples, bool)
     done = [0]
 
-    def work(span):
-        a, b = span
-        ts[a:b], os_n[a:b], dist[a:b], hit[a:b] = _shade_samples(corner, scene, uvs.face[a:b], uvs.bary[a:b], cage)
+    def work(item):
+        index, (a, b) = item
+        channels[a:b], hit[a:b] = _shade_samples(corner, scene, uvs.face[a:b], uvs.bary[a:b], cage, extras, index)
         done[0] += 1
         progress.update(0.35 + 0.45 * done[0] / len(spans), "tracing")
 
     with ThreadPoolExecutor(n_threads()) as pool:
-        list(pool.map(work, spans))
-    scene.rays_cast += 2 * n_samples
+        list(pool.map(work, enumerate(spans)))
     stats["trace_s"] = time.perf_counter() - t0
-    stats["rays"] = 2 * n_samples
-    stats["rays_per_s"] = stats["rays"] / max(stats["trace_s"], 1e-9)
 
     miss_fraction = 1.0 - hit.mean()
     if miss_fraction > BAKE.max_miss_fraction:
@@ -216,38 +316,40 @@ def bake_normal_map(
         # Second chance with a cage RETRY_CAGE times deeper (ear tips and other places
         # where the LOD's normal runs nearly parallel to the high surface).
         retry = np.flatnonzero(~hit)
-        r_ts, r_os, r_dist, r_hit = _shade_samples(
-            corner, scene, uvs.face[retry], uvs.bary[retry], cage * RETRY_CAGE
+        r_channels, r_hit = _shade_samples(
+            corner, scene, uvs.face[retry], uvs.bary[retry], cage * RETRY_CAGE, extras, len(spans)
         )
-        scene.rays_cast += 2 * retry.size
-        stats["rays"] += 2 * retry.size
         ok = retry[r_hit]
-        ts[ok], os_n[ok], dist[ok], hit[ok] = r_ts[r_hit], r_os[r_hit], r_dist[r_hit], True
+        channels[ok], hit[ok] = r_channels[r_hit], True
     if not hit.all():
-        # Last resort for samples whose rays all missed: the nearest high-res vertex.
+        # Last resort for samples whose rays all missed: the nearest high-res vertex
+        # (no AO or light there: fully open, fully lit).
         from scipy.spatial import cKDTree
 
-        p_miss, n_miss = corner.points_normals(uvs.face[~hit], uvs.bary[~hit])
+        lost = np.flatnonzero(~hit)
+        p_miss, n_miss = corner.points_normals(uvs.face[lost], uvs.bary[lost])
         _, nearest = cKDTree(high.V).query(p_miss, workers=-1)
         nh = high_n[nearest].astype(np.float32)
-        T, B, N = corner.frames(uvs.face[~hit], uvs.bary[~hit])
-        os_n[~hit] = nh
-        ts[~hit] = np.column_stack([np.sum(nh * T, 1), np.sum(nh * B, 1), np.sum(nh * N, 1)])
-        dist[~hit] = np.sum((high.V[nearest] - p_miss) * n_miss, axis=1)
+        T, B, N = corner.frames(uvs.face[lost], uvs.bary[lost])
+        channels[lost, 0:3] = np.column_stack([np.sum(nh * T, 1), np.sum(nh * B, 1), np.sum(nh * N, 1)])
+        channels[lost, 3:6] = nh
+        channels[lost, 6] = np.sum((high.V[nearest] - p_miss) * n_miss, axis=1)
+        channels[lost, 7:] = 1.0
+    stats["rays"] = int(scene.rays_cast - rays_before)
+    stats["rays_per_s"] = stats["rays"] / max(stats["trace_s"], 1e-9)
 
     t0 = time.perf_counter()
     progress.update(0.85, "filling gutters")
     coverage = uvs.coverage()
     covered = coverage > 0
-    # One gutter fill for all maps: channels 0-2 tangent space, 3-5 object space, 6 height.
-    stacked = _texel_mean(uvs, np.concatenate([ts, os_n, dist[:, None]], axis=1), res)
-    stacked = fill_gutter(stacked, covered, BAKE.dilate_texels)
-    normal_ts = _unit(stacked[..., 0:3], fallback=(0.0, 0.0, 1.0))
-    normal_os = _unit(stacked[..., 3:6], fallback=(0.0, 0.0, 1.0))
-    height = stacked[..., 6]
+    # One gutter fill for all maps at once.
+    stacked = fill_gutter(_texel_mean(uvs, channels, res), covered, BAKE.dilate_texels)
     miss = np.zeros(res * res, bool)
     miss[uvs.texel[~hit]] = True
     stats["fill_s"] = time.perf_counter() - t0
+    extra = iter(range(7, n_channels))
+    ao_map = np.clip(stacked[..., next(extra)], 0, 1) if extras.ao_rays else None
+    light_map = np.clip(stacked[..., next(extra)], 0, 1) if light is not None else None
 
     stats.update(
         samples_total=int(n_samples),
@@ -258,13 +360,20 @@ def bake_normal_map(
         time_s=time.perf_counter() - t_start,
     )
     return BakeResult(
-        normal_ts=normal_ts.astype(np.float32),
-        normal_os=normal_os.astype(np.float32),
-        height=height.astype(np.float32),
+        normal_ts=_unit(stacked[..., 0:3], fallback=(0.0, 0.0, 1.0)).astype(np.float32),
+        normal_os=_unit(stacked[..., 3:6], fallback=(0.0, 0.0, 1.0)).astype(np.float32),
+        height=stacked[..., 6].astype(np.float32),
         coverage=coverage.astype(np.float32),
         miss=miss.reshape(res, res),
+        ao=ao_map,
+        light=light_map,
         stats=stats,
     )
+
+
+def bake_normal_map(high: Mesh, low: Mesh, **options) -> BakeResult:
+    """:func:`bake_maps` with normal and height maps only."""
+    return bake_maps(high, low, **options)
 
 
 def _texel_mean(uvs: UVSamples, values: np.ndarray, res: int) -> np.ndarray:

@@ -61,6 +61,18 @@ class UVSamples:
         return (counts / self.samples).reshape(self.res, self.res)
 
 
+def _texel_space(UV: np.ndarray, FUV: np.ndarray, res: int):
+    """UV triangles in texel space (m, 3, 2), their texel bounding boxes lo/hi (m, 2)
+    and candidate counts (m,), and chunks of faces with ~CHUNK_PAIRS candidates each."""
+    tri = UV[FUV] * res
+    lo = np.clip(np.floor(tri.min(axis=1)).astype(np.int64), 0, res - 1)
+    hi = np.clip(np.floor(tri.max(axis=1)).astype(np.int64), 0, res - 1)
+    size = (hi - lo + 1).prod(axis=1)
+    chunk_of_face = np.cumsum(size) // CHUNK_PAIRS
+    chunks = np.split(np.arange(FUV.shape[0]), np.flatnonzero(np.diff(chunk_of_face)) + 1)
+    return tri, lo, hi, size, chunks
+
+
 def rasterize_uv(UV: np.ndarray, FUV: np.ndarray, res: int, samples: int = 1, seed: int = 0) -> UVSamples:
     """Find, for every sample of every texel, the face whose UV triangle contains it.
 
@@ -68,16 +80,14 @@ def rasterize_uv(UV: np.ndarray, FUV: np.ndarray, res: int, samples: int = 1, se
     face; samples covered by overlapping faces go to one of them.
     """
     offsets = sample_offsets(samples, seed)
-    tri = UV[FUV] * res  # (m, 3, 2) texel space
-    lo = np.clip(np.floor(tri.min(axis=1)).astype(np.int64), 0, res - 1)
-    hi = np.clip(np.floor(tri.max(axis=1)).astype(np.int64), 0, res - 1)
-    size = (hi - lo + 1).prod(axis=1)
+    tri, lo, hi, size, chunks = _texel_space(UV, FUV, res)
     owner = np.full(res * res * samples, -1, dtype=np.int32)
     bary_out = np.zeros((res * res * samples, 2), dtype=np.float32)
-    # Chunks of consecutive faces with about CHUNK_PAIRS candidate texels each.
-    chunk_of_face = np.cumsum(size) // CHUNK_PAIRS
-    for faces in np.split(np.arange(FUV.shape[0]), np.flatnonzero(np.diff(chunk_of_face)) + 1):
-        _rasterize_chunk(tri, lo, hi, size, faces, offsets, res, owner, bary_out)
+    for faces in chunks:
+        for idx, face, b1, b2 in _inside_samples(tri, lo, hi, size, faces, offsets, res, -1e-6):
+            owner[idx] = face
+            bary_out[idx, 0] = b1
+            bary_out[idx, 1] = b2
     covered = np.nonzero(owner >= 0)[0]
     bary = np.empty((covered.size, 3), np.float32)
     bary[:, 1:] = bary_out[covered]
@@ -85,6 +95,27 @@ def rasterize_uv(UV: np.ndarray, FUV: np.ndarray, res: int, samples: int = 1, se
     return UVSamples(
         texel=covered // samples, face=owner[covered].astype(np.int64), bary=bary, res=res, samples=samples
     )
+
+
+def overlapping_faces(UV: np.ndarray, FUV: np.ndarray, res: int = 512) -> np.ndarray:
+    """Faces whose UV triangle shares a texel centre with another face's, (k,) int sorted.
+
+    Shared edges do not count: a texel centre must lie strictly inside both triangles.
+    """
+    tri, lo, hi, size, chunks = _texel_space(UV, FUV, res)
+    count = np.zeros(res * res, np.int32)
+    pairs_idx, pairs_face = [], []
+    offsets = sample_offsets(1)
+    for faces in chunks:
+        for idx, face, _, _ in _inside_samples(tri, lo, hi, size, faces, offsets, res, 1e-4):
+            np.add.at(count, idx, 1)
+            pairs_idx.append(idx)
+            pairs_face.append(face)
+    if not pairs_idx:
+        return np.zeros(0, np.int64)
+    idx = np.concatenate(pairs_idx)
+    face = np.concatenate(pairs_face)
+    return np.unique(face[count[idx] > 1]).astype(np.int64)
 
 
 def _barycentric_planes(tri: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -98,7 +129,9 @@ def _barycentric_planes(tri: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return p1, p2
 
 
-def _rasterize_chunk(tri, lo, hi, size, faces, offsets, res, owner, bary_out) -> None:
+def _inside_samples(tri, lo, hi, size, faces, offsets, res, eps):
+    """Yield, per sample offset, the (sample index, face, b1, b2) of samples inside the
+    given faces' UV triangles (``eps`` > 0 shrinks the triangles, < 0 grows them)."""
     counts = size[faces]
     face = np.repeat(faces, counts)
     local = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
@@ -112,14 +145,10 @@ def _rasterize_chunk(tri, lo, hi, size, faces, offsets, res, owner, bary_out) ->
     base1 = p1[:, 0] * xf + p1[:, 1] * yf + p1[:, 2]
     base2 = p2[:, 0] * xf + p2[:, 1] * yf + p2[:, 2]
     texel = y * res + x
-    # Tolerance so samples exactly on shared edges are not lost between two faces.
-    eps = np.float32(-1e-6)
+    eps = np.float32(eps)
     n_off = len(offsets)
     for s, (ox, oy) in enumerate(offsets.astype(np.float32)):
         b1 = base1 + p1[:, 0] * ox + p1[:, 1] * oy
         b2 = base2 + p2[:, 0] * ox + p2[:, 1] * oy
         inside = (b1 >= eps) & (b2 >= eps) & (b1 + b2 <= 1 - eps)
-        idx = texel[inside] * n_off + s
-        owner[idx] = face[inside]
-        bary_out[idx, 0] = b1[inside]
-        bary_out[idx, 1] = b2[inside]
+        yield texel[inside] * n_off + s, face[inside], b1[inside], b2[inside]

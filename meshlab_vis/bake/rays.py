@@ -9,6 +9,7 @@ split into chunks traced on a thread pool (all cores). Keep rays in a coherent o
 from __future__ import annotations
 
 import os
+import threading
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
@@ -72,6 +73,7 @@ class RayScene:
         # of "build" and "trace" are separate and honest.
         self._scene.run(np.zeros((1, 3), np.float32), np.ones((1, 3), np.float32))
         self.rays_cast = 0
+        self._count_lock = threading.Lock()
 
     def _chunks(self, k: int):
         return [(s, min(s + CHUNK, k)) for s in range(0, k, CHUNK)]
@@ -98,8 +100,9 @@ class RayScene:
 
     def intersect_serial(self, origins: np.ndarray, directions: np.ndarray, tfar=None) -> Hits:
         """:meth:`intersect` on the calling thread only (for callers that already run a
-        thread pool); does not count rays."""
+        thread pool); counts its rays."""
         o, d, dist = _prepare(origins, directions, tfar)
+        self._count(o.shape[0])
         return Hits(*self._trace(o, d, dist))
 
     def _trace(self, o, d, dist):
@@ -120,9 +123,19 @@ class RayScene:
         self._run(work, k)
         return out
 
+    def occluded_serial(self, origins: np.ndarray, directions: np.ndarray, tfar=None) -> np.ndarray:
+        """:meth:`occluded` on the calling thread only; counts its rays."""
+        o, d, dist = _prepare(origins, directions, tfar)
+        self._count(o.shape[0])
+        return self._scene.run(o, d, dists=dist.copy(), query="OCCLUDED") >= 0
+
+    def _count(self, k: int) -> None:
+        with self._count_lock:  # worker threads count concurrently
+            self.rays_cast += k
+
     def _run(self, work, k: int) -> None:
         spans = self._chunks(k)
-        self.rays_cast += k
+        self._count(k)
         if len(spans) <= 1 or n_threads() == 1:
             for span in spans:
                 work(span)
