@@ -184,3 +184,18 @@ def test_overlapping_uv_faces_are_named():
     UV = np.concatenate([plane.UV, plane.UV[plane.FUV[5]]])
     FUV[0] = [len(plane.UV), len(plane.UV) + 1, len(plane.UV) + 2]
     assert overlapping_faces(UV, FUV, 64).tolist() == [0, 5]
+
+
+def test_dilation_grows_rings_with_neighbour_means():
+    from meshlab_vis.bake.images import dilate
+
+    values = np.zeros((7, 7, 1))
+    filled = np.zeros((7, 7), bool)
+    values[3, 1], filled[3, 1] = 2.0, True
+    values[3, 3], filled[3, 3] = 4.0, True
+    out, grown = dilate(values, filled, 1)
+    assert grown.sum() == 2 + 15  # two 3x3 blocks sharing a column of 3
+    assert out[3, 2, 0] == pytest.approx(3.0)  # between both: their mean
+    assert out[2, 0, 0] == pytest.approx(2.0) and out[4, 4, 0] == pytest.approx(4.0)
+    out2, grown2 = dilate(values, filled, 2)
+    assert grown2[3, 5] and not grown2[3, 6]

@@ -17,28 +17,41 @@ def dilate(values: np.ndarray, filled: np.ndarray, texels: int) -> tuple[np.ndar
     """Grow filled regions by ``texels`` rings, each empty texel taking the mean of its
     filled 8-neighbours.
 
-    values : (h, w, c) float, filled : (h, w) bool. Returns new (values, filled).
+    values : (h, w, c) float, filled : (h, w) bool. Returns new (values, filled). Only
+    the ring texels are computed (gathered by flat index), so the cost follows the
+    charts' perimeter, not the image area.
     """
-    values = values.copy()
-    filled = filled.copy()
+    h, w, c = values.shape
+    # Pad by one texel so every ring texel has 8 neighbours in the flat arrays.
+    vals = np.zeros((h + 2, w + 2, c), values.dtype)
+    vals[1:-1, 1:-1] = values
+    full = np.zeros((h + 2, w + 2), bool)
+    full[1:-1, 1:-1] = filled
+    flat_v = vals.reshape(-1, c)
+    flat_f = full.reshape(-1)
+    stride = w + 2
+    offsets = np.array([-stride - 1, -stride, -stride + 1, -1, 1, stride - 1, stride, stride + 1])
+    inner = np.zeros_like(full)
+    inner[1:-1, 1:-1] = True
     for _ in range(texels):
-        pad_v = np.pad(values * filled[..., None], ((1, 1), (1, 1), (0, 0)))
-        pad_w = np.pad(filled.astype(np.float64), 1)
-        acc = np.zeros_like(values)
-        cnt = np.zeros(filled.shape)
-        for dy in (-1, 0, 1):
-            for dx in (-1, 0, 1):
-                if dy == 0 and dx == 0:
-                    continue
-                sl = (slice(1 + dy, pad_w.shape[0] - 1 + dy), slice(1 + dx, pad_w.shape[1] - 1 + dx))
-                acc += pad_v[sl]
-                cnt += pad_w[sl]
-        grow = ~filled & (cnt > 0)
-        if not grow.any():
+        near = np.zeros_like(full)
+        near[1:, :] |= full[:-1, :]
+        near[:-1, :] |= full[1:, :]
+        near[:, 1:] |= full[:, :-1]
+        near[:, :-1] |= full[:, 1:]
+        near[1:, 1:] |= full[:-1, :-1]
+        near[1:, :-1] |= full[:-1, 1:]
+        near[:-1, 1:] |= full[1:, :-1]
+        near[:-1, :-1] |= full[1:, 1:]
+        ring = np.flatnonzero(near & ~full & inner)
+        if ring.size == 0:
             break
-        values[grow] = acc[grow] / cnt[grow][:, None]
-        filled = filled | grow
-    return values, filled
+        nb = ring[:, None] + offsets
+        weight = flat_f[nb].astype(values.dtype)
+        acc = np.einsum("kn,knc->kc", weight, flat_v[nb])
+        flat_v[ring] = acc / weight.sum(axis=1, keepdims=True)
+        flat_f[ring] = True
+    return vals[1:-1, 1:-1].copy(), full[1:-1, 1:-1].copy()
 
 
 def _downsample(values: np.ndarray, weight: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -6,8 +6,8 @@ are computed; two rays leave p, outward along N up to the cage's front distance 
 inward up to its rear distance, and the hit nearest to p wins. The high mesh's
 interpolated shading normal at the hit is expressed in (T, B, N): the exact inverse of
 the shader's decode ``n = x T + y B + z N``. Samples whose rays both miss are traced
-again with a ``RETRY_CAGE`` times deeper cage; any still missing take the normal of the
-nearest high-res vertex and are counted as misses. Samples are averaged per texel,
+again with a ``RETRY_CAGE`` times deeper cage, then with unbounded rays; any still
+missing take the normal of the nearest high-res vertex and are counted as misses. Samples are averaged per texel,
 then the gutter is filled (dilation + pull-push) so no background bleeds into charts at
 any mip level.
 """
@@ -313,14 +313,18 @@ def bake_maps(
         )
     stats["retraced_samples"] = int((~hit).sum())
     if not hit.all():
-        # Second chance with a cage RETRY_CAGE times deeper (ear tips and other places
-        # where the LOD's normal runs nearly parallel to the high surface).
-        retry = np.flatnonzero(~hit)
-        r_channels, r_hit = _shade_samples(
-            corner, scene, uvs.face[retry], uvs.bary[retry], cage * RETRY_CAGE, extras, len(spans)
-        )
-        ok = retry[r_hit]
-        channels[ok], hit[ok] = r_channels[r_hit], True
+        # Second chance with a cage RETRY_CAGE times deeper, then with unbounded rays
+        # (ear tips and other places where the LOD's normal runs nearly parallel to the
+        # high surface, or where the LOD cuts far inside it).
+        for attempt, reach in enumerate((cage * RETRY_CAGE, 1e30)):
+            retry = np.flatnonzero(~hit)
+            if retry.size == 0:
+                break
+            r_channels, r_hit = _shade_samples(
+                corner, scene, uvs.face[retry], uvs.bary[retry], reach, extras, len(spans) + attempt
+            )
+            ok = retry[r_hit]
+            channels[ok], hit[ok] = r_channels[r_hit], True
     if not hit.all():
         # Last resort for samples whose rays all missed: the nearest high-res vertex
         # (no AO or light there: fully open, fully lit).
