@@ -194,7 +194,7 @@ def test_dilation_grows_rings_with_neighbour_means():
     values[3, 1], filled[3, 1] = 2.0, True
     values[3, 3], filled[3, 3] = 4.0, True
     out, grown = dilate(values, filled, 1)
-    assert grown.sum() == 2 + 15  # two 3x3 blocks sharing a column of 3
+    assert grown.sum() == 15  # two 3x3 blocks sharing a column: 3 rows x 5 columns
     assert out[3, 2, 0] == pytest.approx(3.0)  # between both: their mean
     assert out[2, 0, 0] == pytest.approx(2.0) and out[4, 4, 0] == pytest.approx(4.0)
     out2, grown2 = dilate(values, filled, 2)
