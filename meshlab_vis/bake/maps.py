@@ -6,8 +6,9 @@ are computed; two rays leave p, outward along N up to the cage's front distance 
 inward up to its rear distance, and the hit nearest to p wins. The high mesh's
 interpolated shading normal at the hit is expressed in (T, B, N): the exact inverse of
 the shader's decode ``n = x T + y B + z N``. Samples whose rays both miss are traced
-again with a ``RETRY_CAGE`` times deeper cage, then with unbounded rays; any still
-missing take the normal of the nearest high-res vertex and are counted as misses. Samples are averaged per texel,
+again with a ``RETRY_CAGE`` times deeper cage, then with unbounded rays, then with a ray
+toward the nearest high-res vertex (closest-point fallback, counted in the stats); any
+still missing take that vertex's normal and are counted as misses. Samples are averaged per texel,
 then the gutter is filled (dilation + pull-push) so no background bleeds into charts at
 any mip level.
 """
@@ -169,8 +170,13 @@ class _Extras:
     seed: int = 0
 
 
-def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage, extras: _Extras, chunk_id: int = 0):
+def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage, extras: _Extras, chunk_id: int = 0,
+                   toward: np.ndarray | None = None):
     """Trace and shade one chunk of samples (runs on a worker thread).
+
+    By default two rays leave each sample along +N and -N up to ``cage`` and the nearer
+    hit wins; with ``toward`` (k, 3) one ray goes from each sample to that point (the
+    nearest high-res vertex: the closest-point fallback, traced to get an exact hit).
 
     Returns per-sample channels (k, c) float32 — tangent-space normal (3), object-space
     normal (3), signed distance along N (1), then AO (1) and light (1) if asked — and
@@ -178,15 +184,25 @@ def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage, extra
     """
     p = corner.interpolate(corner.P, face, bary)
     T, B, N = corner.frames(face, bary)
-    out_hits = scene.intersect_serial(p, N, cage)
-    in_hits = scene.intersect_serial(p, -N, cage)
-    use_out = out_hits.t <= in_hits.t
-    hface = np.where(use_out, out_hits.face, in_hits.face)
-    u = np.where(use_out, out_hits.u, in_hits.u)
-    v = np.where(use_out, out_hits.v, in_hits.v)
-    dist = np.where(use_out, out_hits.t, -in_hits.t)
-    hit = hface >= 0
-    dist = np.where(hit, dist, 0.0).astype(np.float32)
+    if toward is None:
+        out_hits = scene.intersect_serial(p, N, cage)
+        in_hits = scene.intersect_serial(p, -N, cage)
+        use_out = out_hits.t <= in_hits.t
+        hface = np.where(use_out, out_hits.face, in_hits.face)
+        u = np.where(use_out, out_hits.u, in_hits.u)
+        v = np.where(use_out, out_hits.v, in_hits.v)
+        dist = np.where(use_out, out_hits.t, -in_hits.t)
+        hit = hface >= 0
+        dist = np.where(hit, dist, 0.0).astype(np.float32)
+        q = p + dist[:, None] * N
+    else:
+        d = (toward - p).astype(np.float32)
+        length = np.maximum(np.linalg.norm(d, axis=1), 1e-30)
+        d /= length[:, None]
+        hits = scene.intersect_serial(p, d, 2.0 * length)
+        hface, u, v, hit = hits.face, hits.u, hits.v, hits.hit
+        q = p + np.where(hit, hits.t, 0.0)[:, None].astype(np.float32) * d
+        dist = np.einsum("ki,ki->k", q - p, N).astype(np.float32)
     hb = np.column_stack([1.0 - u - v, u, v]).astype(np.float32)
     fh = corner.high_F[np.maximum(hface, 0)]
     hn = corner.high_N
@@ -198,7 +214,6 @@ def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage, extra
     ]
     if extras.ao_rays or extras.light is not None:
         rng = np.random.default_rng([extras.seed, chunk_id])
-        q = p + dist[:, None] * N  # the hit point on the high surface
         if extras.ao_rays:
             columns.append(_ambient_occlusion(scene, q, nh, extras.ao_rays, extras.ao_distance, extras.eps, rng))
         if extras.light is not None:
@@ -312,6 +327,7 @@ def bake_maps(
             "of HIGH in the same coordinates, or enlarge the cage"
         )
     stats["retraced_samples"] = int((~hit).sum())
+    stats["closest_point_samples"] = 0
     if not hit.all():
         # Second chance with a cage RETRY_CAGE times deeper, then with unbounded rays
         # (ear tips and other places where the LOD's normal runs nearly parallel to the
@@ -326,8 +342,20 @@ def bake_maps(
             ok = retry[r_hit]
             channels[ok], hit[ok] = r_channels[r_hit], True
     if not hit.all():
-        # Last resort for samples whose rays all missed: the nearest high-res vertex
-        # (no AO or light there: fully open, fully lit).
+        # Closest-point fallback: a ray toward the nearest high-res vertex, which hits
+        # the surface there (exact position and interpolated normal).
+        from scipy.spatial import cKDTree
+
+        lost = np.flatnonzero(~hit)
+        p_miss, _ = corner.points_normals(uvs.face[lost], uvs.bary[lost])
+        _, nearest = cKDTree(high.V).query(p_miss, workers=-1)
+        r_channels, r_hit = _shade_samples(corner, scene, uvs.face[lost], uvs.bary[lost], 0.0, extras,
+                                           len(spans) + 2, toward=high.V[nearest])
+        stats["closest_point_samples"] = int(r_hit.sum())
+        channels[lost[r_hit]], hit[lost[r_hit]] = r_channels[r_hit], True
+    if not hit.all():
+        # Nothing found even then (degenerate geometry): the nearest vertex's normal,
+        # counted as a miss; no AO or light there (fully open, fully lit).
         from scipy.spatial import cKDTree
 
         lost = np.flatnonzero(~hit)
