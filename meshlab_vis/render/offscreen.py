@@ -78,7 +78,6 @@ def render_view(actors, camera: Camera, light: KeyLight, *, size: int = 1024, sh
         for vtk_light in make_lights(light):
             pl.renderer.AddLight(vtk_light)
         camera.apply(pl.camera)
-        pl.renderer.ResetCameraClippingRange()
         if shadows:
             pl.enable_shadows()
         window = pl.ren_win

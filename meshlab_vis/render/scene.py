@@ -1,6 +1,7 @@
 """Scene description (camera, key light) and VTK actors built from meshes.
 
-A :class:`Camera` and a :class:`KeyLight` are plain data shared by every view of a
+A :class:`Camera` (the one of ``shadow_scene``, shared with the shadow techniques and the
+ray-traced references) and a :class:`KeyLight` are plain data shared by every view of a
 comparison, so the views differ only in the mesh and material.
 """
 
@@ -12,22 +13,9 @@ import numpy as np
 
 from meshlab_vis.mesh import Mesh
 from meshlab_vis.render import _vtk
+from meshlab_vis.render.shadow_scene import Camera  # one camera type for every renderer
 
-
-@dataclass(frozen=True)
-class Camera:
-    """A perspective camera (model units; view_angle in degrees, vertical)."""
-
-    position: tuple[float, float, float]
-    focal_point: tuple[float, float, float]
-    view_up: tuple[float, float, float] = (0.0, 1.0, 0.0)
-    view_angle: float = 30.0
-
-    def apply(self, vtk_camera) -> None:
-        vtk_camera.SetPosition(*self.position)
-        vtk_camera.SetFocalPoint(*self.focal_point)
-        vtk_camera.SetViewUp(*self.view_up)
-        vtk_camera.SetViewAngle(self.view_angle)
+__all__ = ["Camera", "KeyLight", "framing", "polydata", "make_actor", "make_lights"]
 
 
 @dataclass(frozen=True)
@@ -61,7 +49,9 @@ def framing(V: np.ndarray, *, azimuth: float = 30.0, elevation: float = 15.0, vi
     cam = Camera(
         position=tuple(center + distance * _direction(azimuth, elevation)),
         focal_point=tuple(center),
+        view_up=(0.0, 1.0, 0.0),
         view_angle=view_angle,
+        clipping_range=(max(distance - 1.5 * radius, 1e-3 * distance), distance + 1.5 * radius),
     )
     light_distance = 4.0 * radius
     cone = float(np.degrees(np.arcsin(min(1.0, radius / light_distance)))) * 1.25

@@ -157,6 +157,14 @@ class Camera:
     view_angle: float = 30.0
     clipping_range: tuple = (0.1, 20.0)
 
+    def apply(self, vtk_camera) -> None:
+        """Set a ``vtkCamera`` to this camera (clipping range included)."""
+        vtk_camera.SetPosition(*map(float, self.position))
+        vtk_camera.SetFocalPoint(*map(float, self.focal_point))
+        vtk_camera.SetViewUp(*map(float, self.view_up))
+        vtk_camera.SetViewAngle(self.view_angle)
+        vtk_camera.SetClippingRange(*self.clipping_range)
+
     def basis(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Right, up and forward unit vectors, each (3,)."""
         forward = _unit(np.subtract(self.focal_point, self.position))

@@ -86,11 +86,7 @@ def vtk_light(light: Light, *, position=None, intensity: float = 1.0) -> "_vtk.v
 
 
 def set_vtk_camera(cam: "_vtk.vtkCamera", camera: Camera) -> None:
-    cam.SetPosition(*map(float, camera.position))
-    cam.SetFocalPoint(*map(float, camera.focal_point))
-    cam.SetViewUp(*map(float, camera.view_up))
-    cam.SetViewAngle(camera.view_angle)
-    cam.SetClippingRange(*camera.clipping_range)
+    camera.apply(cam)
 
 
 def set_uniforms(actor, **values) -> None:
