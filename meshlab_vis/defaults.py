@@ -80,6 +80,8 @@ class AtlasDefaults:
     pack_precision: float = 0.005
     #: A UV triangle with signed area below this fraction of the mean is a fold.
     fold_area_rel: float = 1e-12
+    #: Regions MeshLab's Voronoi atlas starts from (method "pymeshlab-voronoi").
+    voronoi_regions: int = 10
 
 
 ATLAS = AtlasDefaults()

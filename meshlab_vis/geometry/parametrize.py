@@ -32,6 +32,8 @@ UNFOLD_METHODS = (
     "harmonic-uniform",
     "harmonic-square",
     "slim",
+    "pymeshlab-lscm",
+    "pymeshlab-harmonic",
 )
 
 
@@ -153,12 +155,10 @@ def harmonic(V: np.ndarray, F: np.ndarray, *, weights: str = "cotangent",
     if weights == "cotangent":
         import igl
 
-        L = igl.cotmatrix(V, F)
-    elif weights == "uniform":
-        L = uniform_laplacian(F, V.shape[0])
-    else:
-        raise OptionError(f"harmonic weights must be 'cotangent' or 'uniform', got {weights!r}")
-    return _solve_dirichlet(L, loop, bc)
+        return np.asarray(igl.harmonic(V, F, loop, np.ascontiguousarray(bc), 1), dtype=np.float64)
+    if weights == "uniform":
+        return _solve_dirichlet(uniform_laplacian(F, V.shape[0]), loop, bc)
+    raise OptionError(f"harmonic weights must be 'cotangent' or 'uniform', got {weights!r}")
 
 
 def farthest_boundary_pair(V: np.ndarray, loop: np.ndarray) -> tuple[int, int]:
@@ -299,6 +299,35 @@ def slim(V: np.ndarray, F: np.ndarray, uv0: np.ndarray, *, iterations: int | Non
     return np.ascontiguousarray(uv, dtype=np.float64)
 
 
+def pymeshlab_unfold(V: np.ndarray, F: np.ndarray, method: str = "lscm") -> np.ndarray:
+    """MeshLab's own disk parametrization, (n, 2) float, counter-clockwise.
+
+    Parameters
+    ----------
+    method : {"lscm", "harmonic"}
+        MeshLab's least-squares conformal map, or its harmonic map (cotangent weights,
+        boundary on a circle).
+    """
+    import pymeshlab
+
+    filters = {
+        "lscm": "compute_texcoord_parametrization_least_squares_conformal_maps",
+        "harmonic": "compute_texcoord_parametrization_harmonic",
+    }
+    if method not in filters:
+        raise OptionError(f"pymeshlab unfolding must be one of {sorted(filters)}, got {method!r}")
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(V, F.astype(np.int32)))
+    try:
+        getattr(ms, filters[method])()
+    except pymeshlab.PyMeshLabException as exc:
+        raise MeshError(f"MeshLab's {method} failed on a {F.shape[0]}-face patch: {exc}") from None
+    m = ms.current_mesh()
+    if m.vertex_number() != V.shape[0]:
+        raise MeshError("MeshLab changed the patch's vertices; use the libigl methods")
+    return _orient_and_scale(V, F, np.asarray(m.vertex_tex_coord_matrix(), dtype=np.float64))
+
+
 def unfold(V: np.ndarray, F: np.ndarray, method: str = "lscm") -> np.ndarray:
     """Unfold one disk with a named method (see ``UNFOLD_METHODS``), (n, 2) float.
 
@@ -315,6 +344,8 @@ def unfold(V: np.ndarray, F: np.ndarray, method: str = "lscm") -> np.ndarray:
         return harmonic(V, F, weights="uniform")
     if method == "harmonic-square":
         return harmonic(V, F, boundary="square")
+    if method.startswith("pymeshlab-"):
+        return pymeshlab_unfold(V, F, method[len("pymeshlab-"):])
     if method == "slim":
         start = lscm(V, F)
         if (_signed_areas(start, F) <= 0).any():

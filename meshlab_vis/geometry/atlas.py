@@ -1,0 +1,293 @@
+"""Texture atlases for any triangle mesh: charts, unfolding, packing.
+
+:func:`build_atlas` segments the mesh into compact disk-like charts (seams on creases,
+see :mod:`meshlab_vis.geometry.charts`), unfolds every chart
+(:mod:`meshlab_vis.geometry.parametrize`), bisects any chart that is not a disk, folds,
+overlaps itself or (method ``"auto"``) stretches more than ``ATLAS.max_chart_stretch``,
+and packs the charts at one texel density with a gutter in texels
+(:mod:`meshlab_vis.geometry.packing`). The result is valid by construction: every face in
+a chart, every UV triangle counter-clockwise, no two charts closer than the gutter.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from meshlab_vis.defaults import ATLAS, DEGENERATE_AREA_REL, MAX_TEXTURE_RES, MIN_TEXTURE_RES
+from meshlab_vis.errors import MeshError, OptionError
+from meshlab_vis.geometry import charts as charting
+from meshlab_vis.geometry.packing import pack
+from meshlab_vis.geometry.parametrize import UNFOLD_METHODS, boundary_loop, unfold
+from meshlab_vis.geometry.uv_metrics import l2_stretch, loop_self_intersects, signed_uv_areas
+from meshlab_vis.mesh import Mesh, face_areas
+from meshlab_vis.progress import Progress, silent
+
+#: Methods of :func:`build_atlas`: ``"auto"`` picks per chart (LSCM, refined by SLIM where
+#: LSCM stretches too much) and splits charts until each is nearly isometric;
+#: ``"pymeshlab-voronoi"`` takes MeshLab's Voronoi atlas charts and UVs; the others apply
+#: one disk unfolding to every chart.
+ATLAS_METHODS = ("auto", "pymeshlab-voronoi") + UNFOLD_METHODS
+
+
+@dataclass(frozen=True, eq=False)
+class Atlas:
+    """A mesh with a packed per-corner UV atlas.
+
+    Attributes
+    ----------
+    mesh : Mesh
+        The input mesh (same positions, faces and face order) with ``UV (k, 2)`` in
+        [0, 1] and ``FUV (m, 3)``.
+    chart : (m,) int64
+        Chart id of every face, 0..n_charts-1.
+    n_charts : int
+    resolution : int
+        Texture resolution (texels per side) the layout was packed for.
+    gutter : int
+        Least number of empty texels between two charts at ``resolution``.
+    method : str
+        The method asked for.
+    density : float
+        Texels per model unit (the same on every chart).
+    chart_method : tuple of str
+        The unfolding each chart got.
+    """
+
+    mesh: Mesh
+    chart: np.ndarray
+    n_charts: int
+    resolution: int
+    gutter: int
+    method: str
+    density: float
+    chart_method: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class _Chart:
+    patch: charting.Patch
+    uv: np.ndarray  # (k, 2) model units, area equal to the 3D area
+    loop: np.ndarray  # (b,) local boundary loop
+    method: str
+
+
+def _check_options(method: str, resolution: int, gutter: int) -> None:
+    if method not in ATLAS_METHODS:
+        raise OptionError(f"unknown atlas method {method!r}; use one of {', '.join(ATLAS_METHODS)}")
+    if not MIN_TEXTURE_RES <= resolution <= MAX_TEXTURE_RES:
+        raise OptionError(
+            f"resolution {resolution} is outside {MIN_TEXTURE_RES}..{MAX_TEXTURE_RES} texels"
+        )
+    if not 0 <= gutter <= resolution // 8:
+        raise OptionError(f"gutter {gutter} must be between 0 and {resolution // 8} texels at {resolution}")
+
+
+def degenerate_faces(mesh: Mesh) -> np.ndarray:
+    """Faces with (near) zero area or a repeated vertex, (d,) int64."""
+    F = mesh.F
+    repeated = (F[:, 0] == F[:, 1]) | (F[:, 1] == F[:, 2]) | (F[:, 2] == F[:, 0])
+    tiny = face_areas(mesh.V, F) <= DEGENERATE_AREA_REL * max(mesh.bbox_diagonal(), 1e-300) ** 2
+    return np.flatnonzero(repeated | tiny)
+
+
+def _single_triangle(V: np.ndarray) -> np.ndarray:
+    """Isometric layout of one triangle, (3, 2), counter-clockwise."""
+    a = np.linalg.norm(V[1] - V[0])
+    e1, e2 = V[1] - V[0], V[2] - V[0]
+    x = e1 @ e2 / a
+    y = np.linalg.norm(np.cross(e1, e2)) / a
+    return np.array([[0.0, 0.0], [a, 0.0], [x, y]])
+
+
+def _valid(patch: charting.Patch, uv: np.ndarray, loop: np.ndarray) -> bool:
+    """Finite, every triangle counter-clockwise, the outline a simple polygon."""
+    if not np.isfinite(uv).all():
+        return False
+    a2 = signed_uv_areas(uv, patch.F)
+    if (a2 <= ATLAS.fold_area_rel * np.abs(a2).mean()).any():
+        return False
+    return not loop_self_intersects(uv, loop)
+
+
+def _to_scale(patch: charting.Patch, uv: np.ndarray) -> np.ndarray:
+    """Scale a layout so its area equals the chart's 3D area (uniform texel density)."""
+    a2 = signed_uv_areas(uv, patch.F).sum()
+    a3 = face_areas(patch.V, patch.F).sum()
+    return uv * np.sqrt(a3 / a2) if a2 > 0 and a3 > 0 else uv
+
+
+def _preset_chart(patch: charting.Patch, corner_uv: np.ndarray) -> _Chart | None:
+    """A chart from given per-corner UVs ((mc, 3, 2), the patch's face order), if they are
+    one consistent, valid layout of the patch."""
+    uv = np.zeros((patch.V.shape[0], 2))
+    uv[patch.F.ravel()] = corner_uv.reshape(-1, 2)
+    if not np.allclose(uv[patch.F], corner_uv, rtol=0.0, atol=1e-9):
+        return None  # the patch glues corners that the layout keeps apart
+    loop = patch.F[0].copy() if patch.F.shape[0] == 1 else boundary_loop(patch.F)
+    if not _valid(patch, uv, loop):
+        return None
+    return _Chart(patch, _to_scale(patch, uv), loop, "pymeshlab-voronoi")
+
+
+def _unfold_chart(patch: charting.Patch, method: str) -> _Chart | None:
+    """Unfold one disk patch; None when no candidate is valid (or, for "auto", when all
+    stretch too much)."""
+    if patch.F.shape[0] == 1:
+        uv = np.zeros((patch.V.shape[0], 2))
+        uv[patch.F[0]] = _single_triangle(patch.V[patch.F[0]])
+        return _Chart(patch, uv, patch.F[0].copy(), "isometric")
+    loop = boundary_loop(patch.F)
+    candidates = ["lscm", "slim"] if method in ("auto", "pymeshlab-voronoi") else [method]
+    for name in candidates:
+        try:
+            uv = unfold(patch.V, patch.F, name)
+        except (MeshError, RuntimeError, ValueError, np.linalg.LinAlgError, FloatingPointError):
+            continue  # a singular solve: try the next method or split the chart
+        if not _valid(patch, uv, loop):
+            continue
+        uv = _to_scale(patch, uv)
+        if method == "auto" and l2_stretch(patch.V, patch.F, uv, patch.F) > ATLAS.max_chart_stretch:
+            continue
+        return _Chart(patch, uv, loop, name)
+    return None
+
+
+def _initial_charts(mesh: Mesh, usable: np.ndarray) -> int:
+    """Number of seeds before splitting: proportional to the total normal variation."""
+    from meshlab_vis.geometry.normals import face_normals
+
+    n = face_normals(mesh.V, mesh.F)[usable]
+    w = face_areas(mesh.V, mesh.F)[usable]
+    # Spread of the normals on the sphere, in units of a cone that one chart can unfold
+    # with little stretch: a sphere gives ~ charts_per_curvature * 4 pi / (pi / 2).
+    mean = (w[:, None] * n).sum(axis=0) / max(w.sum(), 1e-300)
+    spread = 1.0 - float(np.linalg.norm(mean))
+    return max(1, int(round(ATLAS.charts_per_curvature * 8.0 * spread)))
+
+
+def build_atlas(mesh: Mesh, *, method: str = "auto", resolution: int = ATLAS.resolution,
+                gutter: int = ATLAS.gutter, progress: Progress | None = None) -> Atlas:
+    """Cut a mesh into charts, unfold them and pack them into the unit square.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        Any triangle mesh: closed or open, any genus, several components, non-manifold
+        edges and vertices (cut into separate charts), zero-area faces (collapsed onto a
+        corner of a neighbouring chart).
+    method : str
+        ``"auto"`` (LSCM, else SLIM, splitting charts until their L2 stretch is at most
+        ``ATLAS.max_chart_stretch``) or one unfolding of ``UNFOLD_METHODS`` for every
+        chart (charts are then split only when they fold or overlap).
+    resolution : int
+        Texture resolution the layout is packed for (texels per side).
+    gutter : int
+        Least number of empty texels between any two charts (and twice the margin to the
+        atlas border) at ``resolution``.
+    progress : Progress, optional
+
+    Returns
+    -------
+    Atlas
+
+    Raises
+    ------
+    OptionError
+        Unknown method, resolution or gutter out of range.
+    MeshError
+        Zero-area faces that touch no other face (they cannot be placed in any chart).
+    """
+    _check_options(method, resolution, gutter)
+    progress = progress or silent()
+    V, F = mesh.V, mesh.F
+    m = F.shape[0]
+    bad = degenerate_faces(mesh)
+    usable = np.ones(m, bool)
+    usable[bad] = False
+    if not usable.any():
+        raise MeshError(
+            f"all {m} faces have zero area (first: {bad[:10].tolist()}); nothing can be "
+            "parametrized"
+        )
+    graph = charting.face_graph(V, F, usable, crease_weight=ATLAS.crease_weight)
+    progress.update(0.05, "segmenting")
+    corner_uv = None
+    if method == "pymeshlab-voronoi":
+        from meshlab_vis.geometry.voronoi_atlas import voronoi_charts
+
+        seed_chart, corner_uv = voronoi_charts(V, F, graph, ATLAS.voronoi_regions)
+        seed_chart[~usable] = -1
+    else:
+        seed_chart = charting.segment(graph, usable, _initial_charts(mesh, usable),
+                                      iterations=ATLAS.lloyd_iterations)
+    order = np.argsort(seed_chart, kind="stable")
+    bounds = np.flatnonzero(np.diff(seed_chart[order])) + 1
+    # Queue entries: (faces, whether to try the preset corner UVs first).
+    queue = [(p, corner_uv is not None) for p in np.split(order, bounds) if seed_chart[p[0]] >= 0]
+    done: list[_Chart] = []
+    splits = 0
+    total = float(usable.sum())
+    while queue:
+        faces, preset = queue.pop()
+        faces = np.sort(faces)
+        piece = charting.patch(V, F, graph, faces)
+        chart = None
+        if piece.is_disk and preset:
+            chart = _preset_chart(piece, corner_uv[faces])
+        if chart is None and piece.is_disk:
+            chart = _unfold_chart(piece, method)
+        if chart is None:
+            if faces.size == 1 or splits >= ATLAS.max_splits:
+                raise MeshError(f"face {int(faces[0])} cannot be unfolded (is it degenerate?)")
+            queue.extend((part, False) for part in charting.bisect(graph, faces))
+            splits += 1
+            continue
+        done.append(chart)
+        progress.update(0.05 + 0.75 * sum(c.patch.faces.size for c in done) / total,
+                        f"{len(done)} charts")
+    progress.update(0.8, "packing")
+    placement = pack([c.uv[c.loop] for c in done],
+                     np.array([face_areas(c.patch.V, c.patch.F).sum() for c in done]),
+                     resolution=resolution, gutter=gutter, rotations=ATLAS.pack_rotations,
+                     precision=ATLAS.pack_precision)
+    uv_parts, chart = [], np.full(m, -1, dtype=np.int64)
+    FUV = np.full((m, 3), -1, dtype=np.int64)
+    start = 0
+    for c, part in enumerate(done):
+        texel = placement.density * part.uv @ placement.rotation[c].T + placement.offset[c]
+        uv_parts.append(texel / resolution)
+        FUV[part.patch.faces] = part.patch.F + start
+        chart[part.patch.faces] = c
+        start += part.uv.shape[0]
+    UV = np.concatenate(uv_parts)
+    if bad.size:
+        _attach_degenerate(F, bad, chart, FUV)
+    progress.update(1.0, f"{len(done)} charts")
+    out = mesh.replace(UV=np.clip(UV, 0.0, 1.0), FUV=FUV)
+    return Atlas(out, chart, len(done), resolution, gutter, method, placement.density,
+                 tuple(c.method for c in done))
+
+
+def _attach_degenerate(F: np.ndarray, bad: np.ndarray, chart: np.ndarray, FUV: np.ndarray) -> None:
+    """Collapse every zero-area face onto the UV of one of its vertices in a chart that
+    already has it (in place). Its UV triangle then has zero area, covers no texel and
+    cannot fold."""
+    placed = np.flatnonzero(chart >= 0)
+    corner_uv = np.full(F.max() + 1, -1, dtype=np.int64)
+    corner_chart = np.full(F.max() + 1, -1, dtype=np.int64)
+    corner_uv[F[placed].ravel()] = FUV[placed].ravel()
+    corner_chart[F[placed].ravel()] = np.repeat(chart[placed], 3)
+    cand = corner_uv[F[bad]]  # (d, 3)
+    has = cand >= 0
+    lonely = bad[~has.any(axis=1)]
+    if lonely.size:
+        raise MeshError(
+            f"{lonely.size} zero-area faces touch no face with area (first: "
+            f"{lonely[:10].tolist()}); remove them (e.g. merge close vertices) and retry"
+        )
+    pick = has.argmax(axis=1)
+    rows = np.arange(bad.size)
+    FUV[bad] = cand[rows, pick][:, None]
+    chart[bad] = corner_chart[F[bad][rows, pick]]
