@@ -225,8 +225,16 @@ def load_mesh(path: str | os.PathLike) -> Mesh:
     verts = getattr(loaded, "vertices", None)
     if faces is None or verts is None or len(faces) == 0:
         raise MeshError(f"{path}: contains no triangles (a point cloud or lines only?); a triangle mesh is needed")
+    V, F = np.asarray(verts), np.asarray(faces)
+    uv = getattr(getattr(loaded, "visual", None), "uv", None)
     try:
-        return as_mesh(np.asarray(verts), np.asarray(faces))
+        if uv is not None and len(uv) == len(V) and np.isfinite(np.asarray(uv, float)).all():
+            # trimesh splits vertices along UV seams; weld positions back so shading
+            # normals stay smooth across seams, and keep the UVs per corner.
+            welded, remap = np.unique(np.asarray(V, np.float64), axis=0, return_inverse=True)
+            F_int = np.asarray(F, np.int64)
+            return as_mesh(welded, remap.ravel()[F_int], UV=np.asarray(uv, np.float64), FUV=F_int)
+        return as_mesh(V, F)
     except MeshError as exc:
         raise MeshError(f"{path}: {exc}") from None
 
@@ -287,3 +295,35 @@ def mesh_stats(mesh: Mesh) -> dict:
         "has_uv": mesh.has_uv,
     }
     return stats
+
+
+def save_obj(mesh: Mesh, path: str | os.PathLike, *, mtllib: str | None = None, material: str | None = None) -> None:
+    """Write a Wavefront OBJ with positions, vertex normals and per-corner UVs.
+
+    Faces are written as ``f v/vt/vn`` (1-based) so UV seams survive. ``mtllib`` and
+    ``material`` reference a companion ``.mtl``. The caller is responsible for atomicity
+    (``report`` writes into a staging directory).
+    """
+    with open(path, "w", encoding="ascii") as fh:
+        fh.write("# written by meshlab_vis\n")
+        if mtllib:
+            fh.write(f"mtllib {mtllib}\n")
+        np.savetxt(fh, mesh.V, fmt="v %.8g %.8g %.8g")
+        if mesh.has_uv:
+            np.savetxt(fh, mesh.UV, fmt="vt %.8g %.8g")
+        if mesh.N is not None:
+            np.savetxt(fh, mesh.N, fmt="vn %.6g %.6g %.6g")
+        if material:
+            fh.write(f"usemtl {material}\n")
+        F = mesh.F + 1
+        if mesh.has_uv and mesh.N is not None:
+            idx = np.stack([F, mesh.FUV + 1, F], axis=2).reshape(-1, 9)
+            np.savetxt(fh, idx, fmt="f %d/%d/%d %d/%d/%d %d/%d/%d")
+        elif mesh.has_uv:
+            idx = np.stack([F, mesh.FUV + 1], axis=2).reshape(-1, 6)
+            np.savetxt(fh, idx, fmt="f %d/%d %d/%d %d/%d")
+        elif mesh.N is not None:
+            idx = np.stack([F, F], axis=2).reshape(-1, 6)
+            np.savetxt(fh, idx, fmt="f %d//%d %d//%d %d//%d")
+        else:
+            np.savetxt(fh, F, fmt="f %d %d %d")

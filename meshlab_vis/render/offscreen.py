@@ -1,0 +1,98 @@
+"""Off-screen rendering of one view: an image, a depth-derived mask and a frame time."""
+
+from __future__ import annotations
+
+import statistics
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from meshlab_vis.errors import RenderError
+from meshlab_vis.render.scene import Camera, KeyLight, make_lights
+
+BACKGROUND = (1.0, 1.0, 1.0)
+
+
+@dataclass(frozen=True, eq=False)
+class View:
+    """A rendered view: ``image`` (h, w, 3) uint8, ``mask`` (h, w) bool (model pixels),
+    ``frame_time_s`` (median over timed frames) and ``frame_times_s`` (each frame)."""
+
+    image: np.ndarray
+    mask: np.ndarray
+    frame_time_s: float
+    frame_times_s: tuple
+
+
+def read_buffer(window, *, depth: bool = False) -> np.ndarray:
+    """The last rendered frame without rendering again: RGB (h, w, 3) uint8 or the depth
+    buffer (h, w) float32 in [0, 1] (1 = background), top row first."""
+    from meshlab_vis.render import _vtk
+
+    grab = _vtk.vtkWindowToImageFilter()
+    grab.SetInput(window)
+    grab.ReadFrontBufferOff()
+    grab.ShouldRerenderOff()
+    if depth:
+        grab.SetInputBufferTypeToZBuffer()
+    else:
+        grab.SetInputBufferTypeToRGB()
+    grab.Update()
+    out = grab.GetOutput()
+    w, h, _ = out.GetDimensions()
+    arr = _vtk.vtk_to_numpy(out.GetPointData().GetScalars())
+    arr = arr.reshape(h, w, -1)[::-1]
+    return np.ascontiguousarray(arr[..., 0] if depth else arr[..., :3])
+
+
+def time_frames(window, *, max_frames: int, budget_s: float = 1.0) -> list[float]:
+    """Time full re-renders of ``window``: at least one frame, then more until
+    ``max_frames`` or until ``budget_s`` seconds are spent (a 3.6M-triangle view costs
+    seconds per frame, a 500-triangle view milliseconds)."""
+    times: list[float] = []
+    spent = 0.0
+    while len(times) < max(1, max_frames) and (not times or spent < budget_s):
+        start = time.perf_counter()
+        window.Render()
+        window.WaitForCompletion()
+        times.append(time.perf_counter() - start)
+        spent += times[-1]
+    return times
+
+
+def render_view(actors, camera: Camera, light: KeyLight, *, size: int = 1024, shadows: bool = True,
+                repeats: int = 3, budget_s: float = 1.0) -> View:
+    """Render ``actors`` off-screen once, read colour and depth, then time re-renders.
+
+    The first frame (shader compilation, uploads) is not timed; then between one and
+    ``repeats`` frames are timed (see :func:`time_frames`); ``repeats=0`` times none.
+    """
+    import pyvista as pv
+
+    pl = pv.Plotter(off_screen=True, window_size=(size, size), lighting="none")
+    try:
+        pl.set_background(BACKGROUND)
+        for actor in actors:
+            pl.renderer.AddActor(actor)
+        for vtk_light in make_lights(light):
+            pl.renderer.AddLight(vtk_light)
+        camera.apply(pl.camera)
+        pl.renderer.ResetCameraClippingRange()
+        if shadows:
+            pl.enable_shadows()
+        window = pl.ren_win
+        window.Render()
+        image = read_buffer(window)
+        mask = read_buffer(window, depth=True) < 1.0
+        times = time_frames(window, max_frames=repeats, budget_s=budget_s) if repeats > 0 else []
+    except RenderError:
+        raise
+    except Exception as exc:  # VTK raises plain RuntimeErrors for context failures
+        raise RenderError(f"off-screen rendering failed: {exc}") from None
+    finally:
+        pl.close()
+    if not mask.any():
+        raise RenderError("the rendered view is empty: the model is outside the camera's view")
+    ft = statistics.median(times) if times else float("nan")
+    return View(image=image, mask=mask, frame_time_s=ft, frame_times_s=tuple(times))
