@@ -1,0 +1,143 @@
+"""Pictures of a UV atlas: the layout coloured by distortion, textures in atlas space
+(charts, checkerboard) and the mesh rendered with them.
+
+Atlas-space images are indexed ``[y, x]`` with y growing with v (the convention of
+``bake.images.save_map`` and ``render.materials.texture_from_array``); functions that
+return display images (top row = v = 1) say so.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from meshlab_vis.mesh import Mesh
+
+#: Checkerboard cells across the unit square.
+CHECKER_CELLS = 32
+#: L2 stretch mapped to the top of the colour scale in the layout picture.
+STRETCH_SCALE_MAX = 1.25
+
+
+def face_raster(UV: np.ndarray, FUV: np.ndarray, res: int) -> np.ndarray:
+    """The face covering each texel center, -1 where none, (res, res) int64 ``[y, x]``."""
+    from meshlab_vis.bake.raster import rasterize_uv
+
+    samples = rasterize_uv(UV, FUV, res, 1)
+    face_of = np.full(res * res, -1, np.int64)
+    face_of[samples.texel] = samples.face
+    return face_of.reshape(res, res)
+
+
+def chart_outline(chart_of: np.ndarray) -> np.ndarray:
+    """Texels whose right or upper neighbour lies in another chart (or none), (h, w) bool."""
+    edge = np.zeros(chart_of.shape, bool)
+    edge[:, :-1] |= chart_of[:, :-1] != chart_of[:, 1:]
+    edge[:-1, :] |= chart_of[:-1, :] != chart_of[1:, :]
+    return edge
+
+
+def chart_palette(n_charts: int, seed: int = 7) -> np.ndarray:
+    """Distinct light colours, (n_charts, 3) float in [0, 1] (seeded, reproducible)."""
+    return np.random.default_rng(seed).uniform(0.35, 0.95, size=(max(n_charts, 1), 3))
+
+
+def chart_texture(face_of: np.ndarray, chart: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Charts in their palette colours, (h, w, 3) float, and the covered mask (h, w)."""
+    covered = face_of >= 0
+    rgb = np.zeros(face_of.shape + (3,))
+    rgb[covered] = chart_palette(int(chart.max()) + 1)[chart[face_of[covered]]]
+    return rgb, covered
+
+
+def checker_texture(face_of: np.ndarray, cells: int = CHECKER_CELLS) -> tuple[np.ndarray, np.ndarray]:
+    """A two-tone checkerboard of ``cells`` squares per side inside the charts,
+    (h, w, 3) float, and the covered mask."""
+    res = face_of.shape[0]
+    j, i = np.indices(face_of.shape)
+    odd = ((i * cells // res) + (j * cells // res)) % 2 == 1
+    rgb = np.where(odd[..., None], (0.95, 0.93, 0.88), (0.18, 0.32, 0.62))
+    covered = face_of >= 0
+    rgb[~covered] = 0.0
+    return rgb, covered
+
+
+def filled(texture: np.ndarray, covered: np.ndarray) -> np.ndarray:
+    """The texture with the gutter filled (dilation, then pull-push), so filtering at
+    chart borders reads chart colours."""
+    from meshlab_vis.bake.images import fill_gutter
+
+    return fill_gutter(texture, covered)
+
+
+def distortion_layout(UV: np.ndarray, FUV: np.ndarray, chart: np.ndarray, values: np.ndarray,
+                      res: int, *, vmax: float = STRETCH_SCALE_MAX, title: str = "") -> np.ndarray:
+    """The UV layout coloured by a per-face value (1 = ideal) with chart outlines and a
+    colour bar, as a display image (h, w, 3) uint8."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from scipy import ndimage
+
+    face_of = face_raster(UV, FUV, res)
+    covered = face_of >= 0
+    field = np.full(face_of.shape, np.nan)
+    field[covered] = values[face_of[covered]]
+    chart_of = np.where(covered, chart[np.maximum(face_of, 0)], -1)
+    fig, ax = plt.subplots(figsize=(7.2, 6.4), dpi=110)
+    try:
+        cmap = matplotlib.colormaps["viridis"].with_extremes(bad="white")
+        img = ax.imshow(field, origin="lower", extent=(0, 1, 0, 1), cmap=cmap, vmin=1.0, vmax=vmax,
+                        interpolation="nearest")
+        # Thicken the one-texel outlines so they survive the figure's downsampling.
+        edge = ndimage.binary_dilation(chart_outline(chart_of), iterations=max(1, res // 384))
+        outline = np.ma.masked_where(~edge, np.ones(field.shape))
+        ax.imshow(outline, origin="lower", extent=(0, 1, 0, 1), cmap="gray_r", vmin=0, vmax=1,
+                  interpolation="nearest")
+        ax.set_xlabel("u")
+        ax.set_ylabel("v")
+        ax.set_title(title, fontsize=9)
+        fig.colorbar(img, ax=ax, fraction=0.046, pad=0.04, label="L2 stretch per face (1 = ideal)")
+        fig.tight_layout()
+        fig.canvas.draw()
+        return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+    finally:
+        plt.close(fig)
+
+
+def display(texture: np.ndarray) -> np.ndarray:
+    """An atlas-space float texture as a display image (top row = v = 1), uint8."""
+    return np.round(np.flipud(np.clip(texture, 0.0, 1.0)) * 255).astype(np.uint8)
+
+
+@dataclass(frozen=True, eq=False)
+class TexturedMaterial:
+    """Phong shading modulated by a colour texture (indexed ``[y, x]``, y with v)."""
+
+    texels: np.ndarray
+    name: str = "textured"
+
+    def apply(self, actor) -> None:
+        from meshlab_vis.render.materials import PhongMaterial, Surface, texture_from_array
+
+        PhongMaterial(Surface(color=(1.0, 1.0, 1.0), specular=0.1)).apply(actor)
+        actor.SetTexture(texture_from_array(self.texels))
+
+
+def render_views(mesh: Mesh, texture: np.ndarray | None, *, size: int,
+                 azimuths: tuple[float, ...] = (30.0, 210.0)) -> list[np.ndarray]:
+    """The mesh rendered off-screen from each azimuth, textured when ``texture`` is given
+    (plain Phong otherwise), (size, size, 3) uint8 each."""
+    from meshlab_vis.render.materials import PhongMaterial
+    from meshlab_vis.render.offscreen import render_view
+    from meshlab_vis.render.scene import framing, make_actor
+
+    material = PhongMaterial() if texture is None else TexturedMaterial(texture)
+    views = []
+    for azimuth in azimuths:
+        camera, light = framing(mesh.V, azimuth=azimuth)
+        actor = make_actor(mesh, material)
+        views.append(render_view([actor], camera, light, size=size, shadows=False, repeats=0).image)
+    return views
