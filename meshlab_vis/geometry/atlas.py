@@ -25,8 +25,10 @@ from meshlab_vis.mesh import Mesh, face_areas
 from meshlab_vis.progress import Progress, silent
 
 #: Methods of :func:`build_atlas`: ``"auto"`` picks per chart (LSCM, refined by SLIM where
-#: LSCM stretches too much) and splits charts until each is nearly isometric.
-ATLAS_METHODS = ("auto",) + UNFOLD_METHODS
+#: LSCM stretches too much) and splits charts until each is nearly isometric;
+#: ``"pymeshlab-voronoi"`` takes MeshLab's Voronoi atlas charts and UVs; the others apply
+#: one disk unfolding to every chart.
+ATLAS_METHODS = ("auto", "pymeshlab-voronoi") + UNFOLD_METHODS
 
 
 @dataclass(frozen=True, eq=False)
@@ -116,6 +118,19 @@ def _to_scale(patch: charting.Patch, uv: np.ndarray) -> np.ndarray:
     return uv * np.sqrt(a3 / a2) if a2 > 0 and a3 > 0 else uv
 
 
+def _preset_chart(patch: charting.Patch, corner_uv: np.ndarray) -> _Chart | None:
+    """A chart from given per-corner UVs ((mc, 3, 2), the patch's face order), if they are
+    one consistent, valid layout of the patch."""
+    uv = np.zeros((patch.V.shape[0], 2))
+    uv[patch.F.ravel()] = corner_uv.reshape(-1, 2)
+    if not np.allclose(uv[patch.F], corner_uv, rtol=0.0, atol=1e-9):
+        return None  # the patch glues corners that the layout keeps apart
+    loop = patch.F[0].copy() if patch.F.shape[0] == 1 else boundary_loop(patch.F)
+    if not _valid(patch, uv, loop):
+        return None
+    return _Chart(patch, _to_scale(patch, uv), loop, "pymeshlab-voronoi")
+
+
 def _unfold_chart(patch: charting.Patch, method: str) -> _Chart | None:
     """Unfold one disk patch; None when no candidate is valid (or, for "auto", when all
     stretch too much)."""
@@ -124,7 +139,7 @@ def _unfold_chart(patch: charting.Patch, method: str) -> _Chart | None:
         uv[patch.F[0]] = _single_triangle(patch.V[patch.F[0]])
         return _Chart(patch, uv, patch.F[0].copy(), "isometric")
     loop = boundary_loop(patch.F)
-    candidates = ["lscm", "slim"] if method == "auto" else [method]
+    candidates = ["lscm", "slim"] if method in ("auto", "pymeshlab-voronoi") else [method]
     for name in candidates:
         try:
             uv = unfold(patch.V, patch.F, name)
@@ -198,22 +213,35 @@ def build_atlas(mesh: Mesh, *, method: str = "auto", resolution: int = ATLAS.res
         )
     graph = charting.face_graph(V, F, usable, crease_weight=ATLAS.crease_weight)
     progress.update(0.05, "segmenting")
-    seed_chart = charting.segment(graph, usable, _initial_charts(mesh, usable),
-                                  iterations=ATLAS.lloyd_iterations)
+    corner_uv = None
+    if method == "pymeshlab-voronoi":
+        from meshlab_vis.geometry.voronoi_atlas import voronoi_charts
+
+        seed_chart, corner_uv = voronoi_charts(V, F, graph, ATLAS.voronoi_regions)
+        seed_chart[~usable] = -1
+    else:
+        seed_chart = charting.segment(graph, usable, _initial_charts(mesh, usable),
+                                      iterations=ATLAS.lloyd_iterations)
     order = np.argsort(seed_chart, kind="stable")
     bounds = np.flatnonzero(np.diff(seed_chart[order])) + 1
-    queue = [p for p in np.split(order, bounds) if seed_chart[p[0]] >= 0]
+    # Queue entries: (faces, whether to try the preset corner UVs first).
+    queue = [(p, corner_uv is not None) for p in np.split(order, bounds) if seed_chart[p[0]] >= 0]
     done: list[_Chart] = []
     splits = 0
     total = float(usable.sum())
     while queue:
-        faces = np.sort(queue.pop())
+        faces, preset = queue.pop()
+        faces = np.sort(faces)
         piece = charting.patch(V, F, graph, faces)
-        chart = _unfold_chart(piece, method) if piece.is_disk else None
+        chart = None
+        if piece.is_disk and preset:
+            chart = _preset_chart(piece, corner_uv[faces])
+        if chart is None and piece.is_disk:
+            chart = _unfold_chart(piece, method)
         if chart is None:
             if faces.size == 1 or splits >= ATLAS.max_splits:
                 raise MeshError(f"face {int(faces[0])} cannot be unfolded (is it degenerate?)")
-            queue.extend(charting.bisect(graph, faces))
+            queue.extend((part, False) for part in charting.bisect(graph, faces))
             splits += 1
             continue
         done.append(chart)
