@@ -94,6 +94,7 @@ def cmd_demo(args) -> int:
 
 #: (command, module with add_arguments(parser) and run(args) -> int, help)
 MODULE_COMMANDS = [
+    ("atlas", "meshlab_vis.atlas_report", "texture atlas of a mesh (LSCM, harmonic, SLIM) with distortion analysis"),
     ("bake", "meshlab_vis.bake.command", "bake normal, height, AO and light maps from HIGH onto LOW"),
     ("shadows", "meshlab_vis.shadow_report",
      "shadow maps, PCF, PCSS, area lights and shadow volumes vs ray-traced references"),
