@@ -22,7 +22,8 @@ from meshlab_vis.errors import OutputError
 
 DEMO_FILES = (
     "views/high.png", "views/low.png", "views/mapped.png", "views/flip_low.png", "views/flip_mapped.png",
-    "comparison.png", "normal_map.png", "atlas.png", "lod.obj", "lod.mtl", "metrics.json", "report.html",
+    "comparison.png", "normal_map.png", "atlas.png", "lod.obj", "lod.mtl", "lod.npz", "metrics.json",
+    "report.html",
 )
 
 
@@ -172,7 +173,7 @@ def _mtl(name: str, normal_map: str, color) -> str:
 def write_demo(result, out_dir: str | os.PathLike, progress=None) -> Path:
     """Write every demo output (``DEMO_FILES``) into ``out_dir``; returns the directory."""
     from meshlab_vis.bake.images import encode_normals, save_map, write_png_atomic
-    from meshlab_vis.mesh import save_obj
+    from meshlab_vis.mesh import save_npz, save_obj
     from meshlab_vis.render.materials import Surface
 
     m = result.metrics
@@ -204,6 +205,7 @@ def write_demo(result, out_dir: str | os.PathLike, progress=None) -> Path:
                         background=None),
         )
         save_obj(low, stage / "lod.obj", mtllib="lod.mtl", material="lod")
+        save_npz(low, stage / "lod.npz")  # with the per-corner tangents the map was baked in
         (stage / "lod.mtl").write_text(_mtl("lod", "normal_map.png", Surface().color), encoding="ascii")
         write_json(stage / "metrics.json", m)
         (stage / "report.html").write_text(demo_html(m), encoding="utf-8")

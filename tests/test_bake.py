@@ -199,3 +199,32 @@ def test_dilation_grows_rings_with_neighbour_means():
     assert out[2, 0, 0] == pytest.approx(2.0) and out[4, 4, 0] == pytest.approx(4.0)
     out2, grown2 = dilate(values, filled, 2)
     assert grown2[3, 5] and not grown2[3, 6]
+
+
+def test_baked_sphere_normals_match_analytic_normals():
+    """Displaced sphere onto its 600-face LOD with an atlas: object-space normals
+    against the exact ones at every covered texel (the issue's bar: mean < 1 deg,
+    p99 < 5 deg at 1024 x 4; here at 256 x 4 to stay quick)."""
+    from data_gen import displaced_sphere
+    from meshlab_vis.bake.maps import default_cage
+    from meshlab_vis.geometry.atlas import build_atlas
+    from meshlab_vis.geometry.distance import hausdorff
+    from meshlab_vis.geometry.simplify import simplify
+
+    high, exact = displaced_sphere(subdivisions=6, amplitude=0.03, frequency=7.0)
+    low = compute_tangents(build_atlas(simplify(high, faces=600).mesh, resolution=256, gutter=2).mesh)
+    res = 256
+    result = bake_maps(high, low, res=res, samples=4, cage=default_cage(hausdorff(high, low).max, 2.0))
+    s = rasterize_uv(low.UV, low.FUV, res, 1)
+    p = np.einsum("kc,kcd->kd", s.bary.astype(float), low.V[low.F[s.face]])
+    baked = result.normal_os.reshape(-1, 3)[s.texel]
+    angle = np.degrees(np.arccos(np.clip(np.sum(baked * exact(p), axis=1), -1, 1)))
+    assert angle.mean() < 1.0 and np.percentile(angle, 99) < 5.0
+    assert result.stats["miss_texels"] == 0
+    # The tangent-space map decodes to the same normals through the shader's frame.
+    from meshlab_vis.bake.maps import _CornerData
+
+    T, B, N = _CornerData(low, high, high.N).frames(s.face, s.bary)
+    ts = result.normal_ts.reshape(-1, 3)[s.texel]
+    decoded = ts[:, :1] * T + ts[:, 1:2] * B + ts[:, 2:3] * N
+    assert np.degrees(np.arccos(np.clip(np.sum(decoded * baked, axis=1), -1, 1))).mean() < 0.5
