@@ -90,27 +90,34 @@ def default_cage(hausdorff_max: float, diagonal: float) -> float:
 
 
 class _CornerData:
-    """Per-corner float32 arrays of the low mesh (positions, normals, tangents) and the
-    high mesh's faces and normals, gathered once for fast interpolation."""
+    """Per-corner float32 arrays of the low mesh (positions, normals, tangents in one
+    (m, 3, 10) array, gathered once per sample) and the high mesh's faces and normals."""
 
     def __init__(self, low: Mesh, high: Mesh, high_n: np.ndarray):
-        self.P = low.V[low.F].astype(np.float32)
-        self.N = low.N[low.F].astype(np.float32)
-        self.T = low.tangents.astype(np.float32)
+        self.W = np.concatenate([low.V[low.F], low.N[low.F], low.tangents], axis=2).astype(np.float32)
         self.high_F = high.F
         self.high_N = high_n.astype(np.float32)
 
-    @staticmethod
-    def interpolate(values: np.ndarray, face: np.ndarray, bary: np.ndarray) -> np.ndarray:
-        """Barycentric interpolation of per-corner values (m, 3, c) at samples -> (k, c)."""
-        v = values[face]
-        return bary[:, 0:1] * v[:, 0] + bary[:, 1:2] * v[:, 1] + bary[:, 2:3] * v[:, 2]
+    def _interpolate(self, face: np.ndarray, bary: np.ndarray) -> np.ndarray:
+        v = self.W[face]
+        out = bary[:, 0:1] * v[:, 0]
+        out += bary[:, 1:2] * v[:, 1]
+        out += bary[:, 2:3] * v[:, 2]
+        return out
 
     def points_normals(self, face, bary):
-        return self.interpolate(self.P, face, bary), self.interpolate(self.N, face, bary)
+        """Interpolated positions and (unnormalized) normals, (k, 3) each."""
+        s = self._interpolate(face, bary)
+        return s[:, 0:3], s[:, 3:6]
+
+    def sample(self, face, bary):
+        """Position p and the shader's frame T, B, N at samples, (k, 3) each."""
+        s = self._interpolate(face, bary)
+        T, B, N = fragment_frame(s[:, 3:6], s[:, 6:10])
+        return s[:, 0:3], T, B, N
 
     def frames(self, face, bary):
-        return fragment_frame(self.interpolate(self.N, face, bary), self.interpolate(self.T, face, bary))
+        return self.sample(face, bary)[1:]
 
 
 def _frame_around(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -182,11 +189,12 @@ def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage, extra
     normal (3), signed distance along N (1), then AO (1) and light (1) if asked — and
     hit flags (k,) bool.
     """
-    p = corner.interpolate(corner.P, face, bary)
-    T, B, N = corner.frames(face, bary)
+    p, T, B, N = corner.sample(face, bary)
     if toward is None:
         out_hits = scene.intersect_serial(p, N, cage)
-        in_hits = scene.intersect_serial(p, -N, cage)
+        # Only an inward hit nearer than the outward one matters: shorter rays, less
+        # traversal.
+        in_hits = scene.intersect_serial(p, -N, np.minimum(cage, out_hits.t))
         use_out = out_hits.t <= in_hits.t
         hface = np.where(use_out, out_hits.face, in_hits.face)
         u = np.where(use_out, out_hits.u, in_hits.u)

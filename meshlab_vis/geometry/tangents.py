@@ -120,11 +120,18 @@ def fragment_frame(n: np.ndarray, t4: np.ndarray) -> tuple[np.ndarray, np.ndarra
     Returns unit T, B, N, each (k, 3) of the input's dtype: N = normalize(n),
     T = normalize(t - N (N . t)), B = sign(w) * cross(N, T).
     """
-    N, _ = _normalize(n)
+    # Written out component-wise: this runs per texel sample in the baker (millions).
+    N = n / np.maximum(np.sqrt((n * n).sum(axis=1)), 1e-30)[:, None]
     t = t4[:, :3]
-    T, ok = _normalize(t - np.einsum("ki,ki->k", t, N)[:, None] * N)
+    T = t - (t * N).sum(axis=1)[:, None] * N
+    length = np.sqrt((T * T).sum(axis=1))
+    ok = length > 1e-30
+    T /= np.where(ok, length, 1.0)[:, None]
     if not ok.all():
         T[~ok] = any_perpendicular(N[~ok]).astype(T.dtype)
-    B = np.cross(N, T)
+    B = np.empty_like(N)
+    B[:, 0] = N[:, 1] * T[:, 2] - N[:, 2] * T[:, 1]
+    B[:, 1] = N[:, 2] * T[:, 0] - N[:, 0] * T[:, 2]
+    B[:, 2] = N[:, 0] * T[:, 1] - N[:, 1] * T[:, 0]
     B[t4[:, 3] < 0.0] *= -1.0
     return T, B, N
