@@ -157,7 +157,13 @@ def run_demo(options: DemoOptions, progress: Progress | None = None) -> DemoResu
     """The whole demo; see ``report.write_demo`` for the files it becomes."""
     progress = progress or silent()
     options.validate()
-    with progress.stage("load", str(options.input) if options.input else "default model"):
+    if options.input:
+        what = str(options.input)
+    else:
+        from data_gen import default_model_path
+
+        what = "default model" + ("" if default_model_path().exists() else " (first run: building and caching it, ~15 s)")
+    with progress.stage("load", what):
         high, input_path = load_input(options.input, progress)
     if options.faces >= high.n_faces:
         raise OptionError(f"--faces {options.faces}: the input has only {high.n_faces:,} faces; ask for fewer")
