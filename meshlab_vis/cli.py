@@ -96,6 +96,7 @@ def cmd_demo(args) -> int:
 MODULE_COMMANDS = [
     ("shadows", "meshlab_vis.shadow_report",
      "shadow maps, PCF, PCSS, area lights and shadow volumes vs ray-traced references"),
+    ("view", "meshlab_vis.viewer.command", "desktop viewer: original vs LOD vs LOD + maps, every knob live"),
 ]
 
 

@@ -119,3 +119,36 @@ class ShadowDefaults:
 
 
 SHADOWS = ShadowDefaults()
+
+
+@dataclass(frozen=True)
+class ViewerDefaults:
+    #: Pipeline panel start values: small enough that a first run on the default model
+    #: finishes in well under a minute on two cores.
+    faces: int = 500
+    res: int = 1024
+    samples: int = 1
+    #: Results kept per pipeline stage (a 2048 px bake holds a few hundred MB).
+    cache_per_stage: int = 3
+    #: Render view size the benchmark and the frame-time goal use, pixels.
+    view_width: int = 800
+    view_height: int = 600
+    #: Window size on first start (later starts restore the last one).
+    window_width: int = 1600
+    window_height: int = 820
+    #: MSAA samples of the interactive views (0: off; llvmpipe pays for every sample).
+    multi_samples: int = 0
+    #: Views other than the one being dragged redraw this long after the camera stops
+    #: (milliseconds), so a slow full-resolution view never stalls the LOD views.
+    linked_redraw_ms: int = 250
+    #: Sliders apply this long after the last change (milliseconds).
+    slider_delay_ms: int = 120
+    #: Side of the light-depth inset, pixels.
+    depth_inset: int = 192
+    #: Entries of File > Open Recent.
+    recent_files: int = 8
+    #: Largest side of the UV-layout and map images shown, pixels.
+    map_preview: int = 512
+
+
+VIEWER = ViewerDefaults()

@@ -1,0 +1,202 @@
+"""Shadow techniques on an interactive window, over actors that carry their own material.
+
+:class:`~meshlab_vis.render.shadows.ShadowView` owns an off-screen window and flat actors.
+An interactive viewer owns its windows (a Qt widget's) and draws the LOD with a material,
+so :class:`LiveShadows` gives a technique what it needs of a view (``scene``,
+``renderer``, ``window``, ``actors``) over the caller's renderer and runs the technique's
+per-frame hooks from the renderer's start and end events.
+
+A material and a shadow technique may both replace the same VTK tag (both extend
+``//VTK::Normal::Impl``, for instance). VTK keeps one replacement per tag, so the second
+would silently drop the first; :func:`merge_replacements` nests them instead: the
+technique's text takes the place of the tag inside the material's text, which is what
+applying both, one after the other, would do.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from vtkmodules.vtkCommonCore import reference as _ref
+
+from meshlab_vis.mesh import Mesh, as_mesh
+from meshlab_vis.render import _vtk
+from meshlab_vis.render.scene import KeyLight
+from meshlab_vis.render.shadow_scene import Camera, Light, SceneMesh, ShadowScene
+
+#: Colour of the ground plane that receives the model's shadow (linear RGB).
+GROUND_COLOR = (0.78, 0.78, 0.80)
+
+
+def shader_replacements(actor) -> dict:
+    """The actor's shader replacements, ``{(stage, tag, replace_first): (text, replace_all)}``."""
+    sp = actor.GetShaderProperty()
+    out = {}
+    for i in range(sp.GetNumberOfShaderReplacements()):
+        name, first, value, every = _ref(""), _ref(False), _ref(""), _ref(False)
+        sp.GetNthShaderReplacement(i, name, first, value, every)
+        out[(sp.GetNthShaderReplacementTypeAsString(i), str(name), bool(first))] = (str(value), bool(every))
+    return out
+
+
+def nest(outer: str, inner: str, tag: str) -> str:
+    """One replacement text that does what ``outer`` then ``inner`` at ``tag`` would.
+
+    ``outer`` normally writes the tag back: ``inner`` takes its place. If ``outer`` drops
+    the tag on purpose but ``inner`` keeps it, ``outer`` goes inside ``inner``; if neither
+    keeps it, both run, ``outer`` first.
+    """
+    if tag in outer:
+        return outer.replace(tag, inner, 1)
+    if tag in inner:
+        return inner.replace(tag, outer, 1)
+    return outer + "\n" + inner
+
+
+def merge_replacements(actor, before: dict) -> None:
+    """Restore the replacements in ``before`` that a later ``Add...Replacement`` on the
+    same tag overwrote, nested with the newer text (see :func:`nest`)."""
+    after = shader_replacements(actor)
+    sp = actor.GetShaderProperty()
+    adders = {"Vertex": sp.AddVertexShaderReplacement, "Fragment": sp.AddFragmentShaderReplacement,
+              "Geometry": sp.AddGeometryShaderReplacement}
+    for key, (old, every) in before.items():
+        new = after.get(key, (old, every))[0]
+        if new != old:
+            stage, tag, first = key
+            adders[stage](tag, first, nest(old, new, tag), every)
+
+
+def reset_actor(actor, material) -> None:
+    """Strip an actor of shader replacements and textures and apply ``material`` again
+    (reuses the uploaded geometry, e.g. of a multi-million-triangle mesh)."""
+    actor.GetShaderProperty().ClearAllShaderReplacements()
+    actor.GetProperty().RemoveAllTextures()
+    material.apply(actor)
+
+
+def ground_plane(V: np.ndarray, *, margin: float = 0.6) -> Mesh:
+    """A square under the points ``V`` (y up) that receives their shadow, two triangles.
+
+    The square is centred under the bounding box and ``1 + 2 margin`` times its largest
+    horizontal side wide, just below its lowest point.
+    """
+    lo, hi = V.min(axis=0), V.max(axis=0)
+    cx, cz = (lo[0] + hi[0]) / 2, (lo[2] + hi[2]) / 2
+    half = max(hi[0] - lo[0], hi[2] - lo[2], 1e-9) * (0.5 + margin)
+    y = lo[1] - 1e-3 * float(np.linalg.norm(hi - lo))
+    P = np.array([[cx - half, y, cz + half], [cx + half, y, cz + half],
+                  [cx + half, y, cz - half], [cx - half, y, cz - half]])
+    N = np.tile([0.0, 1.0, 0.0], (4, 1))
+    return as_mesh(P, np.array([[0, 1, 2], [0, 2, 3]]), N=N)
+
+
+def spot_light(key: KeyLight, radius: float = 0.0) -> Light:
+    """The shadow-casting :class:`Light` of a :class:`KeyLight` (``radius``: area light)."""
+    return Light(kind="spot", position=tuple(key.position), focal_point=tuple(key.focal_point),
+                 cone_angle=float(key.cone_angle), radius=float(radius))
+
+
+class LiveShadows:
+    """A shadow technique installed on a renderer the caller owns.
+
+    Parameters
+    ----------
+    renderer, window
+        The interactive view's renderer and render window.
+    actors : list of vtkActor
+        The actors drawn (with their materials applied); the technique adds its shader
+        code to theirs.
+    meshes : list of SceneMesh
+        The same objects as plain data, in the same order (shadow volumes build their
+        geometry from them).
+    light : Light
+    technique : NoShadows, ShadowMap, PCSS, MultiSampleAreaLight or ShadowVolumes
+        A fresh instance: it keeps per-window GPU state.
+    """
+
+    def __init__(self, renderer, window, actors: list, meshes: list[SceneMesh], light: Light, technique):
+        self.renderer = renderer
+        self.window = window
+        self.actors = list(actors)
+        self.technique = technique
+        self.scene = ShadowScene(tuple(meshes), light, Camera())
+        self._renderers_before = self._renderer_list()
+        before = [shader_replacements(a) for a in self.actors]
+        technique.install(self)
+        for actor, snapshot in zip(self.actors, before):
+            merge_replacements(actor, snapshot)
+        self._observers = [
+            renderer.AddObserver(_vtk.vtkCommand.StartEvent, self._before_render),
+            renderer.AddObserver(_vtk.vtkCommand.EndEvent, self._after_render),
+        ]
+
+    def _renderer_list(self) -> list:
+        rens = self.window.GetRenderers()
+        return [rens.GetItemAsObject(i) for i in range(rens.GetNumberOfItems())]
+
+    def _before_render(self, *_):
+        self.technique.before_render(self, "lit")
+
+    def _after_render(self, *_):
+        self.technique.after_render(self)
+
+    def move_light(self, light: Light) -> None:
+        """Move the light (same kind and radius); shadow maps re-bake, volumes rebuild."""
+        self.scene = self.scene.with_light(light)
+        self.technique.move_light(self, light)
+
+    def detach(self) -> None:
+        """Take the technique off the renderer: passes, lights, observers, extra layers.
+
+        The actors keep their shader code: rebuild them with :func:`reset_actor`.
+        """
+        for tag in self._observers:
+            self.renderer.RemoveObserver(tag)
+        self._observers = []
+        for ren in self._renderer_list():
+            if all(ren is not r for r in self._renderers_before):
+                ren.RemoveAllViewProps()
+                self.window.RemoveRenderer(ren)
+        self.window.SetNumberOfLayers(max(1, len(self._renderers_before)))
+        baker = getattr(self.technique, "baker", None)
+        if baker is not None:
+            baker.ReleaseGraphicsResources(self.window)
+        self.renderer.SetPass(None)
+        self.renderer.RemoveAllLights()
+
+
+def light_depth_image(meshes: list[Mesh], light: Light, size: int = 256) -> np.ndarray:
+    """Depth of ``meshes`` seen from the light's camera, (size, size) float in [0, 1]
+    (0 = nearest surface, 1 = nothing), top row first.
+
+    The view a shadow-map baker renders for a spot light: eye at the light, looking at
+    its focal point, the cone's full angle as the field of view.
+    """
+    import pyvista as pv
+
+    from meshlab_vis.render.offscreen import read_buffer
+
+    pl = pv.Plotter(off_screen=True, window_size=(size, size), lighting="none")
+    try:
+        for mesh in meshes:
+            pl.add_mesh(pv.PolyData.from_regular_faces(mesh.V, mesh.F), color="white")
+        cam = pl.camera
+        cam.position = light.position
+        cam.focal_point = light.focal_point
+        d = np.subtract(light.focal_point, light.position)
+        up = (0.0, 1.0, 0.0) if abs(d[1]) < 0.99 * np.linalg.norm(d) else (1.0, 0.0, 0.0)
+        cam.up = up
+        cam.view_angle = 2.0 * light.cone_angle
+        pl.renderer.ResetCameraClippingRange()
+        pl.ren_win.Render()
+        depth = read_buffer(pl.ren_win, depth=True)
+    finally:
+        pl.close()
+    covered = depth < 1.0
+    out = np.ones_like(depth, dtype=np.float64)
+    if covered.any():
+        # Stretch the covered range so the relief is visible (raw depths crowd near 1).
+        lo, hi = float(depth[covered].min()), float(depth[covered].max())
+        out[covered] = (depth[covered] - lo) / max(hi - lo, 1e-12) * 0.9
+    return out

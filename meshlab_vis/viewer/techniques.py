@@ -1,0 +1,183 @@
+"""The viewer's registries of materials and shadow techniques.
+
+The shading and shadow panels are built from these tables: a technique appears in the
+viewer by adding one entry (a key, a label, its knobs and a factory). Nothing here imports
+Qt, so the tables are usable (and tested) without a display.
+
+Knob values are in the units the panel shows; the factories convert them to the library's
+units (shadow biases and light sizes scale with the model's size, so they are given as
+fractions of the bounding-box diagonal).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+from meshlab_vis.defaults import SHADOWS
+
+
+@dataclass(frozen=True)
+class Knob:
+    """A continuous (``choices`` empty) or discrete option of a technique.
+
+    ``lo``, ``hi``, ``step`` bound a slider; ``choices`` make it a drop-down list.
+    """
+
+    key: str
+    label: str
+    default: object
+    lo: float = 0.0
+    hi: float = 1.0
+    step: float = 0.01
+    choices: tuple = ()
+
+
+@dataclass(frozen=True)
+class MaterialEntry:
+    """A shading technique: ``build(lod, knobs) -> material`` with ``apply(actor)``."""
+
+    key: str
+    label: str
+    build: Callable
+    knobs: tuple[Knob, ...] = ()
+    needs_maps: bool = True
+
+    def defaults(self) -> dict:
+        return {k.key: k.default for k in self.knobs}
+
+
+@dataclass(frozen=True)
+class ShadowEntry:
+    """A shadow technique: ``build(knobs, diagonal) -> technique`` (a fresh instance per
+    view) and the light radius it needs, ``light_radius(knobs, diagonal)``."""
+
+    key: str
+    label: str
+    build: Callable
+    knobs: tuple[Knob, ...] = ()
+    light_radius: Callable = field(default=lambda knobs, diagonal: 0.0)
+    why_no_depth_map: str = ""
+    #: The technique draws the scene with its own flat material (the shading technique
+    #: is then not shown).
+    own_material: bool = False
+
+    def defaults(self) -> dict:
+        return {k.key: k.default for k in self.knobs}
+
+
+def _normal_rgb(lod):
+    from meshlab_vis.bake.images import encode_normals
+
+    return encode_normals(lod.bake.normal_ts)
+
+
+def _phong(lod, knobs):
+    from meshlab_vis.render.materials import PhongMaterial
+
+    return PhongMaterial(flat=bool(knobs.get("flat", False)))
+
+
+def _normal_map(lod, knobs):
+    from meshlab_vis.render.materials import NormalMapMaterial
+
+    return NormalMapMaterial(_normal_rgb(lod), strength=float(knobs["strength"]))
+
+
+#: Shading techniques by key, in panel order. Add an entry to add a material.
+MATERIALS: dict[str, MaterialEntry] = {}
+
+
+def register_material(entry: MaterialEntry) -> MaterialEntry:
+    MATERIALS[entry.key] = entry
+    return entry
+
+
+register_material(MaterialEntry(
+    "phong", "Phong (no maps)", _phong,
+    (Knob("flat", "flat shading", False, choices=(False, True)),), needs_maps=False))
+register_material(MaterialEntry(
+    "normal_map", "Normal map", _normal_map,
+    (Knob("strength", "strength", 1.0, 0.0, 2.0, 0.05),)))
+
+
+# --------------------------------------------------------------------------- shadows
+
+_RESOLUTIONS = (256, 512, 1024, 2048, 4096)
+_RES = Knob("resolution", "map resolution", 1024, choices=_RESOLUTIONS)
+#: Constant bias in thousandths of the diagonal (the library's default scene is 2 units
+#: across, so its world bias of 0.002 is 1/1000 of that).
+_BIAS = Knob("bias", "bias (1/1000 diagonal)", 2.0, 0.0, 10.0, 0.1)
+_SLOPE = Knob("slope", "slope bias", SHADOWS.bias_slope, 0.0, 4.0, 0.1)
+_LIGHT = Knob("light_size", "light radius (% diagonal)", 5.0, 0.5, 25.0, 0.5)
+
+
+def _map_options(knobs, diagonal) -> dict:
+    return dict(resolution=int(knobs["resolution"]), bias_constant=float(knobs["bias"]) * 1e-3 * diagonal,
+                bias_slope=float(knobs["slope"]))
+
+
+def _light_radius(knobs, diagonal) -> float:
+    return float(knobs["light_size"]) / 100.0 * diagonal
+
+
+def _none(knobs, diagonal):
+    from meshlab_vis.render.shadows import NoShadows
+
+    return NoShadows()
+
+
+def _hard(knobs, diagonal):
+    from meshlab_vis.render.shadows import ShadowMap
+
+    return ShadowMap(kernel="1", **_map_options(knobs, diagonal))
+
+
+def _pcf(knobs, diagonal):
+    from meshlab_vis.render.shadows import ShadowMap
+
+    return ShadowMap(kernel=str(knobs["kernel"]), radius=float(knobs["radius"]), **_map_options(knobs, diagonal))
+
+
+def _pcss(knobs, diagonal):
+    from meshlab_vis.render.shadows import PCSS
+
+    return PCSS(**_map_options(knobs, diagonal))
+
+
+def _area(knobs, diagonal):
+    from meshlab_vis.render.shadows import MultiSampleAreaLight
+
+    return MultiSampleAreaLight(samples=int(knobs["samples"]), kernel="1", **_map_options(knobs, diagonal))
+
+
+def _volumes(knobs, diagonal):
+    from meshlab_vis.render.shadow_volumes import ShadowVolumes
+
+    return ShadowVolumes(mode=str(knobs["mode"]))
+
+
+#: Shadow techniques by key, in panel order. Add an entry to add a technique.
+SHADOW_TECHNIQUES: dict[str, ShadowEntry] = {}
+
+
+def register_shadow(entry: ShadowEntry) -> ShadowEntry:
+    SHADOW_TECHNIQUES[entry.key] = entry
+    return entry
+
+
+register_shadow(ShadowEntry("none", "No shadows", _none,
+                            why_no_depth_map="no shadow map: this mode draws no shadows"))
+register_shadow(ShadowEntry("shadow_map", "Shadow map (hard)", _hard, (_RES, _BIAS, _SLOPE)))
+register_shadow(ShadowEntry("pcf", "Shadow map + PCF", _pcf, (
+    _RES, Knob("kernel", "PCF kernel", "5x5", choices=("3x3", "5x5", "poisson")),
+    Knob("radius", "kernel radius (texels)", 1.0, 0.5, 6.0, 0.25), _BIAS, _SLOPE)))
+register_shadow(ShadowEntry("pcss", "PCSS (soft)", _pcss, (_RES, _BIAS, _SLOPE, _LIGHT), light_radius=_light_radius))
+register_shadow(ShadowEntry("area_light", "Area light (many maps)", _area, (
+    Knob("resolution", "map resolution", 512, choices=_RESOLUTIONS),
+    Knob("samples", "light samples", 4, 1, SHADOWS.max_area_samples, 1), _BIAS, _SLOPE, _LIGHT),
+    light_radius=_light_radius))
+register_shadow(ShadowEntry("shadow_volume", "Stencil shadow volumes", _volumes, (
+    Knob("mode", "stencil test", "zfail", choices=("zfail", "zpass")),),
+    why_no_depth_map="no depth map: shadow volumes count in the stencil buffer instead",
+    own_material=True))

@@ -1,0 +1,236 @@
+"""Render views: pyvistaqt interactors with a title, triangle count and frame time, and a
+row of them sharing one camera.
+
+Linked cameras: every view's renderer uses the same ``vtkCamera``. After a view redraws
+with a camera that differs from the last one propagated, the other cheap views (LODs)
+redraw at once and the expensive ones (the full-resolution mesh) redraw once the camera
+has been still for ``VIEWER.linked_redraw_ms``, so dragging in an LOD view stays fluid.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from PySide6.QtCore import Qt, QTimer, Signal
+from PySide6.QtWidgets import QHBoxLayout, QLabel, QSizePolicy, QVBoxLayout, QWidget
+
+from meshlab_vis.defaults import VIEWER
+from meshlab_vis.render import _vtk
+
+#: Views with more triangles than this redraw only when the linked camera rests.
+CHEAP_TRIANGLES = 200_000
+
+
+class RenderView(QWidget):
+    """One titled render view.
+
+    Attributes
+    ----------
+    frame_times : list of float
+        Seconds of every frame drawn (render start to GPU finished), newest last.
+    """
+
+    rendered = Signal(object)
+
+    def __init__(self, key: str, title: str, parent: QWidget | None = None):
+        super().__init__(parent)
+        from pyvistaqt import QtInteractor
+
+        self.key = key
+        self.title = title
+        self.triangles = 0
+        self.frame_times: list[float] = []
+        self.live = None  # LiveShadows on this view's renderer
+        self.actors: dict = {}  # id(mesh) -> (mesh, actor), reused across rebuilds
+        self.header = QLabel(title)
+        self.header.setStyleSheet("font-weight: bold")
+        self.info = QLabel("no model")
+        self.plotter = QtInteractor(self, auto_update=False, multi_samples=VIEWER.multi_samples)
+        self.plotter.setSizePolicy(QSizePolicy.Expanding, QSizePolicy.Expanding)
+        self.plotter.set_background("white")
+        self.renderer = self.plotter.renderer
+        self.renderer.RemoveAllLights()
+        self.renderer.SetAutomaticLightCreation(False)
+        self.window = self.plotter.ren_win
+        # Stencil shadow volumes need a stencil buffer, which must exist before the first frame.
+        self.window.SetStencilCapable(True)
+        self._t0 = 0.0
+        self.window.AddObserver(_vtk.vtkCommand.StartEvent, self._frame_start)
+        self.window.AddObserver(_vtk.vtkCommand.EndEvent, self._frame_end)
+        lay = QVBoxLayout(self)
+        lay.setContentsMargins(2, 2, 2, 2)
+        head = QHBoxLayout()
+        head.addWidget(self.header)
+        head.addStretch(1)
+        head.addWidget(self.info)
+        lay.addLayout(head)
+        lay.addWidget(self.plotter, 1)
+
+    # -- frames
+    def _frame_start(self, *_):
+        self._t0 = time.perf_counter()
+
+    def _frame_end(self, *_):
+        # Wait for the GPU so the time is the frame's, not the time to queue it.
+        self.window.WaitForCompletion()
+        dt = time.perf_counter() - self._t0
+        self.frame_times.append(dt)
+        del self.frame_times[:-50]
+        self._update_info()
+        self.rendered.emit(self)
+
+    def _update_info(self) -> None:
+        text = f"{self.triangles:,} triangles" if self.triangles else "no model"
+        if self.frame_times and self.triangles:
+            dt = self.frame_times[-1]
+            text += f" | frame {dt * 1000:.0f} ms ({1.0 / max(dt, 1e-9):.1f} fps)"
+        self.info.setText(text)
+
+    def render(self) -> None:
+        """Draw one frame now (synchronously)."""
+        if self.isVisible() and self.window.GetMapped():
+            self.window.Render()
+
+    def image(self) -> np.ndarray:
+        """The last frame, (h, w, 3) uint8, top row first."""
+        from meshlab_vis.render.offscreen import read_buffer
+
+        return read_buffer(self.window)
+
+    # -- scene
+    def clear(self) -> None:
+        self.detach()
+        self.renderer.RemoveAllViewProps()
+        self.actors.clear()
+        self.triangles = 0
+        self._update_info()
+
+    def detach(self) -> None:
+        if self.live is not None:
+            self.live.detach()
+            self.live = None
+
+    def show_scene(self, items, technique, light, *, camera=None) -> None:
+        """Draw ``items`` with a shadow technique.
+
+        Parameters
+        ----------
+        items : list of (Mesh, material, SceneMesh)
+        technique : a fresh shadow technique instance
+        light : shadow_scene.Light
+        camera : scene.Camera or None
+            Applied to the (shared) camera, e.g. for the first frame of a model.
+
+        Raises whatever the technique raises when it cannot be installed (then the view is
+        left without shadows, drawn with the plain technique ``NoShadows``).
+        """
+        from meshlab_vis.render.live_shadows import LiveShadows, reset_actor
+        from meshlab_vis.render.scene import make_actor
+        from meshlab_vis.render.shadows import NoShadows
+
+        self.detach()
+        self.renderer.RemoveAllViewProps()
+        keep = {}
+        actors = []
+        for mesh, material, _ in items:
+            cached = self.actors.get(id(mesh))
+            if cached is not None and cached[0] is mesh:
+                actor = cached[1]
+                reset_actor(actor, material)
+            else:
+                actor = make_actor(mesh, material)
+            keep[id(mesh)] = (mesh, actor)
+            actors.append(actor)
+            self.renderer.AddActor(actor)
+        self.actors = keep
+        self.triangles = int(items[0][0].n_faces) if items else 0
+        if camera is not None:
+            camera.apply(self.renderer.GetActiveCamera())
+        self.renderer.ResetCameraClippingRange()
+        scene_meshes = [sm for _, _, sm in items]
+        try:
+            self.live = LiveShadows(self.renderer, self.window, actors, scene_meshes, light, technique)
+        except Exception:
+            for (mesh, material, _), actor in zip(items, actors):
+                reset_actor(actor, material)
+            self.live = LiveShadows(self.renderer, self.window, actors, scene_meshes, light, NoShadows())
+            raise
+        finally:
+            self._update_info()
+
+    def move_light(self, light) -> None:
+        if self.live is not None:
+            self.live.move_light(light)
+
+
+class ViewRow(QWidget):
+    """Up to three :class:`RenderView` side by side with one shared camera."""
+
+    def __init__(self, specs, parent: QWidget | None = None):
+        super().__init__(parent)
+        self.views = {key: RenderView(key, title) for key, title in specs}
+        self.camera = _vtk.vtkCamera()
+        lay = QHBoxLayout(self)
+        lay.setContentsMargins(0, 0, 0, 0)
+        for view in self.views.values():
+            view.renderer.SetActiveCamera(self.camera)
+            view.rendered.connect(self._propagate)
+            lay.addWidget(view, 1)
+        self._last_camera = None
+        self._syncing = False
+        self._slow = QTimer(self)
+        self._slow.setSingleShot(True)
+        self._slow.setInterval(VIEWER.linked_redraw_ms)
+        self._slow.timeout.connect(self._render_slow)
+        self._pending_slow: set = set()
+
+    def set_count(self, n: int) -> None:
+        """Show the first ``n`` views (1 to 3)."""
+        for i, view in enumerate(self.views.values()):
+            view.setVisible(i < n)
+
+    def _camera_state(self) -> tuple:
+        c = self.camera
+        return (c.GetPosition(), c.GetFocalPoint(), c.GetViewUp(), c.GetViewAngle())
+
+    def _propagate(self, source: RenderView) -> None:
+        state = self._camera_state()
+        if self._syncing or state == self._last_camera:
+            return
+        self._last_camera = state
+        self._syncing = True
+        try:
+            for view in self.views.values():
+                if view is source or not view.isVisible():
+                    continue
+                if view.triangles <= CHEAP_TRIANGLES:
+                    view.renderer.ResetCameraClippingRange()
+                    view.render()
+                else:
+                    self._pending_slow.add(view.key)
+        finally:
+            self._syncing = False
+        if self._pending_slow:
+            self._slow.start()
+
+    def _render_slow(self) -> None:
+        self._syncing = True
+        try:
+            for key in sorted(self._pending_slow):
+                view = self.views[key]
+                view.renderer.ResetCameraClippingRange()
+                view.render()
+        finally:
+            self._pending_slow.clear()
+            self._syncing = False
+
+    def render_all(self) -> None:
+        self._syncing = True
+        try:
+            for view in self.views.values():
+                view.renderer.ResetCameraClippingRange()
+                view.render()
+        finally:
+            self._last_camera = self._camera_state()
+            self._syncing = False
