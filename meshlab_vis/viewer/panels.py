@@ -18,7 +18,7 @@ from meshlab_vis.defaults import DEMO, VIEWER
 from meshlab_vis.viewer.stages import LodOptions
 from meshlab_vis.viewer.techniques import MATERIALS, SHADOW_TECHNIQUES, Knob
 
-RESOLUTIONS = (128, 256, 512, 1024, 2048, 4096)
+RESOLUTIONS = (64, 128, 256, 512, 1024, 2048, 4096)
 SAMPLES = (1, 4, 9, 16)
 
 
@@ -170,10 +170,13 @@ class PipelinePanel(QGroupBox):
 
     def set_options(self, o: LodOptions) -> None:
         self.faces.setValue(int(o.faces))
-        for combo, value in ((self.method, o.method), (self.res, o.res), (self.samples, o.samples)):
+        for combo, value, fmt in ((self.method, o.method, "{}"), (self.res, o.res, "{} px"),
+                                  (self.samples, o.samples, "{} per texel")):
             idx = combo.findData(value)
-            if idx >= 0:
-                combo.setCurrentIndex(idx)
+            if idx < 0:  # a value from the command line or the settings that the list lacks
+                combo.addItem(fmt.format(value), value)
+                idx = combo.count() - 1
+            combo.setCurrentIndex(idx)
         self.gutter.setValue(int(o.gutter))
 
     def set_running(self, running: bool) -> None:

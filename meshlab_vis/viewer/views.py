@@ -46,7 +46,10 @@ class RenderView(QWidget):
         self.header = QLabel(title)
         self.header.setStyleSheet("font-weight: bold")
         self.info = QLabel("no model")
-        self.plotter = QtInteractor(self, auto_update=False, multi_samples=VIEWER.multi_samples)
+        # Changing frame times must not change the view's width: the label may be cut.
+        self.info.setSizePolicy(QSizePolicy.Ignored, QSizePolicy.Preferred)
+        self.info.setAlignment(Qt.AlignRight | Qt.AlignVCenter)
+        self.plotter = QtInteractor(self, auto_update=False, off_screen=False, multi_samples=VIEWER.multi_samples)
         self.plotter.setSizePolicy(QSizePolicy.Expanding, QSizePolicy.Expanding)
         self.plotter.set_background("white")
         self.renderer = self.plotter.renderer
@@ -62,8 +65,7 @@ class RenderView(QWidget):
         lay.setContentsMargins(2, 2, 2, 2)
         head = QHBoxLayout()
         head.addWidget(self.header)
-        head.addStretch(1)
-        head.addWidget(self.info)
+        head.addWidget(self.info, 1)
         lay.addLayout(head)
         lay.addWidget(self.plotter, 1)
 
@@ -93,10 +95,21 @@ class RenderView(QWidget):
             self.window.Render()
 
     def image(self) -> np.ndarray:
-        """The last frame, (h, w, 3) uint8, top row first."""
-        from meshlab_vis.render.offscreen import read_buffer
+        """A fresh frame, (h, w, 3) uint8, top row first.
 
-        return read_buffer(self.window)
+        The frame is drawn again without swapping buffers and read from the back buffer
+        (after a swap, the back buffer of an on-screen window is undefined).
+        """
+        grab = _vtk.vtkWindowToImageFilter()
+        grab.SetInput(self.window)
+        grab.ReadFrontBufferOff()
+        grab.ShouldRerenderOn()
+        grab.SetInputBufferTypeToRGB()
+        grab.Update()
+        out = grab.GetOutput()
+        w, h, _ = out.GetDimensions()
+        arr = _vtk.vtk_to_numpy(out.GetPointData().GetScalars()).reshape(h, w, -1)
+        return np.ascontiguousarray(arr[::-1, :, :3])
 
     # -- scene
     def clear(self) -> None:

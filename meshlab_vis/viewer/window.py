@@ -148,8 +148,8 @@ class MainWindow(QMainWindow):
         side_scroll = QScrollArea()
         side_scroll.setWidget(side)
         side_scroll.setWidgetResizable(True)
-        side_scroll.setMinimumWidth(330)
-        side_scroll.setMaximumWidth(420)
+        # A fixed width: panel texts that change (notes, stage names) must not resize the views.
+        side_scroll.setFixedWidth(370)
 
         self.row = ViewRow(VIEW_SPECS)
         self.view_count = QComboBox()
@@ -295,19 +295,20 @@ class MainWindow(QMainWindow):
         self.pipeline.set_running(True)
         self.pipeline.show_progress(name, 0.0, "")
         job.progressed.connect(self.pipeline.show_progress)
-        job.succeeded.connect(on_success)
-        job.failed.connect(self._job_failed)
-        job.cancelled.connect(self._job_cancelled)
-        job.finished.connect(self._job_done)
+        # The window is free for the next job as soon as this one has answered, before its
+        # thread has wound down (a handler may start the next job right away).
+        job.succeeded.connect(lambda result: (self._release(job), on_success(result)))
+        job.failed.connect(lambda message: (self._release(job), self._job_failed(message)))
+        job.cancelled.connect(lambda: (self._release(job), self._job_cancelled()))
+        job.finished.connect(lambda: (self._release(job), job.deleteLater()))
         self.statusBar().showMessage(f"{name}...")
         job.start()
         return True
 
-    def _job_done(self) -> None:
-        job, self.job = self.job, None
-        if job is not None:
-            job.deleteLater()
-        self.pipeline.set_running(False)
+    def _release(self, job: Job) -> None:
+        if self.job is job:
+            self.job = None
+            self.pipeline.set_running(False)
 
     def _job_failed(self, message: str) -> None:
         self.error(message)

@@ -1,0 +1,215 @@
+"""The desktop viewer under a real X display (Xvfb): open, run, switch every technique
+and shadow mode, cancel, bad files, the scripted screenshot.
+
+These tests need a display. Without one they fail (never skip): run them with
+``make test`` or ``xvfb-run -a -s "-screen 0 1920x1080x24" python -m pytest tests/test_viewer.py``.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from data_gen import bunny_path
+
+pytestmark = pytest.mark.qt
+
+#: Mean absolute RGB difference (0..255) above which two renders count as different.
+CHANGED = 0.05
+SMALL = dict(faces=200, res=64, samples=1)
+
+
+@pytest.fixture(scope="session", autouse=True)
+def needs_display():
+    # Session scope: it must run before pytest-qt's session-wide QApplication, which
+    # aborts the whole process when there is no display.
+    if not os.environ.get("DISPLAY"):
+        pytest.fail("the viewer tests need an X display and DISPLAY is not set: run them under Xvfb, "
+                    "e.g. `make test` or `xvfb-run -a -s \"-screen 0 1920x1080x24\" "
+                    ".venv/bin/python -m pytest tests/test_viewer.py`")
+    if os.environ.get("QT_QPA_PLATFORM", "").startswith("offscreen"):
+        pytest.fail("QT_QPA_PLATFORM=offscreen gives Qt no OpenGL context: unset it and use Xvfb")
+
+
+@pytest.fixture
+def window(qtbot, tmp_path):
+    from PySide6.QtCore import QSettings
+
+    from meshlab_vis.viewer.stages import LodOptions
+    from meshlab_vis.viewer.window import MainWindow
+
+    win = MainWindow(settings=QSettings(str(tmp_path / "viewer.ini"), QSettings.IniFormat), quiet_errors=True)
+    win.resize(1200, 520)
+    win.pipeline.set_options(LodOptions(**SMALL))
+    qtbot.addWidget(win)
+    win.show()
+    qtbot.waitExposed(win)
+    yield win
+    win.close()
+
+
+def _open(qtbot, win, path, timeout=60_000):
+    with qtbot.waitSignal(win.loaded, timeout=timeout):
+        assert win.open_path(path)
+
+
+def _run(qtbot, win, timeout=120_000):
+    with qtbot.waitSignal(win.lod_ready, timeout=timeout):
+        assert win.run_pipeline()
+
+
+def _images(win, keys=("high", "low", "mapped")) -> dict:
+    out = {}
+    for key in keys:
+        view = win.row.views[key]
+        view.render()
+        out[key] = view.image().astype(np.int16)
+    return out
+
+
+def _not_blank(img) -> bool:
+    return img.std() > 5 and (img < 200).any(axis=2).mean() > 0.02
+
+
+def test_open_run_switch_every_technique_and_shadow_mode(qtbot, window):
+    from meshlab_vis.viewer.techniques import MATERIALS, SHADOW_TECHNIQUES
+
+    win = window
+    _open(qtbot, win, bunny_path())
+    assert win.high.n_faces == 56172
+    assert "56,172 triangles" in win.row.views["high"].info.text()
+    _run(qtbot, win)
+    assert win.lod.low.n_faces <= SMALL["faces"] and win.cache.ran[-1] == "bake"
+    assert f"{win.lod.low.n_faces:,} triangles" in win.row.views["mapped"].info.text()
+    assert "ms" in win.row.views["low"].info.text()
+    assert win.maps.labels["normal"].pixmap() is not None and not win.maps.labels["normal"].pixmap().isNull()
+    imgs = _images(win)
+    assert all(_not_blank(im) for im in imgs.values())
+
+    # Every material changes the LOD + maps view.
+    win.shadows.select("none")
+    previous = _images(win, ("mapped",))["mapped"]
+    for key in list(MATERIALS)[1:] + list(MATERIALS)[:1]:
+        win.shading.select(key)
+        now = _images(win, ("mapped",))["mapped"]
+        assert _not_blank(now), key
+        assert np.abs(now - previous).mean() > CHANGED, f"material {key} did not change the image"
+        previous = now
+
+    # Every shadow mode renders in every view and changes it.
+    win.shading.select("normal_map")
+    win.shadows.forms["area_light"].set_values({"samples": 2, "resolution": 256})
+    previous = _images(win)
+    for key in list(SHADOW_TECHNIQUES)[1:] + ["none"]:
+        win.shadows.select(key)
+        now = _images(win)
+        for view, img in now.items():
+            assert _not_blank(img), (key, view)
+            assert np.abs(img - previous[view]).mean() > CHANGED, f"shadows {key} did not change the {view} view"
+        previous = now
+    assert win.errors == []
+
+    # A shadow-map knob and the light sliders re-render with the new values.
+    win.shadows.select("pcf")
+    before = _images(win, ("low",))["low"]
+    win.shadows.elevation.set_value(25)
+    with qtbot.waitSignal(win.shadows.light_moved, timeout=5000):
+        pass
+    after = _images(win, ("low",))["low"]
+    assert np.abs(after - before).mean() > CHANGED
+    win.shadows.show_depth.setChecked(True)
+    assert not win.depth_inset.pixmap().isNull()
+    win.shadows.select("shadow_volume")
+    assert "stencil" in win.depth_inset.text()
+    assert win.errors == []
+
+
+def test_slider_reruns_only_the_stages_downstream(qtbot, window):
+    from meshlab_vis.viewer.stages import LodOptions
+
+    win = window
+    _open(qtbot, win, bunny_path())
+    _run(qtbot, win)
+    assert win.cache.ran == ["simplify", "hausdorff", "atlas", "tangents", "bake"]
+    win.pipeline.set_options(LodOptions(**{**SMALL, "samples": 4}))
+    _run(qtbot, win)
+    assert win.cache.ran == ["bake"]
+    win.pipeline.set_options(LodOptions(**{**SMALL, "samples": 4, "res": 128}))
+    _run(qtbot, win)
+    assert win.cache.ran == ["atlas", "tangents", "bake"]
+    win.pipeline.set_options(LodOptions(**SMALL))
+    _run(qtbot, win)
+    assert win.cache.ran == []
+
+
+def test_cancel_a_run(qtbot, window):
+    from meshlab_vis.viewer.stages import LodOptions
+
+    win = window
+    _open(qtbot, win, bunny_path())
+    win.pipeline.set_options(LodOptions(faces=300, res=1024, samples=16))
+
+    def cancel_in_bake(stage, fraction, message):
+        if stage == "bake" and win.job is not None:
+            win.cancel_job()
+
+    win.pipeline.bar.valueChanged.connect(lambda *_: None)
+    with qtbot.waitSignal(win.job_cancelled, timeout=120_000):
+        assert win.run_pipeline()
+        win.job.progressed.connect(cancel_in_bake)
+    qtbot.waitUntil(lambda: win.job is None, timeout=30_000)
+    assert win.lod is None and win.pipeline.run_button.isEnabled()
+    assert "cancelled" in win.statusBar().currentMessage()
+    # The window still works: a smaller run goes through (the cached stages are reused).
+    win.pipeline.set_options(LodOptions(faces=300, res=64, samples=1))
+    _run(qtbot, win)
+    assert win.lod is not None
+
+
+def test_bad_file_shows_error_and_window_stays_usable(qtbot, window, tmp_path):
+    win = window
+    bad = tmp_path / "broken.obj"
+    bad.write_text("v 0 0 0\nv 1 0 0\nf 1 2 7\n")
+    with qtbot.waitSignal(win.job_failed, timeout=30_000) as blocker:
+        assert win.open_path(bad)
+    message = blocker.args[0]
+    assert "broken.obj" in message or "face" in message
+    assert win.errors and "error" in win.statusBar().currentMessage()
+    assert win.isVisible() and win.high is None
+    with qtbot.waitSignal(win.job_failed, timeout=30_000):
+        win.open_path(tmp_path / "missing.ply")
+    assert "no such file" in win.errors[-1]
+    win.run_pipeline()  # nothing loaded: an error, not a crash
+    assert "open a mesh first" in win.errors[-1]
+    _open(qtbot, win, bunny_path())
+    assert win.high is not None and str(bunny_path()) in win.recent_files()
+
+
+def test_screenshot_command_writes_the_window(tmp_path):
+    import imageio.v3 as iio
+
+    out = tmp_path / "shot.png"
+    cmd = [sys.executable, "-m", "meshlab_vis.cli", "view", str(bunny_path()), "--screenshot", str(out),
+           "--faces", "200", "--res", "64", "--technique", "normal_map", "--shadows", "pcf", "--size", "1200x520"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=240)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    img = iio.imread(out)[..., :3].astype(np.int16)
+    assert img.shape[0] >= 480 and img.shape[1] >= 1100
+    # The three views share the right part of the window: each third must show the model.
+    h, w, _ = img.shape
+    views = img[int(0.2 * h):int(0.9 * h), int(0.3 * w):]
+    thirds = np.array_split(views, 3, axis=1)
+    for third in thirds:
+        assert _not_blank(third)
+
+
+def test_missing_display_is_an_error_with_advice(monkeypatch):
+    from meshlab_vis.cli import main
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert main(["view", "--screenshot", "x.png"]) == 2
