@@ -98,6 +98,7 @@ MODULE_COMMANDS = [
     ("bake", "meshlab_vis.bake.command", "bake normal, height, AO and light maps from HIGH onto LOW"),
     ("shadows", "meshlab_vis.shadow_report",
      "shadow maps, PCF, PCSS, area lights and shadow volumes vs ray-traced references"),
+    ("view", "meshlab_vis.viewer.command", "desktop viewer: original vs LOD vs LOD + maps, every knob live"),
 ]
 
 
