@@ -171,6 +171,13 @@ def run_demo(options: DemoOptions, progress: Progress | None = None) -> DemoResu
                     gutter=options.gutter, progress=progress)
     views = render_comparison(high, lod, size=options.view_size, repeats=options.frame_repeats,
                               shadows=options.shadows, progress=progress)
+    return comparison_result(options, input_path, high, lod, views, progress)
+
+
+def comparison_result(options: DemoOptions, input_path: Path, high: Mesh, lod: LodResult, views: dict,
+                      progress: Progress) -> DemoResult:
+    """Compare rendered ``views`` (``high``, ``low``, ``mapped``) and gather every number
+    of the report: what ``run_demo`` returns, and what the viewer saves as a report."""
     with progress.stage("compare"):
         image_metrics, error_maps = compare(views)
     flip_ratio = image_metrics["flip"]["mapped"] / max(image_metrics["flip"]["low"], 1e-12)
