@@ -317,3 +317,22 @@ def test_quick_report_writes_every_output(tmp_path):
     assert data["frame_times"]["none"]["ratio_to_none"] == 1.0
     assert set(report["goals"]) >= {"volumes_max_misclassified", "pcss_mae", "multisample_mae"}
     assert not list(tmp_path.glob(".shadows.tmp-*"))  # the temporary directory is gone
+
+
+@pytest.mark.parametrize("technique", [lambda: ShadowMap(2048, "5x5"), lambda: ShadowVolumes("zfail")],
+                         ids=["shadow_map", "zfail"])
+def test_shadows_are_right_in_a_tile_of_a_larger_window(square, technique):
+    """The same non-square view drawn as the upper-right tile of a larger window (next to
+    another renderer) gives the same shadow as alone: VTK's own pass gets this wrong."""
+    scene, exact, ground_px = square
+    w, h = SQUARE_SIZE
+    with ShadowView(scene, technique(), SQUARE_SIZE, tile=(130, 90, w + 170, h + 110)) as v:
+        vis, cov = v.mask()
+    assert vis.shape == (h, w)
+    assert _ground_error(vis, cov, exact, ground_px) <= 0.003
+
+
+def test_tile_must_fit_its_window(square):
+    scene, _, _ = square
+    with pytest.raises(OptionError, match="does not fit"):
+        ShadowView(scene, NoShadows(), (100, 100), tile=(50, 0, 120, 100))

@@ -196,6 +196,7 @@ class ShadowVolumes:
             ren.SetPreserveDepthBuffer(True)
             ren.SetAutomaticLightCreation(False)
             ren.SetActiveCamera(base.GetActiveCamera())
+            ren.SetViewport(*base.GetViewport())  # the same tile of the window
             win.AddRenderer(ren)
         self.light = vtk_light(view.scene.light)
         self.lit_ren.AddLight(self.light)

@@ -326,21 +326,38 @@ class ShadowView:
     technique : NoShadows, ShadowMap, PCSS, MultiSampleAreaLight or ShadowVolumes
         Owned by this view from now on (it holds per-window GPU state).
     size : (width, height) int, pixels
+        Size of the view (the tile, when ``tile`` is given).
+    tile : (x0, y0, window_width, window_height) int, optional
+        Draw the view as one tile of a larger window: its lower-left corner at pixel
+        (x0, y0) of a window_width x window_height window (tiled layouts, side-by-side
+        views). The rest of the window is drawn by a plain background renderer.
     """
 
-    def __init__(self, scene: ShadowScene, technique, size: tuple[int, int] = (512, 512)):
+    def __init__(self, scene: ShadowScene, technique, size: tuple[int, int] = (512, 512),
+                 tile: tuple[int, int, int, int] | None = None):
         self.scene = scene
         self.technique = technique
         self.size = (int(size[0]), int(size[1]))
+        x0, y0, ww, wh = tile if tile is not None else (0, 0, *self.size)
+        if x0 < 0 or y0 < 0 or x0 + self.size[0] > ww or y0 + self.size[1] > wh:
+            raise OptionError(f"tile {tile} does not fit a {self.size} view inside its window")
+        self.origin = (int(x0), int(y0))
         self.window = _vtk.vtkRenderWindow()
         self.window.SetOffScreenRendering(1)
         self.window.SetMultiSamples(0)  # the masks are compared pixel by pixel: no blending
-        self.window.SetSize(*self.size)
+        self.window.SetSize(int(ww), int(wh))
         if technique.needs_stencil:
             self.window.SetStencilCapable(True)
         self.renderer = _vtk.vtkRenderer()
         self.renderer.SetBackground(0.0, 0.0, 0.0)
         self.renderer.SetAutomaticLightCreation(False)
+        self.renderer.SetViewport(x0 / ww, y0 / wh, (x0 + self.size[0]) / ww, (y0 + self.size[1]) / wh)
+        if tile is not None:
+            # Another tile of the window, so the view really shares it with others.
+            other = _vtk.vtkRenderer()
+            other.SetBackground(0.3, 0.3, 0.3)
+            self._other = other
+            self.window.AddRenderer(other)
         self.window.AddRenderer(self.renderer)
         self.actors = [make_actor(sm) for sm in scene.meshes]
         for a in self.actors:
@@ -376,8 +393,9 @@ class ShadowView:
 
     def read_pixels(self) -> np.ndarray:
         w, h = self.size
+        x0, y0 = self.origin
         arr = _vtk.vtkUnsignedCharArray()
-        if not self.window.GetRGBACharPixelData(0, 0, w - 1, h - 1, 1, arr):
+        if not self.window.GetRGBACharPixelData(x0, y0, x0 + w - 1, y0 + h - 1, 1, arr):
             raise RenderError("could not read the rendered image back from OpenGL")
         img = _vtk.vtk_to_numpy(arr).reshape(h, w, 4)
         return np.ascontiguousarray(img[::-1])
