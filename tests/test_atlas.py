@@ -68,6 +68,7 @@ def assert_valid_atlas(atlas, mesh):
     assert atlas.chart.shape == (mesh.n_faces,)
     assert atlas.chart.min() == 0 and atlas.chart.max() == atlas.n_charts - 1
     assert um.folded_faces(out.V, out.F, out.UV, out.FUV).size == 0
+    assert um.clockwise_faces(out.UV, out.FUV).size == 0
     assert um.overlap_area(out.UV, out.FUV, atlas.resolution) == 0.0
     label = touched_texels(atlas)
     # Another chart within Chebyshev distance g of a touched texel shows up as a different

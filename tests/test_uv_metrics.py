@@ -70,6 +70,14 @@ def test_a_fold_is_caught():
     assert um.overlap_area(UV, FUV, 512) > 0.01
 
 
+def test_a_mirrored_chart_is_not_a_fold_but_is_clockwise():
+    V, F, UV, FUV = _square_with_uv(3, lambda xy: (xy + 1.0) / 2.0)
+    mirrored = UV * [-1.0, 1.0] + [1.0, 0.0]
+    assert um.folded_faces(V, F, mirrored, FUV).size == 0
+    assert um.clockwise_faces(mirrored, FUV).size == F.shape[0]
+    assert um.uv_charts(FUV).max() == 0
+
+
 def test_an_overlap_is_measured():
     # Two unit squares of UV side 0.5 overlapping on [0.25, 0.5]^2: area 1/16 exactly on
     # a grid whose texel edges fall on 0.25 and 0.5.

@@ -10,7 +10,7 @@ that 1.0 is ideal (an isometry up to one uniform scale) whatever the atlas size:
 - L-infinity stretch ``Gamma``;
 - angle distortion ``Gamma / gamma`` (1 for a conformal map);
 - area distortion ``max(s, 1 / s)`` with ``s = Gamma gamma`` after the global scale;
-- folds: faces whose UV triangle is clockwise or collapsed;
+- folds: faces inverted inside their chart, or collapsed (and, separately, clockwise faces);
 - overlap area: texture area covered twice or more (rasterized);
 - utilization: UV area over atlas area (the unit square);
 - seam length: 3D length of the mesh edges cut in UV;
@@ -116,15 +116,42 @@ def l2_stretch(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray) ->
     return float(np.sqrt(np.sum(w[keep] * l2[keep] ** 2) / np.sum(w[keep])))
 
 
+def uv_charts(FUV: np.ndarray) -> np.ndarray:
+    """Chart id per face: faces sharing a UV edge (both UV corners) are in one chart,
+    (m,) int64 labels 0..c-1."""
+    import scipy.sparse as sp
+    from scipy.sparse import csgraph
+
+    m = FUV.shape[0]
+    start, end = FUV.ravel(), np.roll(FUV, -1, axis=1).ravel()
+    key = np.column_stack([np.minimum(start, end), np.maximum(start, end)])
+    order = np.lexsort(key.T[::-1])
+    same = np.all(key[order[1:]] == key[order[:-1]], axis=1)
+    f1, f2 = order[:-1][same] // 3, order[1:][same] // 3
+    graph = sp.coo_matrix((np.ones(f1.size), (f1, f2)), shape=(m, m))
+    return csgraph.connected_components(graph, directed=False)[1].astype(np.int64)
+
+
 def folded_faces(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray, *,
                  rel_tol: float = 1e-12) -> np.ndarray:
-    """Faces of non-zero 3D area whose UV triangle is clockwise or collapsed, (f,) int64.
+    """Faces of non-zero 3D area inverted inside their chart, or collapsed, (f,) int64.
 
-    Collapsed means a signed area below ``rel_tol`` times the mean absolute UV area.
+    A chart (:func:`uv_charts`) takes the orientation of most of its UV area, so a
+    mirrored chart is not a fold; a face turning the other way inside it is. Collapsed
+    means an absolute UV area below ``rel_tol`` times the mean.
     """
     a2 = signed_uv_areas(UV, FUV)
     tol = rel_tol * np.abs(a2).mean() if a2.size else 0.0
-    return np.flatnonzero((a2 <= tol) & (face_areas(V, F) > 0))
+    chart = uv_charts(FUV)
+    sense = np.sign(np.bincount(chart, weights=a2))[chart]
+    bad = (np.abs(a2) <= tol) | (np.sign(a2) != sense)
+    return np.flatnonzero(bad & (face_areas(V, F) > 0))
+
+
+def clockwise_faces(UV: np.ndarray, FUV: np.ndarray) -> np.ndarray:
+    """Faces whose UV triangle runs clockwise, (f,) int64 (none in a consistently
+    oriented atlas: a mirrored chart would shade with a flipped tangent frame)."""
+    return np.flatnonzero(signed_uv_areas(UV, FUV) < 0)
 
 
 def overlap_area(UV: np.ndarray, FUV: np.ndarray, resolution: int = 1024) -> float:
@@ -245,6 +272,7 @@ def uv_report(mesh: Mesh, *, resolution: int = 1024, chart: np.ndarray | None = 
         "angle_distortion": _aggregate(dist["angle"], w),
         "area_distortion": _aggregate(dist["area"], w),
         "folded_faces": int(folded_faces(V, F, UV, FUV).size),
+        "clockwise_faces": int(clockwise_faces(UV, FUV).size),
         "overlap_area": overlap_area(UV, FUV, resolution),
         "utilization": utilization(UV, FUV),
         "seam_length": seam_length(V, F, FUV),

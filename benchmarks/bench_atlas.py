@@ -1,0 +1,134 @@
+"""Atlases against xatlas on the same meshes, and the disk unfoldings on a 100k-vertex disk.
+
+Inputs: the Stanford bunny (56,172 faces) and its 500-face LOD (the pipeline's
+simplification). Both tools are timed in this run on the same input, without import or
+file I/O; utilization is UV area over atlas area and L2 stretch is Sander's normalized
+stretch, computed by the same functions for both. xatlas runs twice: with its default
+options (as the issue quotes it) and at 1024 px with a 4-texel padding.
+
+Run: ``.venv/bin/python benchmarks/bench_atlas.py [--repeats 3]`` after
+``pip install -r benchmarks/requirements.txt`` (xatlas is a benchmark-only dependency).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from data_gen import bunny_path
+from data_gen.uv_shapes import disk_grid
+from meshlab_vis.geometry import parametrize as pz
+from meshlab_vis.geometry.atlas import build_atlas
+from meshlab_vis.geometry.simplify import simplify
+from meshlab_vis.geometry.uv_metrics import (clockwise_faces, folded_faces, l2_stretch, overlap_area,
+                                             utilization)
+from meshlab_vis.mesh import load_mesh
+
+RES = 1024
+GUTTER = 4
+
+
+def best_time(fn, repeats: int):
+    """The fastest of ``repeats`` runs of ``fn()`` and its last result."""
+    best, out = float("inf"), None
+    for _ in range(repeats):
+        start = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - start)
+    return best, out
+
+
+def measure(V, F, UV, FUV) -> dict:
+    return {
+        "utilization": utilization(UV, FUV),
+        "l2": l2_stretch(V, F, UV, FUV),
+        "folds": int(folded_faces(V, F, UV, FUV).size),
+        "clockwise": int(clockwise_faces(UV, FUV).size),
+        "overlap": overlap_area(UV, FUV, RES),
+    }
+
+
+def run_ours(mesh, repeats: int) -> dict:
+    t, atlas = best_time(lambda: build_atlas(mesh, resolution=RES, gutter=GUTTER), repeats)
+    m = atlas.mesh
+    return {"time": t, "charts": atlas.n_charts, **measure(m.V, m.F, m.UV, m.FUV)}
+
+
+def run_xatlas(mesh, repeats: int, *, sized: bool) -> dict:
+    import xatlas
+
+    def once():
+        atlas = xatlas.Atlas()
+        atlas.add_mesh(mesh.V.astype(np.float32), mesh.F.astype(np.uint32))
+        pack = xatlas.PackOptions()
+        if sized:
+            pack.resolution = RES
+            pack.padding = GUTTER
+        atlas.generate(xatlas.ChartOptions(), pack)
+        return atlas
+
+    t, atlas = best_time(once, repeats)
+    vmapping, indices, uvs = atlas[0]
+    # Texel space scaled by the longer side: isotropic, so stretch is not distorted by a
+    # non-square atlas; utilization is over the atlas rectangle.
+    w, h = atlas.width, atlas.height
+    texel = uvs * np.array([w, h])
+    UV = texel / max(w, h)
+    FUV = indices.astype(np.int64)
+    F = vmapping[FUV].astype(np.int64)
+    assert np.array_equal(F, mesh.F), "xatlas reordered faces"
+    out = measure(mesh.V, mesh.F, UV, FUV)
+    out["utilization"] = out["utilization"] * max(w, h) ** 2 / (w * h)
+    return {"time": t, "charts": atlas.chart_count, "size": f"{w}x{h}", **out}
+
+
+def print_rows(name: str, rows: dict) -> None:
+    print(f"== {name}")
+    print(f"  {'':22s} {'time s':>8s} {'charts':>6s} {'util':>6s} {'L2':>7s} {'folds':>5s} {'cw':>6s} "
+          f"{'overlap':>8s}")
+    for label, r in rows.items():
+        extra = f"  ({r['size']})" if "size" in r else ""
+        print(f"  {label:22s} {r['time']:8.3f} {r['charts']:6d} {r['utilization']:6.3f} {r['l2']:7.4f} "
+              f"{r['folds']:5d} {r['clockwise']:6d} {r['overlap']:8.2g}{extra}")
+    ours = rows["meshlab_vis"]
+    for label, r in rows.items():
+        if label == "meshlab_vis":
+            continue
+        print(f"  ours / {label}: time {ours['time'] / r['time']:.2f}x, utilization "
+              f"{ours['utilization'] / r['utilization']:.3f}x, L2 stretch {ours['l2'] / r['l2']:.4f}x")
+
+
+def disk_timings(repeats: int) -> None:
+    disk = disk_grid(316)
+    print(f"== disk unfoldings on a {disk.n_vertices:,}-vertex disk (goals: LSCM < 2 s, harmonic < 1 s)")
+    for method in ("lscm", "harmonic", "harmonic-uniform", "lscm-free"):
+        t, _ = best_time(lambda: pz.unfold(disk.V, disk.F, method), repeats)
+        print(f"  {method:18s} {t:7.3f} s")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--repeats", type=int, default=3, help="runs per timing (the fastest counts)")
+    parser.add_argument("--skip-disk", action="store_true")
+    args = parser.parse_args()
+
+    bunny = load_mesh(bunny_path())
+    lod = simplify(bunny, faces=500).mesh
+    build_atlas(lod)  # warm imports and libigl before any timing
+    for name, mesh in ((f"{lod.n_faces}-face bunny LOD", lod), (f"{bunny.n_faces:,}-face bunny", bunny)):
+        repeats = args.repeats if mesh.n_faces < 10_000 else 1
+        rows = {
+            "meshlab_vis": run_ours(mesh, repeats),
+            "xatlas default": run_xatlas(mesh, repeats, sized=False),
+            f"xatlas {RES} pad {GUTTER}": run_xatlas(mesh, repeats, sized=True),
+        }
+        print_rows(name, rows)
+    if not args.skip_disk:
+        disk_timings(args.repeats)
+
+
+if __name__ == "__main__":
+    np.seterr(all="ignore")
+    main()
