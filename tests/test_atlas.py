@@ -162,7 +162,7 @@ def test_lod_atlas_is_valid_and_low_stretch(lod):
 
 @pytest.mark.parametrize("method", [m for m in ATLAS_METHODS if m != "auto"])
 def test_every_method_gives_a_valid_atlas(lod, method):
-    assert_valid_atlas(build_atlas(lod, method=method, resolution=512, gutter=2), lod)
+    assert_valid_atlas(build_atlas(lod, method=method, resolution=256, gutter=2), lod)
 
 
 def test_full_bunny_atlas_is_valid(bunny):

@@ -20,6 +20,8 @@ from scipy import ndimage
 
 from meshlab_vis.errors import OptionError
 
+#: Utilization the density search starts from (most chart sets pack to 0.55..0.75).
+_START_UTILIZATION = 0.62
 #: Distance of a chart from its profile's frame beyond the padding (texels): keeps a
 #: vertex off the texel boundary so rounding cannot push it into the padding.
 _MARGIN = 1e-6
@@ -121,12 +123,34 @@ def column_profile(loop: np.ndarray, pad: int) -> tuple[np.ndarray, np.ndarray, 
         window = 2 * pad + 1
         low = ndimage.minimum_filter1d(low, window, mode="constant", cval=np.iinfo(np.int64).max) - pad
         high = ndimage.maximum_filter1d(high, window, mode="constant", cval=-1) + pad
-    return low, high + 1, shift
+    return low.astype(np.int32), (high + 1).astype(np.int32), shift
 
 
-def skyline_pack(profiles: list[list[tuple[np.ndarray, np.ndarray]]], width: int,
-                 height: int) -> tuple[np.ndarray, np.ndarray] | None:
-    """Drop charts onto a skyline, each at its least wasteful column and variant.
+def _drop(sky: np.ndarray, bottom: np.ndarray, top: np.ndarray, height: int, rule: str):
+    """Best column for one profile on the skyline: (key, column, row, waste) or None.
+
+    ``rule="waste"`` minimizes the area left empty under the chart plus its top row;
+    ``rule="peak"`` the top row first, then the waste.
+    """
+    cols = bottom.size
+    if cols > sky.size or top.max() > height:
+        return None
+    windows = sliding_window_view(sky, cols)
+    y = np.maximum((windows - bottom[None, :]).max(axis=1), 0)
+    # Area left empty under the chart: the holes the skyline gives up.
+    waste = cols * y + bottom.sum() - windows.sum(axis=1)
+    peak = y + top.max()
+    fits = peak <= height
+    if not fits.any():
+        return None
+    key = waste + peak if rule == "waste" else peak.astype(np.int64) * (height * sky.size + 1) + waste
+    x = int(np.argmin(np.where(fits, key, np.iinfo(np.int64).max)))
+    return int(key[x]), x, int(y[x]), int(waste[x])
+
+
+def skyline_pack(profiles: list[list[tuple[np.ndarray, np.ndarray]]], width: int, height: int, *,
+                 rule: str = "waste", lookahead: int = 1) -> tuple[np.ndarray, np.ndarray] | None:
+    """Drop charts onto a skyline, each at its best column and variant.
 
     Parameters
     ----------
@@ -134,39 +158,45 @@ def skyline_pack(profiles: list[list[tuple[np.ndarray, np.ndarray]]], width: int
         Column profiles from :func:`column_profile`, in packing order.
     width, height : int
         Size of the target in texels.
+    rule : {"waste", "peak"}
+        Placement rule of :func:`_drop`.
+    lookahead : int
+        The next this many charts compete for each placement; the one wasting the least
+        area per own area goes first (1: strictly in order).
 
     Returns
     -------
-    (variant, offset) : (c,) int64 and (c, 2) int64 (column, row), or None if it does
-    not fit.
+    (variant, offset) : (c,) int64 and (c, 2) int64 (column, row) per chart, or None if
+    it does not fit.
     """
-    sky = np.zeros(width, dtype=np.int64)
-    variant = np.zeros(len(profiles), dtype=np.int64)
-    offset = np.zeros((len(profiles), 2), dtype=np.int64)
-    for c, options in enumerate(profiles):
+    sky = np.zeros(width, dtype=np.int32)  # int32 halves the memory traffic of _drop
+    n = len(profiles)
+    variant = np.zeros(n, dtype=np.int64)
+    offset = np.zeros((n, 2), dtype=np.int64)
+    left = list(range(n))
+    while left:
         best = None
-        for v, (bottom, top) in enumerate(options):
-            cols = bottom.size
-            if cols > width or top.max() > height:
-                continue
-            windows = sliding_window_view(sky, cols)
-            y = np.maximum((windows - bottom[None, :]).max(axis=1), 0)
-            # Area left empty under the chart: the holes the skyline gives up.
-            waste = cols * y + bottom.sum() - windows.sum(axis=1)
-            peak = y + top.max()
-            fits = peak <= height
-            if not fits.any():
-                continue
-            score = np.where(fits, waste + peak, np.iinfo(np.int64).max)
-            x = int(np.argmin(score))
-            if best is None or score[x] < best[0]:
-                best = (score[x], v, x, int(y[x]), top)
+        for c in left[:lookahead]:
+            for v, (bottom, top) in enumerate(profiles[c]):
+                drop = _drop(sky, bottom, top, height, rule)
+                if drop is None:
+                    continue
+                key = drop[0] if lookahead == 1 else drop[3] / float((top - bottom).sum())
+                if best is None or key < best[0]:
+                    best = (key, c, v, drop[1], drop[2])
         if best is None:
             return None
-        _, v, x, y0, top = best
+        _, c, v, x, y0 = best
+        top = profiles[c][v][1]
         sky[x:x + top.size] = np.maximum(sky[x:x + top.size], y0 + top)
         variant[c], offset[c] = v, (x, y0)
+        left.remove(c)
     return variant, offset
+
+
+#: Skyline rules tried at every density (the first that fits wins): strictly in order by
+#: waste, and best-of-three by lowest top; neither dominates on every chart set.
+PACK_RULES = (("waste", 1), ("peak", 3))
 
 
 def _attempt(loops, bases, density, resolution, pad, rotations):
@@ -179,7 +209,11 @@ def _attempt(loops, bases, density, resolution, pad, rotations):
             chart_shifts.append(shift)
         profiles.append(options)
         shifts.append(chart_shifts)
-    return skyline_pack(profiles, resolution, resolution), shifts
+    for rule, lookahead in PACK_RULES:
+        packed = skyline_pack(profiles, resolution, resolution, rule=rule, lookahead=lookahead)
+        if packed is not None:
+            return packed, shifts
+    return None, shifts
 
 
 def pack(loops: list[np.ndarray], areas: np.ndarray, *, resolution: int, gutter: int,
@@ -211,16 +245,31 @@ def pack(loops: list[np.ndarray], areas: np.ndarray, *, resolution: int, gutter:
     total = float(np.sum(areas))
     if not total > 0:
         raise OptionError("the charts have no area to pack")
-    # Bracket the density: start at full use of the square and shrink until it fits.
-    hi = resolution / np.sqrt(total)
-    lo = hi
+    # Bracket the density from a typical utilization: a failed attempt costs a whole
+    # packing, so start where most chart sets land and walk out by 10% steps.
+    full = resolution / np.sqrt(total)
+    d = full * np.sqrt(_START_UTILIZATION)
     result = None
-    for _ in range(60):
-        packed = _attempt(loops, bases, lo, resolution, pad, turns)
-        if packed[0] is not None:
-            result = (lo, packed)
-            break
-        hi, lo = lo, lo * 0.85
+    packed = _attempt(loops, bases, d, resolution, pad, turns)
+    if packed[0] is not None:
+        lo, result, hi = d, (d, packed), None
+        while hi is None and lo < full:
+            up = min(lo * 1.1, full)
+            packed = _attempt(loops, bases, up, resolution, pad, turns)
+            if packed[0] is None:
+                hi = up
+            else:
+                lo, result = up, (up, packed)
+        hi = hi or lo
+    else:
+        hi = d
+        for _ in range(80):
+            lo = hi * 0.9
+            packed = _attempt(loops, bases, lo, resolution, pad, turns)
+            if packed[0] is not None:
+                result = (lo, packed)
+                break
+            hi = lo
     if result is None:
         raise OptionError(
             f"{len(loops)} charts do not fit in {resolution}x{resolution} texels with a "

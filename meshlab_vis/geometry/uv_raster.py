@@ -18,21 +18,24 @@ import numpy as np
 _CHUNK = 1 << 15
 
 
-def _edge_function(p: np.ndarray, q: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """cross(q - p, (x, y) - p), evaluated from the lexicographically smaller end so that
-    the edge (q, p) gives exactly the negated value."""
-    swap = (p[:, 0] > q[:, 0]) | ((p[:, 0] == q[:, 0]) & (p[:, 1] > q[:, 1]))
-    a = np.where(swap[:, None], q, p)
-    b = np.where(swap[:, None], p, q)
-    e = (b[:, 0] - a[:, 0]) * (y - a[:, 1]) - (b[:, 1] - a[:, 1]) * (x - a[:, 0])
-    return np.where(swap, -e, e)
+def _edge_planes(P: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Per triangle edge ``p -> q`` of counter-clockwise triangles P (t, 3, 2): the
+    lexicographically smaller end ``(ax, ay)``, the direction ``(dx, dy)`` from it, the
+    sign that restores ``p -> q`` and whether the edge keeps centers lying on it (top-left
+    rule, y up: it runs downward, or horizontally to the left); each (t, 3).
 
-
-def _owns_ties(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Top-left rule for a counter-clockwise triangle (y up): the edge p -> q keeps the
-    centers exactly on it if it runs downward, or horizontally to the left."""
-    dx, dy = q[:, 0] - p[:, 0], q[:, 1] - p[:, 1]
-    return (dy < 0) | ((dy == 0) & (dx < 0))
+    Evaluating ``sign * (dx (y - ay) - dy (x - ax))`` from the smaller end makes the two
+    triangles of a shared edge compute exactly negated values, so a center on the edge is
+    counted by exactly one of them.
+    """
+    p, q = P, np.roll(P, -1, axis=1)
+    swap = (p[..., 0] > q[..., 0]) | ((p[..., 0] == q[..., 0]) & (p[..., 1] > q[..., 1]))
+    a = np.where(swap[..., None], q, p)
+    d = np.where(swap[..., None], p, q) - a
+    sign = np.where(swap, -1.0, 1.0)
+    ddx, ddy = q[..., 0] - p[..., 0], q[..., 1] - p[..., 1]
+    owns = (ddy < 0) | ((ddy == 0) & (ddx < 0))
+    return a[..., 0], a[..., 1], d[..., 0], d[..., 1], sign, owns
 
 
 def coverage(points: np.ndarray, tris: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
@@ -74,12 +77,12 @@ def _accumulate(P: np.ndarray, rows: int, cols: int, count: np.ndarray) -> None:
     ix = lo[tri, 0] + k % w[tri]
     iy = lo[tri, 1] + k // w[tri]
     x, y = ix + 0.5, iy + 0.5
+    ax, ay, dx, dy, sign, owns = _edge_planes(P)
     inside = np.ones(tri.size, bool)
-    for a, b in ((0, 1), (1, 2), (2, 0)):
-        p, q = P[tri, a], P[tri, b]
-        e = _edge_function(p, q, x, y)
-        inside &= (e > 0) | ((e == 0) & _owns_ties(p, q))
-    np.add.at(count, iy[inside] * cols + ix[inside], 1)
+    for k in range(3):
+        e = sign[tri, k] * (dx[tri, k] * (y - ay[tri, k]) - dy[tri, k] * (x - ax[tri, k]))
+        inside &= (e > 0) | ((e == 0) & owns[tri, k])
+    count += np.bincount(iy[inside] * cols + ix[inside], minlength=count.size).astype(np.int32)
 
 
 def polygon_fill(loop: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
