@@ -59,8 +59,6 @@ class AtlasDefaults:
     #: Target texture resolution (texels per side) and gap between charts in texels.
     resolution: int = 1024
     gutter: int = 4
-    #: Unfolding used inside each chart by ``build_atlas(method="auto")``.
-    auto_unfold: str = "slim"
     #: A chart whose own normalized L2 stretch exceeds this is split (method "auto").
     max_chart_stretch: float = 1.01
     #: Weight of the normal deviation (1 - cos) against distance when growing charts:
@@ -68,9 +66,10 @@ class AtlasDefaults:
     crease_weight: float = 8.0
     #: Lloyd iterations that move chart seeds to chart centers.
     lloyd_iterations: int = 4
-    #: Initial number of charts per unit of integrated absolute Gaussian curvature
-    #: (4 pi for a sphere); charts that fail the checks are split afterwards.
-    charts_per_curvature: float = 1.0
+    #: Seeds of the segmentation for a surface whose normals cover the whole sphere (a
+    #: closed one); fewer as the normals agree more (one for a flat patch). Charts that
+    #: fail the checks are split afterwards, so this only sets the starting point.
+    initial_charts: int = 8
     #: Most splits of failing charts before giving up (each split adds one chart).
     max_splits: int = 100_000
     #: SLIM iterations (symmetric Dirichlet) after the start map.

@@ -155,16 +155,18 @@ def _unfold_chart(patch: charting.Patch, method: str) -> _Chart | None:
 
 
 def _initial_charts(mesh: Mesh, usable: np.ndarray) -> int:
-    """Number of seeds before splitting: proportional to the total normal variation."""
+    """Number of seeds before splitting, from how much the normals disagree.
+
+    The area-weighted mean of the unit normals has length 1 on a flat patch and 0 on a
+    closed surface; ``ATLAS.initial_charts`` seeds go with the latter.
+    """
     from meshlab_vis.geometry.normals import face_normals
 
     n = face_normals(mesh.V, mesh.F)[usable]
     w = face_areas(mesh.V, mesh.F)[usable]
-    # Spread of the normals on the sphere, in units of a cone that one chart can unfold
-    # with little stretch: a sphere gives ~ charts_per_curvature * 4 pi / (pi / 2).
     mean = (w[:, None] * n).sum(axis=0) / max(w.sum(), 1e-300)
     spread = 1.0 - float(np.linalg.norm(mean))
-    return max(1, int(round(ATLAS.charts_per_curvature * 8.0 * spread)))
+    return max(1, int(round(ATLAS.initial_charts * spread)))
 
 
 def build_atlas(mesh: Mesh, *, method: str = "auto", resolution: int = ATLAS.resolution,
