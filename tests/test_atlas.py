@@ -68,6 +68,7 @@ def assert_valid_atlas(atlas, mesh):
     assert atlas.chart.shape == (mesh.n_faces,)
     assert atlas.chart.min() == 0 and atlas.chart.max() == atlas.n_charts - 1
     assert um.folded_faces(out.V, out.F, out.UV, out.FUV).size == 0
+    assert um.clockwise_faces(out.UV, out.FUV).size == 0
     assert um.overlap_area(out.UV, out.FUV, atlas.resolution) == 0.0
     label = touched_texels(atlas)
     # Another chart within Chebyshev distance g of a touched texel shows up as a different
@@ -161,7 +162,7 @@ def test_lod_atlas_is_valid_and_low_stretch(lod):
 
 @pytest.mark.parametrize("method", [m for m in ATLAS_METHODS if m != "auto"])
 def test_every_method_gives_a_valid_atlas(lod, method):
-    assert_valid_atlas(build_atlas(lod, method=method, resolution=512, gutter=2), lod)
+    assert_valid_atlas(build_atlas(lod, method=method, resolution=256, gutter=2), lod)
 
 
 def test_full_bunny_atlas_is_valid(bunny):
