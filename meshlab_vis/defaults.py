@@ -119,3 +119,35 @@ class ShadowDefaults:
 
 
 SHADOWS = ShadowDefaults()
+
+
+@dataclass(frozen=True)
+class MaterialDefaults:
+    #: Relief (parallax occlusion) linear steps at normal incidence and at grazing angles,
+    #: bisection steps after them, and the steps of the self-shadow march.
+    relief_min_steps: int = 8
+    relief_max_steps: int = 32
+    relief_refine_steps: int = 5
+    relief_shadow_steps: int = 12
+    #: Depth difference (fraction of the relief depth) over which a relief shadow fades in.
+    relief_shadow_softness: float = 0.05
+    #: Alpha-test threshold (texels with alpha below it are discarded).
+    alpha_threshold: float = 0.5
+    #: Displacement: world height = scale (h - midlevel) + bias.
+    displacement_midlevel: float = 0.5
+    #: Gallery: image side (full run, --quick), view angles from the normal, degrees.
+    gallery_size: int = 512
+    gallery_quick_size: int = 128
+    view_angles: tuple = (0.0, 30.0, 60.0, 75.0)
+    #: Gallery textures: side in texels, relief depth of the brick wall (world units on a
+    #: plane 2 units across) and its tiling.
+    texture_res: int = 256
+    brick_depth: float = 0.08
+    brick_tiles: int = 2
+    #: Grid of the dense reference geometry (quads per side) for the full run and --quick.
+    reference_grid: int = 384
+    reference_quick_grid: int = 128
+    out: str = "out/gallery"
+
+
+MATERIALS = MaterialDefaults()

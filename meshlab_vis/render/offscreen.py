@@ -61,27 +61,65 @@ def time_frames(window, *, max_frames: int, budget_s: float = 1.0) -> list[float
     return times
 
 
-def render_view(actors, camera: Camera, light: KeyLight, *, size: int = 1024, shadows: bool = True,
-                repeats: int = 3, budget_s: float = 1.0) -> View:
+@dataclass
+class _TechniqueHost:
+    """What a shadow technique of :mod:`meshlab_vis.render.shadows` installs itself into
+    (the parts of a ``ShadowView`` it uses), for actors built here."""
+
+    renderer: object
+    window: object
+    actors: list
+    scene: object
+
+
+def _install_technique(technique, pl, actors, light: KeyLight) -> _TechniqueHost:
+    """Let a project shadow technique (e.g. ``ShadowMap``) shade ``actors``: it adds the
+    key light as VTK light 0 and its passes; the camera fill light comes after it."""
+    from types import SimpleNamespace
+
+    from meshlab_vis.render.shadow_scene import Light
+
+    key = Light(kind="spot", position=tuple(light.position), focal_point=tuple(light.focal_point),
+                cone_angle=light.cone_angle)
+    host = _TechniqueHost(pl.renderer, pl.ren_win, list(actors), SimpleNamespace(light=key))
+    technique.install(host)
+    for vtk_light in make_lights(light)[1:]:
+        pl.renderer.AddLight(vtk_light)
+    return host
+
+
+def render_view(actors, camera: Camera, light: KeyLight, *, size: int = 1024, shadows=True,
+                repeats: int = 3, budget_s: float = 1.0, mode: str = "lit") -> View:
     """Render ``actors`` off-screen once, read colour and depth, then time re-renders.
 
+    ``shadows``: False (none), True (VTK's shadow-map pass) or a technique of
+    :mod:`meshlab_vis.render.shadows` such as ``ShadowMap()`` (owned by this view), which
+    also offers ``mode="mask"`` (red = light visibility, green = a surface).
     The first frame (shader compilation, uploads) is not timed; then between one and
     ``repeats`` frames are timed (see :func:`time_frames`); ``repeats=0`` times none.
     """
     import pyvista as pv
 
+    technique = shadows if hasattr(shadows, "install") else None
+    if mode not in ("lit", "mask") or (mode == "mask" and technique is None):
+        raise RenderError(f"render mode must be 'lit', or 'mask' with a shadow technique; got {mode!r}")
     pl = pv.Plotter(off_screen=True, window_size=(size, size), lighting="none")
     try:
-        pl.set_background(BACKGROUND)
+        pl.set_background((0.0, 0.0, 0.0) if mode == "mask" else BACKGROUND)
         for actor in actors:
             pl.renderer.AddActor(actor)
-        for vtk_light in make_lights(light):
-            pl.renderer.AddLight(vtk_light)
+        if technique is not None:
+            host = _install_technique(technique, pl, actors, light)
+        else:
+            for vtk_light in make_lights(light):
+                pl.renderer.AddLight(vtk_light)
         camera.apply(pl.camera)
         pl.renderer.ResetCameraClippingRange()
-        if shadows:
+        if shadows is True:
             pl.enable_shadows()
         window = pl.ren_win
+        if technique is not None:
+            technique.before_render(host, mode)
         window.Render()
         image = read_buffer(window)
         mask = read_buffer(window, depth=True) < 1.0
@@ -91,6 +129,9 @@ def render_view(actors, camera: Camera, light: KeyLight, *, size: int = 1024, sh
     except Exception as exc:  # VTK raises plain RuntimeErrors for context failures
         raise RenderError(f"off-screen rendering failed: {exc}") from None
     finally:
+        if technique is not None and pl.renderer.GetPass() is not None:
+            # The technique's passes hold GPU objects that closing the window alone leaks.
+            pl.renderer.GetPass().ReleaseGraphicsResources(pl.ren_win)
         pl.close()
     if not mask.any():
         raise RenderError("the rendered view is empty: the model is outside the camera's view")

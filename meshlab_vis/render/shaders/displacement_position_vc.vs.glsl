@@ -1,0 +1,1 @@
+vertexVCVSOutput = MCVCMatrix * mlvVertexMC;

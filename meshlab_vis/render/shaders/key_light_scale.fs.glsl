@@ -1,0 +1,1 @@
+lightColor0 * mlvKeyLightScale);

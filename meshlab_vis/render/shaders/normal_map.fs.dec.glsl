@@ -1,2 +1,0 @@
-//VTK::Normal::Dec
-in vec4 tangentVCVSOutput;

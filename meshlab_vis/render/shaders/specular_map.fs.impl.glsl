@@ -1,0 +1,2 @@
+// Greyscale multiplier of the specular term.
+specularColor *= texture(specularMap, mlvUV * mlvTiles).r;
