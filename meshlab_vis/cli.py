@@ -96,6 +96,8 @@ def cmd_demo(args) -> int:
 MODULE_COMMANDS = [
     ("shadows", "meshlab_vis.shadow_report",
      "shadow maps, PCF, PCSS, area lights and shadow volumes vs ray-traced references"),
+    ("gallery", "meshlab_vis.gallery",
+     "GLSL surface-detail materials (normal, bump, displacement, parallax, relief, specular, alpha, light maps)"),
 ]
 
 

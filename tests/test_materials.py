@@ -279,3 +279,26 @@ def test_crossed_quads_are_double_sided():
     view = render(mesh, M.AlphaMapMaterial(alpha), camera, light)
     # Both quads are seen (from the side they face away from, too), none culled.
     assert view.mask.mean() > 0.05
+
+
+# --------------------------------------------------------------------------- the gallery
+
+
+def test_gallery_quick_writes_every_output(tmp_path):
+    import json
+
+    from meshlab_vis.cli import main
+    from meshlab_vis.gallery import output_names
+
+    out = tmp_path / "gallery"
+    assert main(["gallery", "--quick", "--out", str(out)]) == 0
+    for name in output_names():
+        assert (out / name).is_file(), name
+    report = json.loads((out / "gallery.json").read_text())
+    assert set(report["parallax_flip_by_angle"]) == {"0", "30", "60", "75"}
+    for errs in report["parallax_flip_by_angle"].values():
+        assert all(0.0 < errs[k] < 1.0 for k in ("normal", "parallax", "pom"))
+    assert report["comparisons"]["normal_map"]["normal_map"]["flip"] < report["comparisons"]["normal_map"]["flat"]["flip"]
+    assert report["comparisons"]["light_map"]["light_map"]["flip"] < report["comparisons"]["light_map"]["no_shadows"]["flip"]
+    assert report["comparisons"]["bump"]["bump_height"]["frame_time_s"] > 0
+    assert not list(out.glob(".staging-*"))
