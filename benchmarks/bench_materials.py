@@ -4,6 +4,7 @@
 
 Every material shades the same 512-triangle plane (tiled bricks, the gallery's knobs)
 filling most of a size x size view at ``angle`` degrees from the normal, no shadow pass.
+Frames of all materials are interleaved (load from other processes hits all alike).
 Prints median milliseconds per frame and the ratio to Phong; the goals are at most 2x,
 and at most 4x for parallax occlusion (relief) mapping.
 """
@@ -47,27 +48,31 @@ def materials(light: KeyLight):
     yield "light_map", M.LightMapMaterial(np.dstack([h, h, h]))
 
 
-def frame_time(actor, camera: Camera, light: KeyLight, size: int, repeats: int) -> float:
-    """Median seconds per frame of one actor in its own off-screen window."""
+def open_window(actor, camera: Camera, light: KeyLight, size: int):
+    """An off-screen plotter showing one actor, rendered once (compile and upload)."""
     import pyvista as pv
 
     pl = pv.Plotter(off_screen=True, window_size=(size, size), lighting="none")
-    try:
-        pl.renderer.AddActor(actor)
-        for vl in make_lights(light):
-            pl.renderer.AddLight(vl)
-        camera.apply(pl.camera)
-        pl.renderer.ResetCameraClippingRange()
-        pl.ren_win.Render()  # compile and upload: not timed
-        times = []
-        for _ in range(repeats):
+    pl.renderer.AddActor(actor)
+    for vl in make_lights(light):
+        pl.renderer.AddLight(vl)
+    camera.apply(pl.camera)
+    pl.renderer.ResetCameraClippingRange()
+    pl.ren_win.Render()
+    return pl
+
+
+def frame_times(windows: dict, rounds: int) -> dict:
+    """Median seconds per frame of each window. Frames are interleaved (one of each
+    window per round), so load from other processes hits every material alike."""
+    times = {name: [] for name in windows}
+    for _ in range(rounds):
+        for name, pl in windows.items():
             t0 = time.perf_counter()
             pl.ren_win.Render()
             pl.ren_win.WaitForCompletion()
-            times.append(time.perf_counter() - t0)
-        return statistics.median(times)
-    finally:
-        pl.close()
+            times[name].append(time.perf_counter() - t0)
+    return {name: statistics.median(t) for name, t in times.items()}
 
 
 def main() -> None:
@@ -80,12 +85,17 @@ def main() -> None:
     a = np.radians(args.angle)
     camera = Camera(position=(0.0, -2.0 * np.sin(a), 2.0 * np.cos(a)), focal_point=(0.0, 0.0, 0.0), view_angle=30.0)
     light = KeyLight(position=(-1.2, 1.6, 2.4), focal_point=(0.0, 0.0, 0.0), cone_angle=45.0)
-    base = None
-    print(f"{args.size} x {args.size}, view {args.angle:g} deg from the normal, median of {args.repeats} frames")
+    windows = {name: open_window(make_actor(mesh, mat), camera, light, args.size) for name, mat in materials(light)}
+    try:
+        times = frame_times(windows, args.repeats)
+    finally:
+        for pl in windows.values():
+            pl.close()
+    base = times["phong"]
+    print(f"{args.size} x {args.size}, view {args.angle:g} deg from the normal, median of {args.repeats} "
+          "interleaved frames")
     print(f"{'material':28s} {'ms/frame':>9s} {'x phong':>8s} {'goal':>6s}")
-    for name, material in materials(light):
-        t = frame_time(make_actor(mesh, material), camera, light, args.size, args.repeats)
-        base = base or t
+    for name, t in times.items():
         goal = GOALS.get(name, 2.0)
         ratio = t / base
         print(f"{name:28s} {1000 * t:9.1f} {ratio:8.2f} {goal:5.0f}x {'' if ratio <= goal else 'OVER'}")

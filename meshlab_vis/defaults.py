@@ -124,11 +124,12 @@ SHADOWS = ShadowDefaults()
 @dataclass(frozen=True)
 class MaterialDefaults:
     #: Relief (parallax occlusion) linear steps at normal incidence and at grazing angles,
-    #: bisection steps after them, and the steps of the self-shadow march.
-    relief_min_steps: int = 8
-    relief_max_steps: int = 32
-    relief_refine_steps: int = 5
-    relief_shadow_steps: int = 12
+    #: bisection steps after them, and the steps of the self-shadow march (chosen for
+    #: frame time on llvmpipe: 8/32/5 lowers FLIP at 60 degrees only from 0.075 to 0.066).
+    relief_min_steps: int = 4
+    relief_max_steps: int = 12
+    relief_refine_steps: int = 4
+    relief_shadow_steps: int = 6
     #: Depth difference (fraction of the relief depth) over which a relief shadow fades in.
     relief_shadow_softness: float = 0.05
     #: Alpha-test threshold (texels with alpha below it are discarded).

@@ -6,11 +6,19 @@
 // Scales the key light's (light 0's) diffuse and specular terms only: relief self-shadowing.
 float mlvKeyLightScale = 1.0;
 
-// Height-field depth below the polygon (0 = top, 1 = deepest). textureGrad: the marches
-// below run in loops, where implicit derivatives are undefined.
-float mlvDepthAt(sampler2D heights, vec2 s, vec2 dsdx, vec2 dsdy)
+// Height-field depth below the polygon (0 = top, 1 = deepest) at mip level lod: the
+// marches below run in loops, where implicit derivatives are undefined, so the level is
+// chosen once per fragment (textureLod is also much cheaper than textureGrad on llvmpipe).
+float mlvDepthAt(sampler2D heights, vec2 s, float lod)
 {
-  return 1.0 - textureGrad(heights, s, dsdx, dsdy).r;
+  return 1.0 - textureLod(heights, s, lod).r;
+}
+
+// The mip level an ordinary lookup would use, from the map coordinate's derivatives.
+float mlvMipLevel(sampler2D map, vec2 dsdx, vec2 dsdy)
+{
+  vec2 size = vec2(textureSize(map, 0));
+  return max(0.0, 0.5 * log2(max(dot(dsdx * size, dsdx * size), dot(dsdy * size, dsdy * size))));
 }
 
 // Gradient of the height map per unit of uv (not of s), by central differences one texel
@@ -39,19 +47,19 @@ vec2 mlvParallax(sampler2D heights, vec2 uv, vec3 view, float perDepth, float ti
 // in linear steps (more steps at grazing angles), then refine the crossing by bisection.
 // Returns (uv, k) where the ray meets the relief.
 vec3 mlvRelief(sampler2D heights, vec2 uv, vec3 view, float perDepth, float tiles,
-               float minSteps, float maxSteps, int refine, vec2 dsdx, vec2 dsdy)
+               float minSteps, float maxSteps, int refine, float lod)
 {
   float steps = floor(mix(maxSteps, minSteps, clamp(view.z, 0.0, 1.0)));
   vec2 delta = -view.xy / max(view.z, 0.02) * perDepth;  // uv change from k = 0 to k = 1
   float dk = 1.0 / steps;
   float k = 0.0;
   float kPrev = 0.0;
-  float mapK = mlvDepthAt(heights, uv * tiles, dsdx, dsdy);
+  float mapK = mlvDepthAt(heights, uv * tiles, lod);
   for (int i = 0; i < int(steps) && k < mapK; ++i)
   {
     kPrev = k;
     k += dk;
-    mapK = mlvDepthAt(heights, (uv + delta * k) * tiles, dsdx, dsdy);
+    mapK = mlvDepthAt(heights, (uv + delta * k) * tiles, lod);
   }
   // The crossing lies in [kPrev, k]: bisect on the sign of (ray depth - map depth).
   float lo = kPrev;
@@ -59,7 +67,7 @@ vec3 mlvRelief(sampler2D heights, vec2 uv, vec3 view, float perDepth, float tile
   for (int i = 0; i < refine; ++i)
   {
     float mid = 0.5 * (lo + hi);
-    if (mid < mlvDepthAt(heights, (uv + delta * mid) * tiles, dsdx, dsdy)) { lo = mid; } else { hi = mid; }
+    if (mid < mlvDepthAt(heights, (uv + delta * mid) * tiles, lod)) { lo = mid; } else { hi = mid; }
   }
   k = 0.5 * (lo + hi);
   return vec3(uv + delta * k, k);
@@ -68,7 +76,7 @@ vec3 mlvRelief(sampler2D heights, vec2 uv, vec3 view, float perDepth, float tile
 // Self-shadowing of the relief: march from the point (uv, k) up towards the light and
 // return 0 if the height field blocks it, 1 if not (with a soft rim of width softness).
 float mlvReliefShadow(sampler2D heights, vec2 uv, float k, vec3 light, float perDepth, float tiles,
-                      float steps, float softness, vec2 dsdx, vec2 dsdy)
+                      float steps, float softness, float lod)
 {
   if (light.z <= 0.0) { return 0.0; }
   vec2 delta = light.xy / max(light.z, 0.02) * perDepth;  // uv change per unit of rise
@@ -77,7 +85,7 @@ float mlvReliefShadow(sampler2D heights, vec2 uv, float k, vec3 light, float per
   for (int i = 1; i <= int(steps); ++i)
   {
     float kRay = k - dk * float(i);
-    float above = kRay - mlvDepthAt(heights, (uv + delta * (k - kRay)) * tiles, dsdx, dsdy);
+    float above = kRay - mlvDepthAt(heights, (uv + delta * (k - kRay)) * tiles, lod);
     blocked = max(blocked, above);
   }
   return 1.0 - clamp(blocked / max(softness, 1e-4), 0.0, 1.0);
