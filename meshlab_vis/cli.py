@@ -99,6 +99,8 @@ MODULE_COMMANDS = [
     ("shadows", "meshlab_vis.shadow_report",
      "shadow maps, PCF, PCSS, area lights and shadow volumes vs ray-traced references"),
     ("view", "meshlab_vis.viewer.command", "desktop viewer: original vs LOD vs LOD + maps, every knob live"),
+    ("gallery", "meshlab_vis.gallery",
+     "GLSL surface-detail materials (normal, bump, displacement, parallax, relief, specular, alpha, light maps)"),
 ]
 
 

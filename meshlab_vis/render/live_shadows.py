@@ -113,9 +113,13 @@ class LiveShadows:
     light : Light
     technique : NoShadows, ShadowMap, PCSS, MultiSampleAreaLight or ShadowVolumes
         A fresh instance: it keeps per-window GPU state.
+    mode : "lit" or "mask"
+        What each frame draws ("mask": light visibility in red, surface in green).
     """
 
-    def __init__(self, renderer, window, actors: list, meshes: list[SceneMesh], light: Light, technique):
+    def __init__(self, renderer, window, actors: list, meshes: list[SceneMesh], light: Light, technique,
+                 mode: str = "lit"):
+        self.mode = mode
         self.renderer = renderer
         self.window = window
         self.actors = list(actors)
@@ -136,7 +140,7 @@ class LiveShadows:
         return [rens.GetItemAsObject(i) for i in range(rens.GetNumberOfItems())]
 
     def _before_render(self, *_):
-        self.technique.before_render(self, "lit")
+        self.technique.before_render(self, self.mode)
 
     def _after_render(self, *_):
         self.technique.after_render(self)
