@@ -227,6 +227,11 @@ class ViewRow(QWidget):
         if self._pending_slow:
             self._slow.start()
 
+    def flush_pending(self) -> None:
+        """Redraw the views still waiting for the camera to rest, now."""
+        self._slow.stop()
+        self._render_slow()
+
     def _render_slow(self) -> None:
         self._syncing = True
         try:

@@ -108,6 +108,8 @@ class MainWindow(QMainWindow):
 
     Signals
     -------
+    first_frame()
+        The window drew its first frame (views included).
     loaded()
         A model finished loading and its view rendered.
     lod_ready()
@@ -115,6 +117,7 @@ class MainWindow(QMainWindow):
     job_failed(message), job_cancelled()
     """
 
+    first_frame = Signal()
     loaded = Signal()
     lod_ready = Signal()
     job_failed = Signal(str)
@@ -152,6 +155,9 @@ class MainWindow(QMainWindow):
         side_scroll.setFixedWidth(370)
 
         self.row = ViewRow(VIEW_SPECS)
+        self.first_frame_s = None
+        for view in self.row.views.values():
+            view.rendered.connect(self._view_rendered)
         self.view_count = QComboBox()
         for n, text in ((3, "original | LOD | LOD + maps"), (2, "original | LOD"), (1, "original")):
             self.view_count.addItem(text, n)
@@ -191,6 +197,11 @@ class MainWindow(QMainWindow):
         self.shadows.show_depth.toggled.connect(self._update_depth_inset)
         self.view_count.currentIndexChanged.connect(lambda *_: self.row.set_count(self.view_count.currentData()))
         self._restore_settings()
+
+    def _view_rendered(self, *_) -> None:
+        if self.first_frame_s is None:
+            self.first_frame_s = time.perf_counter() - self._t_start
+            self.first_frame.emit()
 
     # ------------------------------------------------------------------ menus, settings
     def _build_menus(self) -> None:
