@@ -70,13 +70,14 @@ def main() -> int:
     check_display()
     app = QApplication.instance() or QApplication(sys.argv[:1])
     scratch = tempfile.TemporaryDirectory()
-    win = MainWindow(settings=QSettings(f"{scratch.name}/v.ini", QSettings.IniFormat), quiet_errors=True)
+    # As ``meshlab-vis view`` starts: the model loads while the window is being built.
+    win = MainWindow(settings=QSettings(f"{scratch.name}/v.ini", QSettings.IniFormat), quiet_errors=True,
+                     preload=True)
     marks = {}
     win.first_frame.connect(lambda: marks.setdefault("window", time.perf_counter() - T0))
     win.show()
     win.loaded.connect(lambda: marks.setdefault("high", time.perf_counter() - T0))
     win.job_failed.connect(lambda m: print("error:", m))
-    win.open_path(None)
     if not wait_for(win.loaded, 300):
         return 1
     high_view = win.row.views["high"]
@@ -98,7 +99,8 @@ def main() -> int:
     size = (VIEWER.view_width, VIEWER.view_height)
     for view in win.row.views.values():
         view.plotter.setFixedSize(*size)
-    win.adjustSize()
+    # minimumSizeHint, not adjustSize: adjustSize caps a window at 2/3 of the screen.
+    win.resize(win.minimumSizeHint())
     if not settle(app, lambda: all(v.window.GetSize() == size for v in win.row.views.values()), 60):
         got = {k: v.window.GetSize() for k, v in win.row.views.items()}
         screen = app.primaryScreen().size()
@@ -120,14 +122,14 @@ def main() -> int:
             cam = view.renderer.GetActiveCamera()
             totals = []
             frames = args.frames if key != "high" else 2
-            start = len(view.frame_times)
             for _ in range(frames):
                 cam.Azimuth(3.0)
                 view.renderer.ResetCameraClippingRange()
                 t0 = time.perf_counter()
                 view.window.Render()  # the other LOD view redraws from this frame's end
                 totals.append(time.perf_counter() - t0)
-            own[key] = float(np.median(view.frame_times[start:]))
+            # Only this loop draws this view (the linked redraws go to the others).
+            own[key] = float(np.median(view.frame_times[-frames:]))
             drag[key] = float(np.median(totals))
             # The full-resolution view was only queued: let it redraw before the next view.
             win.row.flush_pending()

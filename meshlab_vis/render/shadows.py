@@ -27,7 +27,7 @@ from meshlab_vis.render import _vtk
 from meshlab_vis.render.shader_source import load_shader
 from meshlab_vis.render.shadow_scene import Camera, Light, SceneMesh, ShadowScene
 
-#: PCF kernels by name -> the shader's ``mlvKernel``.
+#: PCF kernels by name -> the shader's ``MLV_KERNEL``.
 KERNELS = {"1": 0, "3x3": 1, "5x5": 2, "poisson": 3}
 
 #: Shader replacements of every shadow-mapped actor: (tag, pre?, shader file).
@@ -37,6 +37,20 @@ _MAP_REPLACEMENTS = (
     ("vec2 calcShadow(in vec4 vert,", False, "shadow_map_lookup"),
     ("//VTK::Light::Impl", False, "shadow_output"),
 )
+
+
+_LOOKUP_TAG = _MAP_REPLACEMENTS[2][0]
+
+
+def lookup_source(kernel: str, pcss: bool) -> str:
+    """The shadow-map lookup's shader text for one kernel (and PCSS or not).
+
+    The choice is compiled in (``#define``), not a uniform: a software rasterizer runs
+    every side of a uniform branch, so a runtime choice costs all kernels per fragment.
+    The text starts on a new line: the directives must begin their lines.
+    """
+    return (f"\n#define MLV_KERNEL {KERNELS[kernel]}\n#define MLV_PCSS {int(bool(pcss))}\n"
+            + load_shader("shadow_map_lookup"))
 
 
 # --------------------------------------------------------------------------- scene -> VTK
@@ -212,12 +226,20 @@ class ShadowMap:
         for a in view.actors:
             sp = a.GetShaderProperty()
             for tag, pre, name in _MAP_REPLACEMENTS:
-                sp.AddFragmentShaderReplacement(tag, pre, load_shader(name), False)
+                text = self.lookup() if tag == _LOOKUP_TAG else load_shader(name)
+                sp.AddFragmentShaderReplacement(tag, pre, text, False)
             set_uniforms(a, **self.uniforms(view.scene))
 
+    #: Percentage-closer soft shadows (a compile-time choice of the lookup).
+    pcss = False
+
+    def lookup(self) -> str:
+        """The lookup's shader text for this technique's kernel."""
+        return lookup_source(self.kernel, self.pcss)
+
     def uniforms(self, scene: ShadowScene) -> dict:
-        return dict(mlvKernel=KERNELS[self.kernel], mlvRadius=self.radius, mlvBiasConstant=self.bias_constant,
-                    mlvBiasSlope=self.bias_slope, mlvReceiverPlane=int(self.receiver_plane), mlvPcss=0,
+        return dict(mlvRadius=self.radius, mlvBiasConstant=self.bias_constant,
+                    mlvBiasSlope=self.bias_slope, mlvReceiverPlane=int(self.receiver_plane),
                     mlvLightRadius=scene.light.radius, mlvPcssMaxRadius=SHADOWS.pcss_max_radius,
                     mlvAspect=1.0, mlvOutputMode=0)
 
@@ -232,14 +254,19 @@ class ShadowMap:
             view.renderer.GetLights().GetItemAsObject(0).Modified()
 
     def configure(self, view: "ShadowView", **options) -> None:
-        """Change kernel / radius / bias options between frames (no re-bake needed)."""
+        """Change kernel / radius / bias options between frames (no re-bake needed; a new
+        kernel recompiles the lookup)."""
         for k, v in options.items():
-            if not hasattr(self, k):
+            if not hasattr(self, k) or k in ("bakes", "baker", "pcss"):
                 raise OptionError(f"unknown shadow-map option {k!r}")
+            if k == "kernel" and v not in KERNELS:
+                raise OptionError(f"PCF kernel must be one of {', '.join(KERNELS)}; got {v!r}")
             setattr(self, k, v)
         if "kernel" in options and "radius" not in options:
             self.radius = SHADOWS.poisson_radius if self.kernel == "poisson" else 1.0
         for a in view.actors:
+            if "kernel" in options:
+                a.GetShaderProperty().AddFragmentShaderReplacement(_LOOKUP_TAG, False, self.lookup(), False)
             set_uniforms(a, **{k: v for k, v in self.uniforms(view.scene).items()
                                if k not in ("mlvAspect", "mlvOutputMode")})
 
@@ -282,8 +309,7 @@ class PCSS(ShadowMap):
             raise OptionError("PCSS needs an area light: a spot light with radius > 0")
         super().install(view)
 
-    def uniforms(self, scene: ShadowScene) -> dict:
-        return {**super().uniforms(scene), "mlvPcss": 1}
+    pcss = True
 
 
 class MultiSampleAreaLight(ShadowMap):

@@ -90,8 +90,12 @@ class RenderView(QWidget):
         self.info.setText(text)
 
     def render(self) -> None:
-        """Draw one frame now (synchronously)."""
-        if self.isVisible() and self.window.GetMapped():
+        """Draw one frame now (synchronously), if the view is on screen.
+
+        ``isVisible`` is the test: a render window embedded in a Qt widget never reports
+        itself mapped (``GetMapped()`` stays 0), so that test skipped every redraw.
+        """
+        if self.isVisible():
             self.window.Render()
 
     def image(self) -> np.ndarray:

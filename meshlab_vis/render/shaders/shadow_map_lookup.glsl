@@ -7,14 +7,19 @@
 // Texels are read unfiltered (texelFetch): a depth compare per tap, then the taps are
 // averaged (percentage-closer filtering).
 //
+// Compile-time constants (the technique defines them in front of this text):
+//   MLV_KERNEL       0: one tap, 1: 3x3, 2: 5x5, 3: rotated Poisson disk (32 taps)
+//   MLV_PCSS         1: percentage-closer soft shadows (blocker search, variable PCF)
+// They are not uniforms because a software rasterizer (llvmpipe) runs every side of a
+// uniform branch: with a runtime kernel choice each fragment paid for all kernels and
+// PCSS (one-tap shadows took 104 ms per 800x600 frame instead of 20 ms).
+//
 // Custom uniforms (declared by VTK):
-//   mlvKernel        0: one tap, 1: 3x3, 2: 5x5, 3: rotated Poisson disk (32 taps)
 //   mlvRadius        tap spacing (3x3, 5x5) or disk radius (Poisson), texels
 //   mlvBiasConstant  constant bias, world units along the light's view axis
 //   mlvBiasSlope     slope-scaled bias: multiples of the receiver's depth change per texel
 //   mlvReceiverPlane 1: compare each tap with the receiver plane extended to that texel
 //   mlvAspect        aspect ratio the baker rendered the light camera with (viewport w/h)
-//   mlvPcss          1: percentage-closer soft shadows (blocker search, variable PCF)
 //   mlvLightRadius   area light radius, world units (PCSS)
 //   mlvPcssMaxRadius largest blocker-search / filter radius, texels (PCSS)
 
@@ -171,8 +176,11 @@ vec2 calcShadow(in vec4 vert, in sampler2D shadowMap, in mat4 shadowTransform, i
     if (all(greaterThanEqual(lp.texel, vec2(0.0))) && all(lessThan(lp.texel, vec2(size))))
     {
       float bias = mlvBiasConstant / (sFarZ - sNearZ) + mlvBiasSlope * length(lp.slope);
-      vis = mlvPcss == 1 ? mlvPcssFilter(shadowMap, size, lp, bias, sNearZ, sFarZ)
-                         : mlvFilter(shadowMap, size, lp, mlvKernel, mlvRadius, bias);
+#if MLV_PCSS
+      vis = mlvPcssFilter(shadowMap, size, lp, bias, sNearZ, sFarZ);
+#else
+      vis = mlvFilter(shadowMap, size, lp, MLV_KERNEL, mlvRadius, bias);
+#endif
     }
   }
   mlvVisSum += facing ? vis : 0.0;
