@@ -213,3 +213,53 @@ def test_missing_display_is_an_error_with_advice(monkeypatch):
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     assert main(["view", "--screenshot", "x.png"]) == 2
+
+
+def test_linked_camera_redraws_lod_views_at_once_and_the_original_later(qtbot, window, monkeypatch):
+    from meshlab_vis.defaults import VIEWER
+    from meshlab_vis.viewer import views as views_module
+
+    # The bunny is cheap enough to redraw at once: count it as expensive, as the default
+    # model would be.
+    monkeypatch.setattr(views_module, "CHEAP_TRIANGLES", 10_000)
+    win = window
+    _open(qtbot, win, bunny_path())
+    _run(qtbot, win)
+    win.shadows.select("shadow_map")
+    views = win.row.views
+    before = {k: len(v.frame_times) for k, v in views.items()}
+    bakes = {k: v.live.technique.bakes for k, v in views.items()}
+    for _ in range(3):  # a drag in the LOD view
+        views["low"].renderer.GetActiveCamera().Azimuth(5.0)
+        views["low"].render()
+    assert len(views["mapped"].frame_times) - before["mapped"] == 3
+    assert len(views["high"].frame_times) == before["high"]  # not while the camera moves
+    qtbot.waitUntil(lambda: len(views["high"].frame_times) > before["high"], timeout=VIEWER.linked_redraw_ms + 5000)
+    # Only the camera moved: every shadow map was baked once, on the first frame.
+    assert {k: v.live.technique.bakes for k, v in views.items()} == bakes
+    assert win.errors == []
+
+
+def test_save_comparison_report(qtbot, window, tmp_path):
+    import json
+
+    from meshlab_vis.report import DEMO_FILES
+
+    win = window
+    win.save_report(tmp_path / "early")  # nothing to compare yet: an error, no files
+    assert "run the pipeline first" in win.errors[-1] and not (tmp_path / "early").exists()
+    win.errors.clear()
+    _open(qtbot, win, bunny_path())
+    _run(qtbot, win)
+    out = tmp_path / "report"
+    with qtbot.waitSignal(win.report_saved, timeout=120_000) as blocker:
+        assert win.save_report(out)
+    assert blocker.args[0] == out
+    for name in DEMO_FILES:
+        assert (out / name).is_file(), name
+    metrics = json.loads((out / "metrics.json").read_text())
+    for key in ("flip", "ssim"):
+        assert set(metrics[key]) == {"low", "mapped"} and all(0.0 <= v <= 1.0 for v in metrics[key].values())
+    assert metrics["low_faces"] == win.lod.low.n_faces and metrics["high_faces"] == 56172
+    assert "render high" in metrics["timings_s"] and "compare" in metrics["timings_s"]
+    assert win.errors == []

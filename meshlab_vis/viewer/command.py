@@ -64,10 +64,11 @@ def _size(text: str | None) -> tuple[int, int] | None:
 
 
 def make_window(args, *, settings=None, quiet_errors: bool = False):
-    """A shown :class:`~meshlab_vis.viewer.window.MainWindow` with the options of ``args``."""
+    """A shown :class:`~meshlab_vis.viewer.window.MainWindow` with the options of ``args``,
+    already loading ``args.path``."""
     from meshlab_vis.viewer.window import MainWindow
 
-    win = MainWindow(settings=settings, quiet_errors=quiet_errors)
+    win = MainWindow(settings=settings, quiet_errors=quiet_errors, preload=True, path=args.path)
     o = win.pipeline.options()
     win.pipeline.set_options(type(o)(faces=args.faces or o.faces, method=o.method, res=args.res or o.res,
                                      samples=args.samples or o.samples, gutter=o.gutter))
@@ -117,7 +118,6 @@ def run(args) -> int:
         win.lod_ready.connect(lambda: QTimer.singleShot(50, shoot))
         win.job_failed.connect(fail)
         win.job_cancelled.connect(lambda: fail("cancelled"))
-    QTimer.singleShot(0, lambda: win.open_path(args.path))
     app.exec()
     if scripted:
         win.close()

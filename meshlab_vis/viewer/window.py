@@ -114,18 +114,23 @@ class MainWindow(QMainWindow):
         A model finished loading and its view rendered.
     lod_ready()
         A pipeline run finished and the LOD views rendered.
+    report_saved(directory)
+        A comparison report was written.
     job_failed(message), job_cancelled()
     """
 
     first_frame = Signal()
     loaded = Signal()
     lod_ready = Signal()
+    report_saved = Signal(object)
     job_failed = Signal(str)
     job_cancelled = Signal()
 
-    def __init__(self, *, settings: QSettings | None = None, quiet_errors: bool = False):
+    def __init__(self, *, settings: QSettings | None = None, quiet_errors: bool = False,
+                 preload: bool = False, path: Path | None = None):
+        """``preload``: start loading ``path`` (None: the default model) at once, so the
+        file is read while the render views (and their imports) are being built."""
         super().__init__()
-        init_pymeshlab_on_main_thread()
         self.setWindowTitle("meshlab-vis viewer")
         self.setAcceptDrops(True)
         self.settings = settings or QSettings("meshlab_vis", "viewer")
@@ -153,6 +158,9 @@ class MainWindow(QMainWindow):
         side_scroll.setWidgetResizable(True)
         # A fixed width: panel texts that change (notes, stage names) must not resize the views.
         side_scroll.setFixedWidth(370)
+        if preload:
+            # The result is queued to this thread: it is handled once the window is built.
+            self.open_path(path)
 
         self.row = ViewRow(VIEW_SPECS)
         self.first_frame_s = None
@@ -213,6 +221,7 @@ class MainWindow(QMainWindow):
         self._action(m, "Export LOD as &OBJ + MTL...", lambda: self.export_dialog("obj"))
         self._action(m, "Export LOD as &glTF 2.0 (.glb)...", lambda: self.export_dialog("glb"))
         self._action(m, "Save &screenshot...", self.screenshot_dialog, QKeySequence("Ctrl+Shift+S"))
+        self._action(m, "Save comparison &report...", self.report_dialog)
         m.addSeparator()
         self._action(m, "&Quit", self.close, QKeySequence.Quit)
 
@@ -358,6 +367,12 @@ class MainWindow(QMainWindow):
     def open_path(self, path: Path | None) -> bool:
         """Load ``path`` (None: the built-in default model) in the background."""
 
+        if path is None:
+            from data_gen import default_model_path
+
+            if not default_model_path().exists():
+                init_pymeshlab_on_main_thread()  # building the default model uses pymeshlab
+
         def load(progress):
             from meshlab_vis.geometry.normals import vertex_normals
             from meshlab_vis.pipeline import load_input
@@ -435,11 +450,67 @@ class MainWindow(QMainWindow):
         self.statusBar().showMessage(f"saved {path}", 10_000)
         return path
 
+    def report_dialog(self) -> None:
+        if self.lod is None:
+            self.error("no comparison yet: run the pipeline first")
+            return
+        path = QFileDialog.getExistingDirectory(self, "Save comparison report into")
+        if path:
+            self.save_report(Path(path))
+
+    def save_report(self, out_dir: Path) -> bool:
+        """Write the current comparison as ``meshlab-vis demo`` would, into ``out_dir``.
+
+        The three views are rendered off-screen as the batch report renders them (one
+        camera and light, the report's size) on this thread, which owns the OpenGL
+        contexts; the comparison and the files are made in the background.
+        Emits ``report_saved(out_dir)`` when done. Returns False if it could not start.
+        """
+        from meshlab_vis.errors import MeshlabVisError
+        from meshlab_vis.pipeline import DemoOptions, comparison_result, render_comparison
+        from meshlab_vis.progress import Progress
+        from meshlab_vis.report import write_demo
+
+        if self.lod is None:
+            self.error("no comparison yet: run the pipeline first")
+            return False
+        if self.job is not None:
+            self.statusBar().showMessage(f"busy: {self.job.name} is running (cancel it first)", 5000)
+            return False
+        o = self.pipeline.options()
+        options = DemoOptions(input=self.high_path, faces=o.faces, res=o.res, samples=o.samples, gutter=o.gutter)
+        high, lod, input_path = self.high, self.lod, self.high_path
+        rendering = Progress(stream=None)
+        self.statusBar().showMessage("rendering the report's views...")
+        self.setCursor(Qt.WaitCursor)
+        try:
+            views = render_comparison(high, lod, size=options.view_size, repeats=options.frame_repeats,
+                                      shadows=options.shadows, progress=rendering)
+        except MeshlabVisError as exc:
+            self.error(str(exc))
+            return False
+        finally:
+            self.unsetCursor()
+
+        def work(progress):
+            progress.timings.update(rendering.timings)
+            result = comparison_result(options, input_path, high, lod, views, progress)
+            with progress.stage("write", str(out_dir)):
+                return write_demo(result, out_dir)
+
+        def done(directory):
+            self.statusBar().showMessage(f"report saved in {directory}", 10_000)
+            self.report_saved.emit(Path(directory))
+
+        return self.start_job("report", work, done)
+
     # ------------------------------------------------------------------ pipeline
     def run_pipeline(self) -> bool:
         if self.high is None:
             self.error("open a mesh first (File > Open, or drop a file on the window)")
             return False
+        # Here, not at startup: pymeshlab's import and set-up cost a third of a second.
+        init_pymeshlab_on_main_thread()
         options = self.pipeline.options()
         high, key = self.high, self.high_key
         todo = self.cache.plan(key, options)
