@@ -73,6 +73,7 @@ def cmd_demo(args) -> int:
         frame_repeats=args.frames,
         gutter=args.gutter,
         shadows=not args.no_shadows,
+        multi_samples=args.msaa,
     )
     start = time.perf_counter()
     progress = Progress(stream=None if args.quiet else sys.stderr)
@@ -126,6 +127,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--frames", type=_positive_int, default=DEMO.frame_repeats, help="timed frames per view")
     p.add_argument("--gutter", type=_positive_int, default=DEMO.gutter, help="texels between charts")
     p.add_argument("--no-shadows", action="store_true", help="render without the shadow pass")
+    p.add_argument("--msaa", type=int, choices=(0, 2, 4, 8), default=DEMO.multi_samples,
+                   help=f"multisample anti-aliasing samples per pixel (default {DEMO.multi_samples})")
     p.add_argument("--out", type=Path, default=Path(DEMO.out), help=f"output directory (default {DEMO.out})")
     p.add_argument("--quiet", action="store_true", help="no per-stage progress")
     p.set_defaults(func=cmd_demo)

@@ -20,7 +20,11 @@ class DemoDefaults:
     view_size: int = 1024
     out: str = "out/demo"
     gutter: int = 4
-    frame_repeats: int = 3
+    #: Most timed frames per view (timing stops after one second; the median is kept).
+    frame_repeats: int = 10
+    #: MSAA samples per pixel of the demo's views (the same for all three). Off: on
+    #: llvmpipe 4x MSAA doubles the 3.6M-triangle view's frame time, and FLIP is the same.
+    multi_samples: int = 0
 
 
 DEMO = DemoDefaults()

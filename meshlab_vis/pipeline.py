@@ -30,6 +30,7 @@ class DemoOptions:
     gutter: int = DEMO.gutter
     frame_repeats: int = DEMO.frame_repeats
     shadows: bool = True
+    multi_samples: int = DEMO.multi_samples
 
     def validate(self) -> None:
         from meshlab_vis.bake.maps import check_resolution
@@ -102,14 +103,15 @@ def build_lod(high: Mesh, *, faces: int, res: int, samples: int, gutter: int,
         low = compute_tangents(atlas.mesh)
     with progress.stage("bake", f"normal map {res}x{res}, {samples} samples/texel"):
         bake = bake_normal_map(
-            high, low, res=res, samples=samples, cage=default_cage(dist.max, high.bbox_diagonal()), progress=progress
+            high, low, res=res, samples=samples, cage=default_cage(dist.max, high.bbox_diagonal()),
+            object_space=False, progress=progress,
         )
     return LodResult(low=low, atlas=atlas, bake=bake, hausdorff=dist, staged=simplified.staged,
                      intermediate_faces=simplified.intermediate_faces)
 
 
 def render_comparison(high: Mesh, lod: LodResult, *, size: int, repeats: int, shadows: bool,
-                      progress: Progress | None = None) -> dict:
+                      multi_samples: int = DEMO.multi_samples, progress: Progress | None = None) -> dict:
     """Render the three views with one camera and light: ``high``, ``low``, ``mapped``."""
     from meshlab_vis.bake.images import encode_normals
     from meshlab_vis.render.materials import NormalMapMaterial, PhongMaterial
@@ -127,7 +129,8 @@ def render_comparison(high: Mesh, lod: LodResult, *, size: int, repeats: int, sh
     views = {}
     for name, actor in plan:
         with progress.stage(f"render {name}", f"{size}x{size}"):
-            views[name] = render_view([actor()], camera, light, size=size, shadows=shadows, repeats=repeats)
+            views[name] = render_view([actor()], camera, light, size=size, shadows=shadows, repeats=repeats,
+                                      multi_samples=multi_samples)
     return views
 
 
@@ -170,7 +173,7 @@ def run_demo(options: DemoOptions, progress: Progress | None = None) -> DemoResu
     lod = build_lod(high, faces=options.faces, res=options.res, samples=options.samples,
                     gutter=options.gutter, progress=progress)
     views = render_comparison(high, lod, size=options.view_size, repeats=options.frame_repeats,
-                              shadows=options.shadows, progress=progress)
+                              shadows=options.shadows, multi_samples=options.multi_samples, progress=progress)
     return comparison_result(options, input_path, high, lod, views, progress)
 
 
@@ -189,7 +192,7 @@ def comparison_result(options: DemoOptions, input_path: Path, high: Mesh, lod: L
         "options": {
             "faces": options.faces, "res": options.res, "samples": options.samples,
             "view_size": options.view_size, "gutter": options.gutter, "shadows": options.shadows,
-            "frame_repeats": options.frame_repeats,
+            "frame_repeats": options.frame_repeats, "multi_samples": options.multi_samples,
         },
         "timings_s": dict(progress.timings),
         **image_metrics,

@@ -107,7 +107,8 @@ def run(args) -> int:
             light = BakeLight(position=args.light[:3], radius=args.light[3] if len(args.light) == 4 else 0.0)
     with progress.stage("bake", f"{args.res}x{args.res}, {args.samples} samples"):
         result = bake_maps(high, low, res=args.res, samples=args.samples, cage=cage,
-                           ao_rays=args.ao_rays if "ao" in args.maps else 0, light=light, progress=progress)
+                           ao_rays=args.ao_rays if "ao" in args.maps else 0, light=light,
+                           object_space="object_normal" in args.maps, progress=progress)
     work_s = time.perf_counter() - t_work
 
     files = [f"{name}.png" for name in args.maps] + ["mask.png", "bake.json"] + (["low_uv.obj"] if parametrized else [])

@@ -53,7 +53,8 @@ class BakeLight:
 class BakeResult:
     """Baked maps, all indexed ``[y, x]`` with y growing with v, shape (res, res[, 3]).
 
-    normal_ts : tangent-space unit normals; normal_os : object-space unit normals;
+    normal_ts : tangent-space unit normals; normal_os : object-space unit normals (None
+    unless baked with ``object_space=True``);
     height : signed distance from the low surface to the high surface along N (model
     units, positive outward; gutter filled); ao : ambient occlusion in [0, 1] (1 =
     unoccluded) or None; light : direct irradiance factor cos(theta) * visibility in
@@ -63,7 +64,7 @@ class BakeResult:
     """
 
     normal_ts: np.ndarray
-    normal_os: np.ndarray
+    normal_os: np.ndarray | None
     height: np.ndarray
     coverage: np.ndarray
     miss: np.ndarray
@@ -175,6 +176,7 @@ class _Extras:
     light: BakeLight | None = None
     eps: float = 1e-5
     seed: int = 0
+    object_space: bool = True
 
 
 def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage, extras: _Extras, chunk_id: int = 0,
@@ -185,9 +187,9 @@ def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage, extra
     hit wins; with ``toward`` (k, 3) one ray goes from each sample to that point (the
     nearest high-res vertex: the closest-point fallback, traced to get an exact hit).
 
-    Returns per-sample channels (k, c) float32 — tangent-space normal (3), object-space
-    normal (3), signed distance along N (1), then AO (1) and light (1) if asked — and
-    hit flags (k,) bool.
+    Returns per-sample channels (k, c) float32 — tangent-space normal (3), signed
+    distance along N (1), then object-space normal (3), AO (1) and light (1) if asked —
+    and hit flags (k,) bool.
     """
     p, T, B, N = corner.sample(face, bary)
     if toward is None:
@@ -216,10 +218,9 @@ def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage, extra
     hn = corner.high_N
     nh = hb[:, 0:1] * hn[fh[:, 0]] + hb[:, 1:2] * hn[fh[:, 1]] + hb[:, 2:3] * hn[fh[:, 2]]
     nh /= np.maximum(np.sqrt(np.einsum("ki,ki->k", nh, nh)), 1e-30)[:, None]
-    columns = [
-        np.einsum("ki,ki->k", nh, T), np.einsum("ki,ki->k", nh, B), np.einsum("ki,ki->k", nh, N),
-        nh[:, 0], nh[:, 1], nh[:, 2], dist,
-    ]
+    columns = [np.einsum("ki,ki->k", nh, T), np.einsum("ki,ki->k", nh, B), np.einsum("ki,ki->k", nh, N), dist]
+    if extras.object_space:
+        columns += [nh[:, 0], nh[:, 1], nh[:, 2]]
     if extras.ao_rays or extras.light is not None:
         rng = np.random.default_rng([extras.seed, chunk_id])
         if extras.ao_rays:
@@ -239,6 +240,7 @@ def bake_maps(
     ao_rays: int = 0,
     ao_distance: float | None = None,
     light: BakeLight | None = None,
+    object_space: bool = True,
     scene: RayScene | None = None,
     progress: Progress | None = None,
     seed: int = 0,
@@ -264,6 +266,8 @@ def bake_maps(
         Occlusion ray length (default ``BAKE.ao_distance_rel`` of the bbox diagonal).
     light : BakeLight, optional
         Bake a light map of this light's direct irradiance with shadow rays.
+    object_space : bool
+        Also bake the object-space normal map (``normal_os``; None otherwise).
     scene : RayScene, optional
         A prebuilt acceleration structure over ``high`` (reused across bakes).
 
@@ -289,6 +293,7 @@ def bake_maps(
         light=light,
         eps=1e-5 * diag,
         seed=seed,
+        object_space=object_space,
     )
     stats: dict = {"res": res, "samples": samples, "cage": float(cage)}
     t_start = time.perf_counter()
@@ -312,7 +317,7 @@ def bake_maps(
     n_samples = uvs.face.size
     rays_before = scene.rays_cast
     spans = [(a, min(a + SAMPLE_CHUNK, n_samples)) for a in range(0, n_samples, SAMPLE_CHUNK)]
-    n_channels = 7 + bool(extras.ao_rays) + (light is not None)
+    n_channels = 4 + 3 * object_space + bool(extras.ao_rays) + (light is not None)
     channels = np.empty((n_samples, n_channels), np.float32)
     hit = np.empty(n_samples, bool)
     done = [0]
@@ -349,14 +354,16 @@ def bake_maps(
             )
             ok = retry[r_hit]
             channels[ok], hit[ok] = r_channels[r_hit], True
+    tree = None
     if not hit.all():
         # Closest-point fallback: a ray toward the nearest high-res vertex, which hits
         # the surface there (exact position and interpolated normal).
         from scipy.spatial import cKDTree
 
+        tree = cKDTree(high.V)
         lost = np.flatnonzero(~hit)
         p_miss, _ = corner.points_normals(uvs.face[lost], uvs.bary[lost])
-        _, nearest = cKDTree(high.V).query(p_miss, workers=-1)
+        _, nearest = tree.query(p_miss, workers=-1)
         r_channels, r_hit = _shade_samples(corner, scene, uvs.face[lost], uvs.bary[lost], 0.0, extras,
                                            len(spans) + 2, toward=high.V[nearest])
         stats["closest_point_samples"] = int(r_hit.sum())
@@ -364,17 +371,16 @@ def bake_maps(
     if not hit.all():
         # Nothing found even then (degenerate geometry): the nearest vertex's normal,
         # counted as a miss; no AO or light there (fully open, fully lit).
-        from scipy.spatial import cKDTree
-
         lost = np.flatnonzero(~hit)
         p_miss, n_miss = corner.points_normals(uvs.face[lost], uvs.bary[lost])
-        _, nearest = cKDTree(high.V).query(p_miss, workers=-1)
+        _, nearest = tree.query(p_miss, workers=-1)
         nh = high_n[nearest].astype(np.float32)
         T, B, N = corner.frames(uvs.face[lost], uvs.bary[lost])
         channels[lost, 0:3] = np.column_stack([np.sum(nh * T, 1), np.sum(nh * B, 1), np.sum(nh * N, 1)])
-        channels[lost, 3:6] = nh
-        channels[lost, 6] = np.sum((high.V[nearest] - p_miss) * n_miss, axis=1)
-        channels[lost, 7:] = 1.0
+        channels[lost, 3] = np.sum((high.V[nearest] - p_miss) * n_miss, axis=1)
+        if object_space:
+            channels[lost, 4:7] = nh
+        channels[lost, 4 + 3 * object_space:] = 1.0
     stats["rays"] = int(scene.rays_cast - rays_before)
     stats["rays_per_s"] = stats["rays"] / max(stats["trace_s"], 1e-9)
 
@@ -387,7 +393,7 @@ def bake_maps(
     miss = np.zeros(res * res, bool)
     miss[uvs.texel[~hit]] = True
     stats["fill_s"] = time.perf_counter() - t0
-    extra = iter(range(7, n_channels))
+    extra = iter(range(4 + 3 * object_space, n_channels))
     ao_map = np.clip(stacked[..., next(extra)], 0, 1) if extras.ao_rays else None
     light_map = np.clip(stacked[..., next(extra)], 0, 1) if light is not None else None
 
@@ -401,8 +407,8 @@ def bake_maps(
     )
     return BakeResult(
         normal_ts=_unit(stacked[..., 0:3], fallback=(0.0, 0.0, 1.0)).astype(np.float32),
-        normal_os=_unit(stacked[..., 3:6], fallback=(0.0, 0.0, 1.0)).astype(np.float32),
-        height=stacked[..., 6].astype(np.float32),
+        normal_os=_unit(stacked[..., 4:7], fallback=(0.0, 0.0, 1.0)).astype(np.float32) if object_space else None,
+        height=stacked[..., 3].astype(np.float32),
         coverage=coverage.astype(np.float32),
         miss=miss.reshape(res, res),
         ao=ao_map,

@@ -62,9 +62,11 @@ def time_frames(window, *, max_frames: int, budget_s: float = 1.0) -> list[float
 
 
 def render_view(actors, camera: Camera, light: KeyLight, *, size: int = 1024, shadows=True,
-                repeats: int = 3, budget_s: float = 1.0, mode: str = "lit") -> View:
+                repeats: int = 3, budget_s: float = 1.0, mode: str = "lit", multi_samples: int = 4) -> View:
     """Render ``actors`` off-screen once, read colour and depth, then time re-renders.
 
+    ``multi_samples``: MSAA samples per pixel (4 = PyVista's default; 0 = off, about
+    twice as fast on llvmpipe for dense meshes, with aliasing).
     ``shadows``: False (none), True (VTK's shadow-map pass) or a technique of
     :mod:`meshlab_vis.render.shadows` such as ``ShadowMap()`` (owned by this view), which
     also offers ``mode="mask"`` (red = light visibility, green = a surface).
@@ -77,6 +79,7 @@ def render_view(actors, camera: Camera, light: KeyLight, *, size: int = 1024, sh
     if mode not in ("lit", "mask") or (mode == "mask" and technique is None):
         raise RenderError(f"render mode must be 'lit', or 'mask' with a shadow technique; got {mode!r}")
     pl = pv.Plotter(off_screen=True, window_size=(size, size), lighting="none")
+    pl.ren_win.SetMultiSamples(int(multi_samples))  # MSAA samples per pixel (0 = off)
     try:
         pl.set_background((0.0, 0.0, 0.0) if mode == "mask" else BACKGROUND)
         for actor in actors:
