@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from meshlab_vis.defaults import MATERIALS
-from meshlab_vis.errors import MeshlabVisError, OptionError
+from meshlab_vis.errors import OptionError
 from meshlab_vis.progress import Progress
 
 #: Panels of each comparison, in sheet order; the parallax ones repeat per view angle.
@@ -462,11 +462,8 @@ def run(args) -> int:
     """Entry point of ``meshlab-vis gallery``; returns the exit status."""
     progress = Progress(stream=sys.stderr)
     print(f"meshlab-vis gallery -> {args.out}", file=sys.stderr)
-    try:
-        report = build_gallery(Path(args.out), quick=args.quick, size=args.size, progress=progress)
-    except MeshlabVisError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return exc.exit_code
+    # Errors propagate: the CLI prints MeshlabVisError as one line and exits non-zero.
+    report = build_gallery(Path(args.out), quick=args.quick, size=args.size, progress=progress)
     for angle, errs in report["parallax_flip_by_angle"].items():
         print(f"parallax FLIP at {angle:>2s} deg: " + "  ".join(f"{k} {v:.4f}" for k, v in errs.items()), file=sys.stderr)
     for k, v in report["goals"].items():
@@ -474,12 +471,3 @@ def run(args) -> int:
     print(f"wrote {Path(args.out) / 'gallery.html'}", file=sys.stderr)
     return 0
 
-
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="meshlab-vis gallery", description=__doc__.splitlines()[0])
-    add_arguments(parser)
-    return run(parser.parse_args(argv))
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from meshlab_vis.defaults import SHADOWS
-from meshlab_vis.errors import MeshlabVisError, OutputError
+from meshlab_vis.errors import OutputError
 from meshlab_vis.progress import Progress
 
 
@@ -490,23 +490,11 @@ def build_report(out: Path, *, quick: bool = False, size: int | None = None, pro
 
 def run(args) -> int:
     """Entry point of ``meshlab-vis shadows``; returns the exit status."""
-    try:
-        report = build_report(Path(args.out), quick=args.quick, size=args.size)
-    except MeshlabVisError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return exc.exit_code
+    # Errors propagate: the CLI prints MeshlabVisError as one line and exits non-zero.
+    report = build_report(Path(args.out), quick=args.quick, size=args.size)
     for k, v in report["goals"].items():
         value = v["value"] if not isinstance(v["value"], float) else f"{v['value']:.5f}"
         print(f"{k:32s} {value}  {'met' if v['met'] else 'NOT MET'}", file=sys.stderr)
     print(f"wrote {Path(args.out) / 'shadows.html'}", file=sys.stderr)
     return 0
 
-
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="meshlab-vis shadows", description=__doc__.splitlines()[0])
-    add_arguments(parser)
-    return run(parser.parse_args(argv))
-
-
-if __name__ == "__main__":
-    sys.exit(main())

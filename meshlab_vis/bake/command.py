@@ -56,7 +56,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args) -> int:
-    from meshlab_vis.bake.images import encode_normals, save_map, write_png_atomic
+    from meshlab_vis.bake.images import encode_normals, save_map
     from meshlab_vis.bake.maps import BakeLight, bake_maps, default_cage
     from meshlab_vis.bake.raster import overlapping_faces
     from meshlab_vis.geometry.atlas import build_atlas

@@ -18,7 +18,7 @@ import numpy as np
 from meshlab_vis.defaults import SIMPLIFY
 from meshlab_vis.errors import OptionError
 from meshlab_vis.geometry.normals import vertex_normals
-from meshlab_vis.mesh import Mesh, as_mesh, face_areas
+from meshlab_vis.mesh import Mesh, as_mesh
 from meshlab_vis.progress import Progress, silent
 
 

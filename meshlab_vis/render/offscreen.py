@@ -88,7 +88,8 @@ def render_view(actors, camera: Camera, light: KeyLight, *, size: int = 1024, sh
             from meshlab_vis.render.live_shadows import LiveShadows, spot_light
 
             # The technique adds the key light as VTK light 0; the camera fill comes after.
-            host = LiveShadows(pl.renderer, pl.ren_win, list(actors), [], spot_light(light), technique, mode=mode)
+            # (It hooks itself to the renderer's render events, which keep it alive.)
+            LiveShadows(pl.renderer, pl.ren_win, list(actors), [], spot_light(light), technique, mode=mode)
             for vtk_light in make_lights(light)[1:]:
                 pl.renderer.AddLight(vtk_light)
         else:
