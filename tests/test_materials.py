@@ -148,6 +148,14 @@ def test_displacement_of_ramp_is_the_tilted_plane(setup):
     assert np.abs(flat.image.astype(int) - displaced.image.astype(int))[inside].mean() > 2
 
 
+def test_displacement_height_map_has_no_mips():
+    """The vertex stage reads level 0 only; a mipmapped map there is slow and noisy on
+    llvmpipe (see ``materials._map``)."""
+    actor = make_actor(compute_tangents(tile_plane(2)), M.DisplacementMaterial(ramp(16), 0.1, tiles=2))
+    tex = actor.GetProperty().GetTexture("heightMap")
+    assert not tex.GetMipmap() and tex.GetRepeat()
+
+
 # --------------------------------------------------------------------------- parallax
 
 

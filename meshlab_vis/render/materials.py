@@ -120,7 +120,7 @@ class _Program:
     """What a material installs: textures, uniforms and GLSL snippet names (files under
     ``render/shaders``, concatenated in order at each place)."""
 
-    textures: dict = field(default_factory=dict)  # sampler name -> (texels, repeat)
+    textures: dict = field(default_factory=dict)  # sampler name -> (texels, repeat, mipmap)
     vs_uniforms: dict = field(default_factory=dict)
     fs_uniforms: dict = field(default_factory=dict)
     vs_dec: list = field(default_factory=list)
@@ -152,8 +152,8 @@ def _install(actor, surface: Surface, program: _Program) -> None:
     """Phong parameters, textures, uniforms and shader replacements of ``program``."""
     PhongMaterial(surface).apply(actor)
     prop = actor.GetProperty()
-    for name, (texels, repeat) in program.textures.items():
-        prop.SetTexture(name, texture_from_array(texels, repeat=repeat))
+    for name, (texels, repeat, mipmap) in program.textures.items():
+        prop.SetTexture(name, texture_from_array(texels, repeat=repeat, mipmap=mipmap))
     sp = actor.GetShaderProperty()
     _set_uniforms(sp.GetVertexCustomUniforms(), program.vs_uniforms)
     _set_uniforms(sp.GetFragmentCustomUniforms(), program.fs_uniforms)
@@ -195,11 +195,19 @@ def _detail_program(tiles: float = 1.0, *, frame: bool = True) -> _Program:
     return prog
 
 
-def _map(prog: _Program, sampler: str, texels, tiles: float = 1.0) -> None:
-    """Bind a map (repeated when tiled)."""
+def _map(prog: _Program, sampler: str, texels, tiles: float = 1.0, *, mipmap: bool = True) -> None:
+    """Bind a map (repeated when tiled).
+
+    mipmap : build the map's mip chain. Off for maps read only in the vertex stage: they
+        are sampled at level 0 there, and on llvmpipe every vertex-stage lookup into a
+        mipmapped texture costs time in proportion to the map's texel count on each draw
+        (about 35 ms per lookup per frame for a 256 x 256 map, whatever the mesh or the
+        pixels covered) and returns noisy values, while the same lookups without mips
+        cost nothing measurable and match the level-0 texels.
+    """
     if texels is None:
         raise OptionError(f"the material needs a {sampler} texture")
-    prog.textures[sampler] = (np.asarray(texels), tiles != 1.0)
+    prog.textures[sampler] = (np.asarray(texels), tiles != 1.0, mipmap)
 
 
 def _albedo(prog: _Program, albedo, tiles: float) -> None:
@@ -382,7 +390,8 @@ class DisplacementMaterial:
         if self.world_per_uv <= 0:
             raise OptionError(f"world_per_uv must be > 0, got {self.world_per_uv}")
         prog = _Program()
-        _map(prog, "heightMap", self.height, self.tiles)
+        # Level 0 only (textureLod in the vertex stage): no mips, see _map.
+        _map(prog, "heightMap", self.height, self.tiles, mipmap=False)
         prog.vs_uniforms.update(mlvTiles=float(self.tiles), mlvDispScale=float(self.scale),
                                 mlvMidlevel=float(self.midlevel), mlvDispBias=float(self.bias),
                                 mlvWorldPerUV=float(self.world_per_uv))
