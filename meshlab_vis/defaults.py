@@ -165,8 +165,9 @@ VIEWER = ViewerDefaults()
 @dataclass(frozen=True)
 class MaterialDefaults:
     #: Relief (parallax occlusion) linear steps at normal incidence and at grazing angles,
-    #: bisection steps after them, and the steps of the self-shadow march (chosen for
-    #: frame time on llvmpipe: 8/32/5 lowers FLIP at 60 degrees only from 0.075 to 0.066).
+    #: bisection steps after them (chosen for frame time on llvmpipe: 8/32/5 lowers FLIP at
+    #: 60 degrees only from 0.075 to 0.066), and the self-shadow march's steps per relief
+    #: depth (a march from the deepest point takes that many, from near the top one or two).
     relief_min_steps: int = 4
     relief_max_steps: int = 12
     relief_refine_steps: int = 4

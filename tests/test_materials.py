@@ -5,6 +5,7 @@ import pytest
 
 from data_gen.textures import bricks, crossed_quads, height_normals, ramp, tile_plane
 from meshlab_vis.bake.images import encode_normals
+from meshlab_vis.errors import OptionError
 from meshlab_vis.geometry.tangents import compute_tangents
 from meshlab_vis.render import materials as M
 from meshlab_vis.render.offscreen import render_view
@@ -178,6 +179,19 @@ def test_parallax_offset_is_zero_at_normal_incidence():
                 assert diff.mean() < 0.5 and np.mean(diff > 4) < 0.01, (mat.name, diff.mean())
             else:
                 assert diff.mean() > 3, (mat.name, diff.mean())
+
+
+def test_relief_self_shadow_of_a_flat_map_shadows_nothing(plane, setup):
+    """A constant height field cannot shadow itself: the shadow march (bounded by the
+    map's highest texel) leaves the lighting exactly as without it."""
+    camera, light = framing(plane.V, azimuth=20.0, elevation=40.0)
+    h = np.full((16, 16), 0.6)
+    rgb = np.full((16, 16, 3), 0.5)
+    a = render(plane, M.ReliefMaterial(h, rgb, 0.1, 2.0, self_shadow=False), camera, light, size=64)
+    b = render(plane, M.ReliefMaterial(h, rgb, 0.1, 2.0), camera, light, size=64)
+    assert np.array_equal(a.image, b.image)
+    with pytest.raises(OptionError):
+        render(plane, M.ReliefMaterial(h, rgb, 0.1, 2.0, shadow_steps=0), camera, light, size=64)
 
 
 # --------------------------------------------------------------------------- alpha maps

@@ -233,6 +233,14 @@ def _height(prog: _Program, height, depth: float, world_per_uv: float, tiles: fl
                             mlvPerDepth=float(depth) / float(world_per_uv))
 
 
+def _top_depth(height) -> float:
+    """Depth below the polygon (1 - h) of the map's highest texel as the GPU holds it (8-bit
+    levels); no mip level rises above it."""
+    texels = np.asarray(height)
+    top = texels.max() / 255.0 if texels.dtype == np.uint8 else np.round(np.clip(texels.max(), 0.0, 1.0) * 255.0) / 255.0
+    return float(1.0 - top)
+
+
 # --------------------------------------------------------------------------- normal maps
 
 
@@ -441,6 +449,13 @@ class ReliefMaterial:
     at grazing angles, then ``refine_steps`` bisections), optional self-shadowing by a
     second march towards the key light, and a discard of rays that leave the uv square
     [0, 1]^2 (``clip_uv``: the silhouette of the relief at the polygon's edges).
+
+    The shadow march runs only where the key light reaches the fragment (inside its cone,
+    in front of the polygon) and only up to the map's highest texel, in steps of at most
+    ``1 / shadow_steps`` of the relief depth (``shadow_steps`` lookups from the deepest
+    point, one or two from points near the top); it stops once the point is in full
+    shadow. ``shadow_softness``: depth (fraction of the relief depth) over which the
+    shadow fades in.
     """
 
     height: np.ndarray
@@ -468,8 +483,14 @@ class ReliefMaterial:
                                 mlvRefineSteps=int(self.refine_steps), mlvClipUV=int(self.clip_uv))
         prog.fs_impl.append("relief.fs.impl")
         if self.self_shadow:
+            if self.shadow_steps < 1:
+                raise OptionError(f"shadow_steps must be >= 1, got {self.shadow_steps}")
             prog.fs_uniforms.update(mlvShadowSteps=float(self.shadow_steps),
-                                    mlvShadowSoftness=float(self.shadow_softness))
+                                    mlvShadowSoftness=float(self.shadow_softness),
+                                    mlvTopDepth=_top_depth(self.height),
+                                    # The hit's depth error: half the widest bracket left by the
+                                    # bisections of the coarsest (min_steps) linear march.
+                                    mlvShadowBias=0.5 / (self.min_steps * 2.0 ** max(self.refine_steps, 0)))
             prog.fs_impl.append("relief_shadow.fs.impl")
         _albedo(prog, self.albedo, self.tiles)
         _normal_map(prog, self.normal_map, 1.0, self.tiles)

@@ -75,18 +75,25 @@ vec3 mlvRelief(sampler2D heights, vec2 uv, vec3 view, float perDepth, float tile
 
 // Self-shadowing of the relief: march from the point (uv, k) up towards the light and
 // return 0 if the height field blocks it, 1 if not (with a soft rim of width softness).
+// The ray can only be blocked while it is below the map's highest texel (depth topK), so
+// the march ends there, in steps of at most 1 / stepsPerDepth: points near the top (most
+// of a typical relief) take one or two lookups, deep ones up to stepsPerDepth. It also
+// stops once the point is fully shadowed. bias: how far (in depth) the march's hit may lie
+// below the true surface; blocking within it is ignored (no self-shadowing "acne").
 float mlvReliefShadow(sampler2D heights, vec2 uv, float k, vec3 light, float perDepth, float tiles,
-                      float steps, float softness, float lod)
+                      float stepsPerDepth, float topK, float bias, float softness, float lod)
 {
   if (light.z <= 0.0) { return 0.0; }
+  float span = k - topK;
+  if (span <= 0.0) { return 1.0; }
   vec2 delta = light.xy / max(light.z, 0.02) * perDepth;  // uv change per unit of rise
-  float dk = max(k, 1e-4) / steps;
+  int steps = int(ceil(span * stepsPerDepth));
+  float dk = span / float(steps);
   float blocked = 0.0;
-  for (int i = 1; i <= int(steps); ++i)
+  for (int i = 1; i <= steps && blocked < softness; ++i)
   {
-    float kRay = k - dk * float(i);
-    float above = kRay - mlvDepthAt(heights, (uv + delta * (k - kRay)) * tiles, lod);
-    blocked = max(blocked, above);
+    float rise = dk * (float(i) - 0.5);
+    blocked = max(blocked, (k - rise) - mlvDepthAt(heights, (uv + delta * rise) * tiles, lod) - bias);
   }
   return 1.0 - clamp(blocked / max(softness, 1e-4), 0.0, 1.0);
 }
