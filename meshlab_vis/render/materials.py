@@ -120,7 +120,7 @@ class _Program:
     """What a material installs: textures, uniforms and GLSL snippet names (files under
     ``render/shaders``, concatenated in order at each place)."""
 
-    textures: dict = field(default_factory=dict)  # sampler name -> (texels, repeat)
+    textures: dict = field(default_factory=dict)  # sampler name -> (texels, repeat, mipmap)
     vs_uniforms: dict = field(default_factory=dict)
     fs_uniforms: dict = field(default_factory=dict)
     vs_dec: list = field(default_factory=list)
@@ -152,8 +152,8 @@ def _install(actor, surface: Surface, program: _Program) -> None:
     """Phong parameters, textures, uniforms and shader replacements of ``program``."""
     PhongMaterial(surface).apply(actor)
     prop = actor.GetProperty()
-    for name, (texels, repeat) in program.textures.items():
-        prop.SetTexture(name, texture_from_array(texels, repeat=repeat))
+    for name, (texels, repeat, mipmap) in program.textures.items():
+        prop.SetTexture(name, texture_from_array(texels, repeat=repeat, mipmap=mipmap))
     sp = actor.GetShaderProperty()
     _set_uniforms(sp.GetVertexCustomUniforms(), program.vs_uniforms)
     _set_uniforms(sp.GetFragmentCustomUniforms(), program.fs_uniforms)
@@ -195,11 +195,19 @@ def _detail_program(tiles: float = 1.0, *, frame: bool = True) -> _Program:
     return prog
 
 
-def _map(prog: _Program, sampler: str, texels, tiles: float = 1.0) -> None:
-    """Bind a map (repeated when tiled)."""
+def _map(prog: _Program, sampler: str, texels, tiles: float = 1.0, *, mipmap: bool = True) -> None:
+    """Bind a map (repeated when tiled).
+
+    mipmap : build the map's mip chain. Off for maps read only in the vertex stage: they
+        are sampled at level 0 there, and on llvmpipe every vertex-stage lookup into a
+        mipmapped texture costs time in proportion to the map's texel count on each draw
+        (about 35 ms per lookup per frame for a 256 x 256 map, whatever the mesh or the
+        pixels covered) and returns noisy values, while the same lookups without mips
+        cost nothing measurable and match the level-0 texels.
+    """
     if texels is None:
         raise OptionError(f"the material needs a {sampler} texture")
-    prog.textures[sampler] = (np.asarray(texels), tiles != 1.0)
+    prog.textures[sampler] = (np.asarray(texels), tiles != 1.0, mipmap)
 
 
 def _albedo(prog: _Program, albedo, tiles: float) -> None:
@@ -223,6 +231,14 @@ def _height(prog: _Program, height, depth: float, world_per_uv: float, tiles: fl
     _map(prog, "heightMap", height, tiles)
     prog.fs_uniforms.update(mlvDepth=float(depth), mlvWorldPerUV=float(world_per_uv),
                             mlvPerDepth=float(depth) / float(world_per_uv))
+
+
+def _top_depth(height) -> float:
+    """Depth below the polygon (1 - h) of the map's highest texel as the GPU holds it (8-bit
+    levels); no mip level rises above it."""
+    texels = np.asarray(height)
+    top = texels.max() / 255.0 if texels.dtype == np.uint8 else np.round(np.clip(texels.max(), 0.0, 1.0) * 255.0) / 255.0
+    return float(1.0 - top)
 
 
 # --------------------------------------------------------------------------- normal maps
@@ -382,7 +398,8 @@ class DisplacementMaterial:
         if self.world_per_uv <= 0:
             raise OptionError(f"world_per_uv must be > 0, got {self.world_per_uv}")
         prog = _Program()
-        _map(prog, "heightMap", self.height, self.tiles)
+        # Level 0 only (textureLod in the vertex stage): no mips, see _map.
+        _map(prog, "heightMap", self.height, self.tiles, mipmap=False)
         prog.vs_uniforms.update(mlvTiles=float(self.tiles), mlvDispScale=float(self.scale),
                                 mlvMidlevel=float(self.midlevel), mlvDispBias=float(self.bias),
                                 mlvWorldPerUV=float(self.world_per_uv))
@@ -432,6 +449,13 @@ class ReliefMaterial:
     at grazing angles, then ``refine_steps`` bisections), optional self-shadowing by a
     second march towards the key light, and a discard of rays that leave the uv square
     [0, 1]^2 (``clip_uv``: the silhouette of the relief at the polygon's edges).
+
+    The shadow march runs only where the key light reaches the fragment (inside its cone,
+    in front of the polygon) and only up to the map's highest texel, in steps of at most
+    ``1 / shadow_steps`` of the relief depth (``shadow_steps`` lookups from the deepest
+    point, one or two from points near the top); it stops once the point is in full
+    shadow. ``shadow_softness``: depth (fraction of the relief depth) over which the
+    shadow fades in.
     """
 
     height: np.ndarray
@@ -459,8 +483,14 @@ class ReliefMaterial:
                                 mlvRefineSteps=int(self.refine_steps), mlvClipUV=int(self.clip_uv))
         prog.fs_impl.append("relief.fs.impl")
         if self.self_shadow:
+            if self.shadow_steps < 1:
+                raise OptionError(f"shadow_steps must be >= 1, got {self.shadow_steps}")
             prog.fs_uniforms.update(mlvShadowSteps=float(self.shadow_steps),
-                                    mlvShadowSoftness=float(self.shadow_softness))
+                                    mlvShadowSoftness=float(self.shadow_softness),
+                                    mlvTopDepth=_top_depth(self.height),
+                                    # The hit's depth error: half the widest bracket left by the
+                                    # bisections of the coarsest (min_steps) linear march.
+                                    mlvShadowBias=0.5 / (self.min_steps * 2.0 ** max(self.refine_steps, 0)))
             prog.fs_impl.append("relief_shadow.fs.impl")
         _albedo(prog, self.albedo, self.tiles)
         _normal_map(prog, self.normal_map, 1.0, self.tiles)
