@@ -127,30 +127,16 @@ def heatmap(values: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
     return np.round(rgb * 255).astype(np.uint8)
 
 
-def atlas_image(UV: np.ndarray, FUV: np.ndarray, chart: np.ndarray, res: int = 1024,
-                background: np.ndarray | None = None) -> np.ndarray:
-    """The UV layout: charts in distinct colours with dark outlines, (res, res, 3) uint8.
+def atlas_image(UV: np.ndarray, FUV: np.ndarray, chart: np.ndarray, res: int = 1024) -> np.ndarray:
+    """The UV layout: charts in distinct colours with dark outlines, (res, res, 3) uint8,
+    top row = v = 1 (as the map files)."""
+    from meshlab_vis.analysis.uv_figures import chart_outline, chart_texture, face_raster
 
-    With ``background`` (a map indexed [y, x]), charts are drawn translucent over it.
-    """
-    from meshlab_vis.bake.raster import rasterize_uv
-
-    samples = rasterize_uv(UV, FUV, res, 1)
-    face_of = np.full(res * res, -1, np.int64)
-    face_of[samples.texel] = samples.face
-    chart_of = np.where(face_of >= 0, chart[np.maximum(face_of, 0)], -1).reshape(res, res)
-    rng = np.random.default_rng(7)
-    palette = rng.uniform(0.45, 0.95, size=(int(chart.max()) + 2, 3))
-    rgb = np.ones((res, res, 3))
-    inside = chart_of >= 0
-    rgb[inside] = palette[chart_of[inside]]
-    if background is not None:
-        rgb[inside] = 0.45 * rgb[inside] + 0.55 * np.asarray(background)[inside]
-    # Outlines: texels whose right or upper neighbour belongs to another chart (or none).
-    edge = np.zeros((res, res), bool)
-    edge[:, :-1] |= chart_of[:, :-1] != chart_of[:, 1:]
-    edge[:-1, :] |= chart_of[:-1, :] != chart_of[1:, :]
-    rgb[edge] = (0.15, 0.15, 0.2)
+    face_of = face_raster(UV, FUV, res)
+    rgb, covered = chart_texture(face_of, chart)
+    rgb[~covered] = 1.0
+    chart_of = np.where(covered, chart[np.maximum(face_of, 0)], -1)
+    rgb[chart_outline(chart_of)] = (0.15, 0.15, 0.2)
     return np.round(np.flipud(rgb) * 255).astype(np.uint8)
 
 
@@ -200,9 +186,7 @@ def write_demo(result, out_dir: str | os.PathLike, progress=None) -> Path:
         save_map(stage / "normal_map.png", encode_normals(bake.normal_ts))
         low = result.lod.low
         write_png_atomic(
-            stage / "atlas.png",
-            atlas_image(low.UV, low.FUV, result.lod.atlas.chart, min(1024, m["options"]["res"]),
-                        background=None),
+            stage / "atlas.png", atlas_image(low.UV, low.FUV, result.lod.atlas.chart, min(1024, m["options"]["res"]))
         )
         save_obj(low, stage / "lod.obj", mtllib="lod.mtl", material="lod")
         save_npz(low, stage / "lod.npz")  # with the per-corner tangents the map was baked in

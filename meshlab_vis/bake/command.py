@@ -56,13 +56,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args) -> int:
-    from meshlab_vis.bake.images import encode_normals, save_map
+    from meshlab_vis.bake.images import encode_normals, save_map, write_png_atomic
     from meshlab_vis.bake.maps import BakeLight, bake_maps, default_cage
     from meshlab_vis.bake.raster import overlapping_faces
     from meshlab_vis.geometry.atlas import build_atlas
     from meshlab_vis.geometry.distance import hausdorff
     from meshlab_vis.geometry.normals import vertex_normals
     from meshlab_vis.geometry.tangents import compute_tangents
+    from meshlab_vis.map_images import coverage_image
     from meshlab_vis.mesh import load_mesh
     from meshlab_vis.progress import Progress
     from meshlab_vis.report import staged_output, write_json
@@ -122,9 +123,7 @@ def run(args) -> int:
         }
         for name in args.maps:
             save_map(stage / f"{name}.png", images[name](), bits=args.bits)
-        mask = np.repeat(result.coverage[..., None], 3, axis=2)
-        mask[result.miss] = (1.0, 0.0, 0.0)
-        save_map(stage / "mask.png", mask)
+        write_png_atomic(stage / "mask.png", coverage_image(result.coverage, result.miss))
         if parametrized:
             from meshlab_vis.mesh import save_obj
 
