@@ -83,7 +83,7 @@ def load_input(path: Path | None, progress: Progress) -> tuple[Mesh, Path]:
 def build_lod(high: Mesh, *, faces: int, res: int, samples: int, gutter: int,
               progress: Progress | None = None) -> LodResult:
     """Simplify, parametrize, compute tangents and bake a normal map of ``high``."""
-    from meshlab_vis.bake.maps import bake_normal_map, default_cage
+    from meshlab_vis.bake.maps import bake_maps, default_cage
     from meshlab_vis.geometry.atlas import build_atlas
     from meshlab_vis.geometry.distance import hausdorff
     from meshlab_vis.geometry.normals import vertex_normals
@@ -102,7 +102,7 @@ def build_lod(high: Mesh, *, faces: int, res: int, samples: int, gutter: int,
     with progress.stage("tangents"):
         low = compute_tangents(atlas.mesh)
     with progress.stage("bake", f"normal map {res}x{res}, {samples} samples/texel"):
-        bake = bake_normal_map(
+        bake = bake_maps(
             high, low, res=res, samples=samples, cage=default_cage(dist.max, high.bbox_diagonal()),
             object_space=False, progress=progress,
         )
@@ -168,8 +168,6 @@ def run_demo(options: DemoOptions, progress: Progress | None = None) -> DemoResu
         what = "default model" + ("" if default_model_path().exists() else " (first run: building and caching it, ~15 s)")
     with progress.stage("load", what):
         high, input_path = load_input(options.input, progress)
-    if options.faces >= high.n_faces:
-        raise OptionError(f"--faces {options.faces}: the input has only {high.n_faces:,} faces; ask for fewer")
     lod = build_lod(high, faces=options.faces, res=options.res, samples=options.samples,
                     gutter=options.gutter, progress=progress)
     views = render_comparison(high, lod, size=options.view_size, repeats=options.frame_repeats,

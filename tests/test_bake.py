@@ -5,7 +5,7 @@ import pytest
 
 from data_gen import displaced_plane, flat_plane
 from meshlab_vis.bake.images import decode_normals, encode_normals, fill_gutter, load_map, pull_push, save_map
-from meshlab_vis.bake.maps import bake_maps, bake_normal_map, check_resolution
+from meshlab_vis.bake.maps import bake_maps, check_resolution
 from meshlab_vis.bake.raster import rasterize_uv, sample_offsets
 from meshlab_vis.bake.rays import RayScene
 from meshlab_vis.errors import BakeError, OptionError
@@ -69,7 +69,7 @@ def test_baked_plane_normals_match_analytic_normals():
     high, exact = displaced_plane(n=384, amplitude=0.03, waves=3)
     low = compute_tangents(flat_plane(4))
     res = 256
-    result = bake_normal_map(high, low, res=res, samples=4, cage=0.1)
+    result = bake_maps(high, low, res=res, samples=4, cage=0.1)
     c = (np.arange(res) + 0.5) / res * 2 - 1
     X, Y = np.meshgrid(c, c, indexing="xy")
     truth = exact(np.column_stack([X.ravel(), Y.ravel(), np.zeros(res * res)])).reshape(res, res, 3)
@@ -88,7 +88,7 @@ def test_bake_of_rotated_uvs_is_consistent():
     high, _ = displaced_plane(n=256, amplitude=0.03, waves=2)
     low = flat_plane(4)
     rot = compute_tangents(low.replace(UV=low.UV[:, ::-1] * [1.0, -1.0] + [0.0, 1.0]))
-    result = bake_normal_map(high, rot, res=128, samples=1, cage=0.1)
+    result = bake_maps(high, rot, res=128, samples=1, cage=0.1)
     # Texel (y, x) of the rotated layout sits at u' = (x+.5)/res = v, v' = 1 - u.
     ts = result.normal_ts
     # tangent = +y, bitangent = w cross(N, T) = z x y = -x: object = (-b, t, n)
@@ -101,7 +101,7 @@ def test_meshes_that_do_not_overlap_are_refused():
     far = high.replace(V=high.V + [0.0, 0.0, 5.0])
     low = compute_tangents(flat_plane(2))
     with pytest.raises(BakeError, match="do not overlap"):
-        bake_normal_map(far, low, res=64, samples=1, cage=0.1)
+        bake_maps(far, low, res=64, samples=1, cage=0.1)
 
 
 def test_absurd_sizes_are_refused_with_memory():

@@ -417,11 +417,6 @@ def bake_maps(
     )
 
 
-def bake_normal_map(high: Mesh, low: Mesh, **options) -> BakeResult:
-    """:func:`bake_maps` with normal and height maps only."""
-    return bake_maps(high, low, **options)
-
-
 def _texel_mean(uvs: UVSamples, values: np.ndarray, res: int) -> np.ndarray:
     """Mean of sample values per texel, (res, res, c) float32; zero where uncovered.
 

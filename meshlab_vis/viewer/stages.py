@@ -109,7 +109,7 @@ class StageCache:
 
         ``mesh_key`` identifies ``high`` (e.g. its path and modification time).
         """
-        from meshlab_vis.bake.maps import bake_normal_map, default_cage
+        from meshlab_vis.bake.maps import bake_maps, default_cage
         from meshlab_vis.geometry.atlas import build_atlas
         from meshlab_vis.geometry.distance import hausdorff
         from meshlab_vis.geometry.simplify import simplify
@@ -138,7 +138,8 @@ class StageCache:
         low = self._get("tangents", keys["tangents"], staged("tangents", "", lambda: compute_tangents(atlas.mesh)))
         bake = self._get("bake", keys["bake"], staged(
             "bake", f"normal map {options.res}x{options.res}, {options.samples} samples/texel",
-            lambda: bake_normal_map(high, low, res=options.res, samples=options.samples,
-                                    cage=default_cage(dist.max, high.bbox_diagonal()), progress=progress)))
+            lambda: bake_maps(high, low, res=options.res, samples=options.samples,
+                              cage=default_cage(dist.max, high.bbox_diagonal()), object_space=False,
+                              progress=progress)))
         return LodResult(low=low, atlas=atlas, bake=bake, hausdorff=dist, staged=simplified.staged,
                          intermediate_faces=simplified.intermediate_faces)
