@@ -165,15 +165,21 @@ VIEWER = ViewerDefaults()
 @dataclass(frozen=True)
 class MaterialDefaults:
     #: Relief (parallax occlusion) linear steps at normal incidence and at grazing angles,
-    #: bisection steps after them (chosen for frame time on llvmpipe: 8/32/5 lowers FLIP at
-    #: 60 degrees only from 0.075 to 0.066), and the self-shadow march's steps per relief
-    #: depth (a march from the deepest point takes that many, from near the top one or two).
-    relief_min_steps: int = 4
-    relief_max_steps: int = 12
-    relief_refine_steps: int = 4
+    #: bisection steps after them (before the final interpolation), and the self-shadow
+    #: march's steps per relief depth (a march from the deepest point takes that many, from
+    #: near the top one or two).
+    relief_min_steps: int = 6
+    relief_max_steps: int = 16
+    relief_refine_steps: int = 2
     relief_shadow_steps: int = 6
     #: Depth difference (fraction of the relief depth) over which a relief shadow fades in.
     relief_shadow_softness: float = 0.05
+    #: Anisotropic filtering of the material maps, most samples per lookup (1 = off; VTK's
+    #: default is 4). Off: on llvmpipe a lookup into a map with 4x filtering costs about
+    #: four lookups without (19 against 5 ms per lookup per 1024 x 1024 frame at 60 degrees
+    #: from the normal), which alone puts parallax and height-field bump mapping over 2x
+    #: Phong, and changes the gallery's parallax errors by at most 0.01 FLIP.
+    anisotropy: float = 1.0
     #: Alpha-test threshold (texels with alpha below it are discarded).
     alpha_threshold: float = 0.5
     #: Displacement: world height = scale (h - midlevel) + bias.

@@ -5,6 +5,7 @@ import pytest
 
 from data_gen.textures import bricks, crossed_quads, height_normals, ramp, tile_plane
 from meshlab_vis.bake.images import encode_normals
+from meshlab_vis.defaults import MATERIALS
 from meshlab_vis.errors import OptionError
 from meshlab_vis.geometry.tangents import compute_tangents
 from meshlab_vis.render import materials as M
@@ -179,6 +180,50 @@ def test_parallax_offset_is_zero_at_normal_incidence():
                 assert diff.mean() < 0.5 and np.mean(diff > 4) < 0.01, (mat.name, diff.mean())
             else:
                 assert diff.mean() > 3, (mat.name, diff.mean())
+
+
+@pytest.mark.parametrize("steps", [(1, 1, 0), (MATERIALS.relief_min_steps, MATERIALS.relief_max_steps,
+                                   MATERIALS.relief_refine_steps)])
+def test_relief_of_a_planar_height_field_is_the_tilted_plane(steps):
+    """The march ends with the crossing of the ray and the straight line between its last
+    two map samples, exact for a planar height field: even one linear step and no
+    bisection shows, pixel for pixel, the colour of the tilted plane that the ramp
+    encodes (true geometry), where a ray hits it. Colours are the hit's (u, v), unlit."""
+    from data_gen.textures import relief_mesh
+
+    depth, wpu = 0.3, 2.0
+    h = ramp(256)
+    albedo = np.dstack([h, h.T, np.full_like(h, 0.5)])  # red = u, green = v
+    unlit = M.Surface(color=(1.0, 1.0, 1.0), ambient=1.0, diffuse=0.0, specular=0.0)
+    a = np.radians(55.0)
+    camera = Camera(position=(-2.6 * np.sin(a) / np.sqrt(2), -2.6 * np.sin(a) / np.sqrt(2), 2.6 * np.cos(a)),
+                    focal_point=(0.0, 0.0, -0.1), view_up=(0.0, 0.0, 1.0), view_angle=30.0)
+    light = KeyLight(position=(-1.0, 1.0, 3.0), focal_point=(0.0, 0.0, 0.0), cone_angle=50.0)
+    lo, hi, refine = steps
+    relief = render(compute_tangents(tile_plane(1)), M.ReliefMaterial(
+        h, np.full((4, 4, 3), 0.5), depth, wpu, min_steps=lo, max_steps=hi, refine_steps=refine, self_shadow=False,
+        albedo=albedo, surface=unlit), camera, light, size=96)
+    truth = render(relief_mesh(h, depth, n=32), M.AlbedoMaterial(albedo, surface=unlit), camera, light, size=96)
+    both = interior(relief, 2) & interior(truth, 2)
+    assert both.mean() > 0.25
+    diff = np.abs(relief.image.astype(int) - truth.image.astype(int))[both]
+    assert diff.mean() < 1.0 and np.mean(diff > 3) < 0.01, (diff.mean(), np.mean(diff > 3))
+
+
+def test_march_height_maps_have_no_mips():
+    """Parallax and relief read their height map at level 0 only (a lookup without mips
+    is the cheapest on llvmpipe); every map's anisotropic filtering is the default's."""
+    h = ramp(16)
+    rgb = np.full((4, 4, 3), 0.5)
+    mesh = compute_tangents(tile_plane(2))
+    for mat in (M.ParallaxMaterial(h, rgb, 0.1, albedo=rgb), M.ReliefMaterial(h, rgb, 0.1, albedo=rgb)):
+        prop = make_actor(mesh, mat).GetProperty()
+        assert not prop.GetTexture("heightMap").GetMipmap(), mat.name
+        for name in ("normalMap", "albedoMap"):
+            tex = prop.GetTexture(name)
+            assert tex.GetMipmap() and tex.GetMaximumAnisotropicFiltering() == MATERIALS.anisotropy, (mat.name, name)
+    with pytest.raises(OptionError):
+        M.ReliefMaterial(h, rgb, 0.1, refine_steps=-1).apply(make_actor(mesh, M.PhongMaterial()))
 
 
 def test_relief_self_shadow_of_a_flat_map_shadows_nothing(plane, setup):

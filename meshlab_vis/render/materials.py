@@ -46,12 +46,14 @@ class Surface:
 
 
 def texture_from_array(texels: np.ndarray, *, interpolate: bool = True, mipmap: bool = True,
-                       repeat: bool = False) -> "_vtk.vtkTexture":
+                       repeat: bool = False, anisotropy: float | None = None) -> "_vtk.vtkTexture":
     """A linear (not sRGB) VTK texture from a map indexed ``[y, x]`` with y growing with v.
 
     texels : (h, w) or (h, w, c) uint8 or float in [0, 1] (floats are quantized to 8 bits,
     as the exported PNG is, so the render shows exactly what a user's engine will load).
     repeat : wrap coordinates outside [0, 1] (tiled maps) instead of clamping to the edge.
+    anisotropy : the most samples of anisotropic filtering of a mipmapped map (1 = off;
+    None = VTK's default, 4).
     """
     arr = np.asarray(texels)
     if arr.dtype != np.uint8:
@@ -70,6 +72,8 @@ def texture_from_array(texels: np.ndarray, *, interpolate: bool = True, mipmap: 
     tex.SetColorModeToDirectScalars()
     tex.SetInterpolate(interpolate)
     tex.SetMipmap(mipmap)
+    if anisotropy is not None:
+        tex.SetMaximumAnisotropicFiltering(float(anisotropy))
     tex.SetRepeat(repeat)
     tex.SetEdgeClamp(not repeat)
     tex.SetUseSRGBColorSpace(False)
@@ -127,6 +131,9 @@ class _Program:
     vs_begin: list = field(default_factory=list)  # first in main(), before VTK's code
     vs_impl: list = field(default_factory=list)
     vs_post: list = field(default_factory=list)  # (VTK line, snippet)
+    # Knobs that select code, compiled in (name -> int) rather than uniforms: a software
+    # rasterizer runs every side of a uniform branch.
+    fs_defines: dict = field(default_factory=dict)
     fs_dec: list = field(default_factory=list)
     fs_impl: list = field(default_factory=list)
     fs_post: list = field(default_factory=list)  # (VTK text, snippet, replace all)
@@ -143,9 +150,11 @@ def _set_uniforms(uniforms, values: dict) -> None:
             uniforms.SetUniformf(name, float(value))
 
 
-def _source(tag: str, names) -> str:
-    """The tag written back first (VTK's code stays ahead of ours), then the snippets."""
-    return "\n".join([tag, *(load_shader(n) for n in names)])
+def _source(tag: str, names, defines: dict | None = None) -> str:
+    """The tag written back first (VTK's code stays ahead of ours), then ``#define NAME
+    value`` lines (each directive on its own line), then the snippets."""
+    lines = [f"#define {name} {int(value)}" for name, value in (defines or {}).items()]
+    return "\n".join([tag, *lines, *(load_shader(n) for n in names)])
 
 
 def _install(actor, surface: Surface, program: _Program) -> None:
@@ -153,7 +162,8 @@ def _install(actor, surface: Surface, program: _Program) -> None:
     PhongMaterial(surface).apply(actor)
     prop = actor.GetProperty()
     for name, (texels, repeat, mipmap) in program.textures.items():
-        prop.SetTexture(name, texture_from_array(texels, repeat=repeat, mipmap=mipmap))
+        prop.SetTexture(name, texture_from_array(texels, repeat=repeat, mipmap=mipmap,
+                                                 anisotropy=MATERIALS.anisotropy))
     sp = actor.GetShaderProperty()
     _set_uniforms(sp.GetVertexCustomUniforms(), program.vs_uniforms)
     _set_uniforms(sp.GetFragmentCustomUniforms(), program.fs_uniforms)
@@ -167,7 +177,8 @@ def _install(actor, surface: Surface, program: _Program) -> None:
     for line, name in program.vs_post:
         sp.AddVertexShaderReplacement(line, False, load_shader(name).rstrip("\n"), False)
     if program.fs_dec:
-        sp.AddFragmentShaderReplacement("//VTK::TCoord::Dec", True, _source("//VTK::TCoord::Dec", program.fs_dec), False)
+        sp.AddFragmentShaderReplacement("//VTK::TCoord::Dec", True,
+                                        _source("//VTK::TCoord::Dec", program.fs_dec, program.fs_defines), False)
     if program.fs_impl:
         # The tag goes last here: our code must run before VTK's lighting.
         code = "\n".join([*(load_shader(n) for n in program.fs_impl), "//VTK::Light::Impl"])
@@ -198,12 +209,15 @@ def _detail_program(tiles: float = 1.0, *, frame: bool = True) -> _Program:
 def _map(prog: _Program, sampler: str, texels, tiles: float = 1.0, *, mipmap: bool = True) -> None:
     """Bind a map (repeated when tiled).
 
-    mipmap : build the map's mip chain. Off for maps read only in the vertex stage: they
-        are sampled at level 0 there, and on llvmpipe every vertex-stage lookup into a
-        mipmapped texture costs time in proportion to the map's texel count on each draw
-        (about 35 ms per lookup per frame for a 256 x 256 map, whatever the mesh or the
-        pixels covered) and returns noisy values, while the same lookups without mips
-        cost nothing measurable and match the level-0 texels.
+    mipmap : build the map's mip chain. Off for maps read only at level 0: in the vertex
+        stage, where on llvmpipe every lookup into a mipmapped texture costs time in
+        proportion to the map's texel count on each draw (about 35 ms per lookup per frame
+        for a 256 x 256 map, whatever the mesh or the pixels covered) and returns noisy
+        values, while the same lookups without mips cost nothing measurable and match the
+        level-0 texels; and in the fragment stage's height-field marches, where a level-0
+        lookup into a map without mips costs about a quarter of a lookup into the mipmapped
+        map (2 against 5 ms per lookup per 1024 x 1024 frame, 19 ms with 4x anisotropic
+        filtering).
     """
     if texels is None:
         raise OptionError(f"the material needs a {sampler} texture")
@@ -224,11 +238,15 @@ def _normal_map(prog: _Program, normal_map, strength: float, tiles: float) -> No
     prog.fs_impl.append("normal_map.fs.impl")
 
 
-def _height(prog: _Program, height, depth: float, world_per_uv: float, tiles: float) -> None:
-    """Height map and the scale that turns relief depth into a uv offset."""
+def _height(prog: _Program, height, depth: float, world_per_uv: float, tiles: float, *,
+            mipmap: bool = True) -> None:
+    """Height map and the scale that turns relief depth into a uv offset.
+
+    mipmap : off for the marches of parallax and relief mapping, which read level 0
+        (``mlvDepthAt``); see :func:`_map`."""
     if world_per_uv <= 0:
         raise OptionError(f"world_per_uv must be > 0, got {world_per_uv}")
-    _map(prog, "heightMap", height, tiles)
+    _map(prog, "heightMap", height, tiles, mipmap=mipmap)
     prog.fs_uniforms.update(mlvDepth=float(depth), mlvWorldPerUV=float(world_per_uv),
                             mlvPerDepth=float(depth) / float(world_per_uv))
 
@@ -342,7 +360,8 @@ class BumpOffsetMaterial:
         off = np.asarray(self.offsets, dtype=np.float64)
         rgb = np.concatenate([off * 0.5 + 0.5, np.full(off.shape[:2] + (1,), 0.5)], axis=2)
         _map(prog, "bumpMap", rgb, self.tiles)
-        prog.fs_uniforms.update(mlvBumpScale=float(self.scale), mlvRenormalize=int(self.renormalize))
+        prog.fs_uniforms["mlvBumpScale"] = float(self.scale)
+        prog.fs_defines["MLV_RENORMALIZE"] = int(self.renormalize)
         prog.fs_impl.append("bump_offsets.fs.impl")
         _install(actor, self.surface, prog)
 
@@ -368,7 +387,8 @@ class HeightBumpMaterial:
     def apply(self, actor) -> None:
         prog = _detail_program(self.tiles)
         _height(prog, self.height, self.depth, self.world_per_uv, self.tiles)
-        prog.fs_uniforms.update(mlvBumpScale=float(self.scale), mlvRenormalize=int(self.renormalize))
+        prog.fs_uniforms["mlvBumpScale"] = float(self.scale)
+        prog.fs_defines["MLV_RENORMALIZE"] = int(self.renormalize)
         prog.fs_impl.append("bump_height.fs.impl")
         _install(actor, self.surface, prog)
 
@@ -434,8 +454,9 @@ class ParallaxMaterial:
 
     def apply(self, actor) -> None:
         prog = _detail_program(self.tiles)
-        _height(prog, self.height, self.depth, self.world_per_uv, self.tiles)
-        prog.fs_uniforms["mlvOffsetLimit"] = int(self.offset_limiting)
+        _height(prog, self.height, self.depth, self.world_per_uv, self.tiles, mipmap=False)
+        prog.fs_defines["MLV_OFFSET_LIMIT"] = int(self.offset_limiting)
+        prog.fs_dec.append("parallax.fs.dec")
         prog.fs_impl.append("parallax.fs.impl")
         _albedo(prog, self.albedo, self.tiles)
         _normal_map(prog, self.normal_map, 1.0, self.tiles)
@@ -446,9 +467,13 @@ class ParallaxMaterial:
 class ReliefMaterial:
     """Parallax occlusion / relief mapping: a ray march through the height field in the
     fragment shader (linear steps from ``min_steps`` at normal incidence to ``max_steps``
-    at grazing angles, then ``refine_steps`` bisections), optional self-shadowing by a
-    second march towards the key light, and a discard of rays that leave the uv square
-    [0, 1]^2 (``clip_uv``: the silhouette of the relief at the polygon's edges).
+    at grazing angles, then ``refine_steps`` bisections and the crossing of the ray with
+    the straight line between the map's depths at the last bracket's ends, exact for a
+    planar height field), optional self-shadowing by a second march towards the key
+    light, and a discard of rays that leave the uv square [0, 1]^2 (``clip_uv``: the
+    silhouette of the relief at the polygon's edges). The step and refinement counts and
+    ``clip_uv`` are compiled into the shader; the height map is read at level 0 (bound
+    without mips).
 
     The shadow march runs only where the key light reaches the fragment (inside its cone,
     in front of the polygon) and only up to the map's highest texel, in steps of at most
@@ -478,9 +503,12 @@ class ReliefMaterial:
         if not 1 <= self.min_steps <= self.max_steps:
             raise OptionError(f"relief steps need 1 <= min_steps <= max_steps, got {self.min_steps}, {self.max_steps}")
         prog = _detail_program(self.tiles)
-        _height(prog, self.height, self.depth, self.world_per_uv, self.tiles)
-        prog.fs_uniforms.update(mlvMinSteps=float(self.min_steps), mlvMaxSteps=float(self.max_steps),
-                                mlvRefineSteps=int(self.refine_steps), mlvClipUV=int(self.clip_uv))
+        _height(prog, self.height, self.depth, self.world_per_uv, self.tiles, mipmap=False)
+        if self.refine_steps < 0:
+            raise OptionError(f"refine_steps must be >= 0, got {self.refine_steps}")
+        prog.fs_uniforms.update(mlvMinSteps=float(self.min_steps), mlvMaxSteps=float(self.max_steps))
+        prog.fs_defines.update(MLV_REFINE_STEPS=int(self.refine_steps), MLV_CLIP_UV=int(self.clip_uv))
+        prog.fs_dec.append("relief.fs.dec")
         prog.fs_impl.append("relief.fs.impl")
         if self.self_shadow:
             if self.shadow_steps < 1:
@@ -488,8 +516,9 @@ class ReliefMaterial:
             prog.fs_uniforms.update(mlvShadowSteps=float(self.shadow_steps),
                                     mlvShadowSoftness=float(self.shadow_softness),
                                     mlvTopDepth=_top_depth(self.height),
-                                    # The hit's depth error: half the widest bracket left by the
-                                    # bisections of the coarsest (min_steps) linear march.
+                                    # Tolerance for the hit's depth error: half the widest bracket
+                                    # left by the bisections of the coarsest (min_steps) march
+                                    # (the hit lies inside it, exactly where the map is planar).
                                     mlvShadowBias=0.5 / (self.min_steps * 2.0 ** max(self.refine_steps, 0)))
             prog.fs_impl.append("relief_shadow.fs.impl")
         _albedo(prog, self.albedo, self.tiles)

@@ -3,5 +3,8 @@
   // (bu, bv) = -grad h along T and B, by finite differences of the map.
   vec2 b = -mlvHeightGradient(heightMap, mlvUV, mlvTiles) * (mlvBumpScale * mlvDepth / mlvWorldPerUV);
   vec3 n = normalVCVSOutput + b.x * mlvTBN[0] + b.y * mlvTBN[1];
-  normalVCVSOutput = mlvRenormalize == 1 ? normalize(n) : n;
+#if MLV_RENORMALIZE
+  n = normalize(n);
+#endif
+  normalVCVSOutput = n;
 }

@@ -1,1 +1,1 @@
-mlvUV = mlvParallax(heightMap, mlvUV, mlvViewTS, mlvPerDepth, mlvTiles, mlvOffsetLimit);
+mlvUV = mlvParallax(heightMap, mlvUV, mlvViewTS, mlvPerDepth, mlvTiles);

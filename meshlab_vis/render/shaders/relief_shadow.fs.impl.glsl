@@ -8,7 +8,6 @@
   {
     vec3 lightTS = normalize(transpose(mlvTBN) * toLight);
     mlvKeyLightScale *= mlvReliefShadow(heightMap, mlvUV, mlvHit.z, lightTS, mlvPerDepth, mlvTiles,
-                                        mlvShadowSteps, mlvTopDepth, mlvShadowBias, mlvShadowSoftness,
-                                        mlvReliefLod);
+                                        mlvShadowSteps, mlvTopDepth, mlvShadowBias, mlvShadowSoftness);
   }
 }
