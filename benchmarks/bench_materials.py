@@ -1,6 +1,6 @@
 """Frame time of each surface-detail material against plain Phong, measured in the same run.
 
-    python benchmarks/bench_materials.py [--size 1024] [--repeats 15] [--warmup 2] [--angle 60]
+    python benchmarks/bench_materials.py [--size 1024] [--repeats 21] [--warmup 2] [--angle 60]
                                          [--msaa 0] [--only relief,parallax]
 
 Every material shades the same 512-triangle plane (tiled bricks, the gallery's knobs)
@@ -10,8 +10,10 @@ as the demo renders: off by default): each material is an actor of the same rend
 only one is visible per frame. Every actor's first frame (shader compilation, texture
 upload) and ``warmup`` more rounds are not timed; then frames of all materials are
 interleaved, one of each per round (load from other processes hits all alike).
-Prints the median milliseconds per frame with the interquartile range, and the ratio of
-the medians to Phong's; the goals are at most 2x, and at most 4x for parallax occlusion
+Prints the median milliseconds per frame with the interquartile range, and the ratio to
+Phong: the median over the rounds of the frame's time over Phong's frame of the same
+round (paired, so load that changes during the run cancels), with the ratio of the
+medians beside it; the goals are at most 2x, and at most 4x for parallax occlusion
 (relief) mapping with or without self-shadowing.
 """
 
@@ -91,7 +93,7 @@ def frame_times(pl, actors: dict, rounds: int, warmup: int) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--size", type=int, default=1024)
-    parser.add_argument("--repeats", type=int, default=15, help="timed frames per material")
+    parser.add_argument("--repeats", type=int, default=21, help="timed frames per material")
     parser.add_argument("--warmup", type=int, default=2, help="untimed rounds after each material's first frame")
     parser.add_argument("--angle", type=float, default=60.0, help="view angle from the normal, degrees")
     parser.add_argument("--msaa", type=int, default=DEMO.multi_samples, help="MSAA samples per pixel (0: off)")
@@ -115,16 +117,16 @@ def main() -> None:
         times = frame_times(pl, actors, args.repeats, args.warmup)
     finally:
         pl.close()
-    base = float(np.median(times["phong"]))
+    base = np.asarray(times["phong"])
     print(f"{args.size} x {args.size}, view {args.angle:g} deg from the normal, MSAA {args.msaa}, median of "
           f"{args.repeats} interleaved frames after {args.warmup} warm-up rounds; load average {load:.2f} at the start")
-    print(f"{'material':28s} {'ms/frame':>9s} {'IQR ms':>13s} {'x phong':>8s} {'goal':>6s}")
+    print(f"{'material':28s} {'ms/frame':>9s} {'IQR ms':>13s} {'x phong':>8s} {'(medians)':>9s} {'goal':>5s}")
     for name, t in times.items():
         goal = GOALS.get(name, 2.0)
         q1, med, q3 = np.percentile(t, [25, 50, 75])
-        ratio = med / base
-        print(f"{name:28s} {1000 * med:9.1f} {1000 * q1:6.1f}-{1000 * q3:6.1f} {ratio:8.2f} {goal:5.0f}x "
-              f"{'' if ratio <= goal else 'OVER'}")
+        ratio = float(np.median(np.asarray(t) / base))
+        print(f"{name:28s} {1000 * med:9.1f} {1000 * q1:6.1f}-{1000 * q3:6.1f} {ratio:8.2f} {med / np.median(base):9.2f} "
+              f"{goal:4.0f}x {'' if ratio <= goal else 'OVER'}")
 
 
 if __name__ == "__main__":
