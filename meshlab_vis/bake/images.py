@@ -55,15 +55,28 @@ def dilate(values: np.ndarray, filled: np.ndarray, texels: int) -> tuple[np.ndar
 
 
 def _downsample(values: np.ndarray, weight: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """One pull step: weight-averaged 2x2 reduction of (h, w, c) values and (h, w)
+    weights (odd sizes padded with zero weight); the coarse weight is clipped to 1."""
     h, w = weight.shape
-    if h % 2 or w % 2:  # pad odd sizes with zero weight
+    if h % 2 or w % 2:
         values = np.pad(values, ((0, h % 2), (0, w % 2), (0, 0)))
         weight = np.pad(weight, ((0, h % 2), (0, w % 2)))
     wv = values * weight[..., None]
-    s_wv = wv[0::2, 0::2] + wv[1::2, 0::2] + wv[0::2, 1::2] + wv[1::2, 1::2]
-    s_w = weight[0::2, 0::2] + weight[1::2, 0::2] + weight[0::2, 1::2] + weight[1::2, 1::2]
+    rows = wv[0::2] + wv[1::2]
+    s_wv = rows[:, 0::2] + rows[:, 1::2]
+    w_rows = weight[0::2] + weight[1::2]
+    s_w = w_rows[:, 0::2] + w_rows[:, 1::2]
     out = np.divide(s_wv, s_w[..., None], out=np.zeros_like(s_wv), where=s_w[..., None] > 0)
     return out, np.minimum(s_w, 1.0)
+
+
+def _upsample_into(coarse: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """Nearest-neighbour 2x upsampling of (h2, w2, c) to ``shape`` (h, w) rows and
+    columns, written by broadcasting (no repeated temporaries)."""
+    h2, w2, c = coarse.shape
+    up = np.empty((h2, 2, w2, 2, c), coarse.dtype)
+    up[:] = coarse[:, None, :, None, :]
+    return up.reshape(2 * h2, 2 * w2, c)[: shape[0], : shape[1]]
 
 
 def pull_push(values: np.ndarray, weight: np.ndarray) -> np.ndarray:
@@ -71,27 +84,37 @@ def pull_push(values: np.ndarray, weight: np.ndarray) -> np.ndarray:
 
     Pull: a pyramid of weight-averaged 2x2 reductions; push: from the coarsest level
     down, each texel blends its own value with the coarser level's by (1 - weight).
-    values : (h, w, c) float, weight : (h, w) float in [0, 1]. Returns (h, w, c).
-    Texels of weight 1 are returned unchanged.
+    values : (h, w, c) float, weight : (h, w) float in [0, 1]. Returns (h, w, c) in the
+    values' floating dtype (float32 stays float32). Texels of weight 1 are returned
+    unchanged.
     """
-    levels = [(values, np.clip(weight, 0.0, 1.0))]
+    dtype = values.dtype if values.dtype.kind == "f" else np.float64
+    levels = [(values.astype(dtype, copy=False), np.clip(weight, 0.0, 1.0).astype(dtype))]
     while max(levels[-1][1].shape) > 1:
         levels.append(_downsample(*levels[-1]))
     filled = levels[-1][0]
-    for vals, w in reversed(levels[:-1]):
-        up = np.repeat(np.repeat(filled, 2, axis=0), 2, axis=1)[: vals.shape[0], : vals.shape[1]]
-        filled = vals * w[..., None] + up * (1.0 - w[..., None])
+    for level, (vals, w) in reversed(list(enumerate(levels[:-1]))):
+        up = _upsample_into(filled, w.shape)
+        if level == 0 and weight.dtype == bool:
+            np.copyto(up, vals, where=weight[..., None])  # weights 0 or 1: one pass
+        else:
+            # vals * w + up * (1 - w), in place on the upsampled copy
+            up -= vals
+            up *= (1.0 - w)[..., None]
+            up += vals
+        filled = up
     return filled
 
 
 def fill_gutter(values: np.ndarray, filled: np.ndarray, dilate_texels: int = 2) -> np.ndarray:
-    """Dilation by ``dilate_texels`` rings, then pull-push for all remaining empty texels."""
+    """Dilation by ``dilate_texels`` rings, then pull-push for all remaining empty texels
+    (in the values' dtype)."""
     values, filled = dilate(values, filled, dilate_texels)
     if filled.all():
         return values
     if not filled.any():
         return values
-    return pull_push(values, filled.astype(np.float64))
+    return pull_push(values, filled)
 
 
 def encode_normals(n: np.ndarray, *, green: str = "opengl") -> np.ndarray:

@@ -91,20 +91,26 @@ def default_cage(hausdorff_max: float, diagonal: float) -> float:
 
 
 class _CornerData:
-    """Per-corner float32 arrays of the low mesh (positions, normals, tangents in one
-    (m, 3, 10) array, gathered once per sample) and the high mesh's faces and normals."""
+    """Per-corner float32 arrays: the low mesh's positions, normals and tangents in one
+    (m, 3, 10) array and the high mesh's vertex normals per face corner (M, 3, 3), each
+    gathered once per sample."""
 
     def __init__(self, low: Mesh, high: Mesh, high_n: np.ndarray):
         self.W = np.concatenate([low.V[low.F], low.N[low.F], low.tangents], axis=2).astype(np.float32)
-        self.high_F = high.F
-        self.high_N = high_n.astype(np.float32)
+        self.high_corner_N = np.take(high_n.astype(np.float32), high.F, axis=0)
 
     def _interpolate(self, face: np.ndarray, bary: np.ndarray) -> np.ndarray:
-        v = self.W[face]
-        out = bary[:, 0:1] * v[:, 0]
-        out += bary[:, 1:2] * v[:, 1]
-        out += bary[:, 2:3] * v[:, 2]
-        return out
+        return np.einsum("kc,kcd->kd", bary, np.take(self.W, face, axis=0))
+
+    def high_normals(self, face: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Unit interpolated normals of the high mesh at hits (face, u, v), (k, 3);
+        face -1 (no hit) gives face 0's."""
+        w = np.empty((face.shape[0], 3), np.float32)
+        w[:, 1], w[:, 2] = u, v
+        w[:, 0] = 1.0 - w[:, 1] - w[:, 2]
+        nh = np.einsum("kc,kcd->kd", w, np.take(self.high_corner_N, np.maximum(face, 0), axis=0))
+        nh /= np.maximum(np.sqrt(np.einsum("ki,ki->k", nh, nh)), 1e-30)[:, None]
+        return nh
 
     def points_normals(self, face, bary):
         """Interpolated positions and (unnormalized) normals, (k, 3) each."""
@@ -179,13 +185,120 @@ class _Extras:
     object_space: bool = True
 
 
+@dataclass(frozen=True)
+class _Nearest:
+    """The hit nearest to each sample along its normal: high-res ``face`` (-1: none),
+    barycentrics ``u``, ``v`` and the signed distance ``dist`` along N (0 where none)."""
+
+    face: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    dist: np.ndarray
+
+    @classmethod
+    def empty(cls, k: int) -> "_Nearest":
+        return cls(np.full(k, -1, np.int64), np.zeros(k, np.float32), np.zeros(k, np.float32), np.zeros(k, np.float32))
+
+    def put(self, where: np.ndarray, hits, dist: np.ndarray) -> None:
+        """Store ``hits`` (rays.Hits) at indices ``where`` with signed distances ``dist``."""
+        self.face[where], self.u[where], self.v[where] = hits.face, hits.u, hits.v
+        self.dist[where] = np.where(hits.face >= 0, dist, 0.0)
+
+    def take(self, where: np.ndarray) -> "_Nearest":
+        return _Nearest(self.face[where], self.u[where], self.v[where], self.dist[where])
+
+
+def nearest_two_rays(scene: RayScene, p: np.ndarray, n: np.ndarray, reach: float,
+                     side: np.ndarray | None = None) -> _Nearest:
+    """Nearest hit within ``reach`` of each point along +n or -n: one ray each way from
+    p, the second only as long as the first one's hit; the first ray wins ties.
+
+    p, n : (k, 3) float32, n unit. ``reach`` may be infinite. ``side`` (k,) = +1 or -1
+    picks the first ray's direction (+n if not given): when it guesses the side of the
+    nearest surface, the second ray is short.
+    """
+    sn = n if side is None else side.astype(np.float32)[:, None] * n
+    first = scene.intersect_serial(p, sn, reach)
+    second = scene.intersect_serial(p, -sn, np.minimum(reach, first.t))
+    use_first = first.t <= second.t
+    result = _Nearest.empty(p.shape[0])
+    best = type(first)(*(np.where(use_first, a, b) for a, b in zip((first.t, first.face, first.u, first.v),
+                                                                   (second.t, second.face, second.u, second.v))))
+    signed = np.where(use_first, first.t, -second.t)
+    result.put(slice(None), best, signed if side is None else side * signed)
+    return result
+
+
+def nearest_one_ray_first(scene: RayScene, p: np.ndarray, n: np.ndarray, reach: float,
+                          side: np.ndarray) -> _Nearest:
+    """:func:`nearest_two_rays` for a finite ``reach``, mostly with one ray per point.
+
+    ``side`` (k,) = +1 or -1 guesses where the nearest surface lies (s = side). Ray 1
+    starts at p - reach s n and runs along s n for 2 reach. Its first hit at t1 >= reach
+    lies at or beyond p, so nothing lies on the other side within reach, and it is the
+    nearest hit on the guessed side (or there is none at all): done. Otherwise (t1 <
+    reach) a surface lies on the other side; ray 2 starts at p + reach s n along -s n,
+    as far as that surface: a first hit at t2 >= reach proves the guessed side empty and
+    is the nearest hit on the other side. Only where surfaces lie on both sides (t2 <
+    reach) are the two rays of :func:`nearest_two_rays` cast from p, bounded by what
+    rays 1 and 2 found. A good guess costs one ray, a wrong one two.
+    """
+    k = p.shape[0]
+    s = side.astype(np.float32)[:, None]
+    sn = s * n
+    result = _Nearest.empty(k)
+    margin = np.float32(1e-4 * reach)
+    first = scene.intersect_serial(p - reach * sn, sn, 2.0 * reach)
+    done = first.t >= reach
+    where = np.flatnonzero(done)
+    result.put(where, _hits_at(first, where), (s[where, 0] * (first.t[where] - reach)))
+    rest = np.flatnonzero(~done)
+    if rest.size == 0:
+        return result
+    t1 = first.t[rest]
+    p2, sn2, s2 = p[rest], sn[rest], s[rest, 0]
+    second = scene.intersect_serial(p2 + reach * sn2, -sn2, np.minimum(2.0 * reach - t1 + margin, 2.0 * reach))
+    done2 = second.t >= reach
+    where = np.flatnonzero(done2)
+    result.put(rest[where], _hits_at(second, where), -s2[where] * (second.t[where] - reach))
+    both = np.flatnonzero(~done2)
+    if both.size == 0:
+        return result
+    # Surfaces on both sides: the nearest on each, from p.
+    pb, snb, sb = p2[both], sn2[both], s2[both]
+    ahead = scene.intersect_serial(pb, snb, np.minimum(reach - second.t[both] + margin, reach))
+    behind = scene.intersect_serial(pb, -snb, np.minimum(np.minimum(reach - t1[both] + margin, reach), ahead.t))
+    use_ahead = ahead.t <= behind.t
+    best = type(ahead)(*(np.where(use_ahead, a, b) for a, b in zip((ahead.t, ahead.face, ahead.u, ahead.v),
+                                                                   (behind.t, behind.face, behind.u, behind.v))))
+    result.put(rest[both], best, sb * np.where(use_ahead, ahead.t, -behind.t))
+    return result
+
+
+def _hits_at(hits, where):
+    return type(hits)(hits.t[where], hits.face[where], hits.u[where], hits.v[where])
+
+
+def nearest_surface(scene: RayScene, p: np.ndarray, n: np.ndarray, reach: float,
+                    side: np.ndarray | None = None) -> _Nearest:
+    """Nearest hit within ``reach`` along +-n (:func:`nearest_two_rays`' result), with
+    ``side`` (k,) = +-1 the guessed side of the nearest surface (+1: outward, default):
+    :func:`nearest_one_ray_first` for a finite reach, two rays from p otherwise."""
+    if side is None:
+        side = np.ones(p.shape[0], np.float32)
+    if not np.isfinite(reach):
+        return nearest_two_rays(scene, p, n, reach, side)
+    return nearest_one_ray_first(scene, p, n, reach, side)
+
+
 def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage, extras: _Extras, chunk_id: int = 0,
-                   toward: np.ndarray | None = None):
+                   toward: np.ndarray | None = None, side: np.ndarray | None = None):
     """Trace and shade one chunk of samples (runs on a worker thread).
 
-    By default two rays leave each sample along +N and -N up to ``cage`` and the nearer
-    hit wins; with ``toward`` (k, 3) one ray goes from each sample to that point (the
-    nearest high-res vertex: the closest-point fallback, traced to get an exact hit).
+    By default the nearest hit along +N or -N within ``cage`` wins
+    (:func:`nearest_surface`, ``side`` its guess); with ``toward`` (k, 3) one ray goes from each sample to
+    that point (the nearest high-res vertex: the closest-point fallback, traced to get
+    an exact hit).
 
     Returns per-sample channels (k, c) float32 — tangent-space normal (3), signed
     distance along N (1), then object-space normal (3), AO (1) and light (1) if asked —
@@ -193,18 +306,10 @@ def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage, extra
     """
     p, T, B, N = corner.sample(face, bary)
     if toward is None:
-        out_hits = scene.intersect_serial(p, N, cage)
-        # Only an inward hit nearer than the outward one matters: shorter rays, less
-        # traversal.
-        in_hits = scene.intersect_serial(p, -N, np.minimum(cage, out_hits.t))
-        use_out = out_hits.t <= in_hits.t
-        hface = np.where(use_out, out_hits.face, in_hits.face)
-        u = np.where(use_out, out_hits.u, in_hits.u)
-        v = np.where(use_out, out_hits.v, in_hits.v)
-        dist = np.where(use_out, out_hits.t, -in_hits.t)
+        near = nearest_surface(scene, p, N, cage, side)
+        hface, u, v, dist = near.face, near.u, near.v, near.dist
         hit = hface >= 0
-        dist = np.where(hit, dist, 0.0).astype(np.float32)
-        q = p + dist[:, None] * N
+        q = p + dist[:, None] * N if (extras.ao_rays or extras.light is not None) else None
     else:
         d = (toward - p).astype(np.float32)
         length = np.maximum(np.linalg.norm(d, axis=1), 1e-30)
@@ -213,21 +318,25 @@ def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage, extra
         hface, u, v, hit = hits.face, hits.u, hits.v, hits.hit
         q = p + np.where(hit, hits.t, 0.0)[:, None].astype(np.float32) * d
         dist = np.einsum("ki,ki->k", q - p, N).astype(np.float32)
-    hb = np.column_stack([1.0 - u - v, u, v]).astype(np.float32)
-    fh = corner.high_F[np.maximum(hface, 0)]
-    hn = corner.high_N
-    nh = hb[:, 0:1] * hn[fh[:, 0]] + hb[:, 1:2] * hn[fh[:, 1]] + hb[:, 2:3] * hn[fh[:, 2]]
-    nh /= np.maximum(np.sqrt(np.einsum("ki,ki->k", nh, nh)), 1e-30)[:, None]
-    columns = [np.einsum("ki,ki->k", nh, T), np.einsum("ki,ki->k", nh, B), np.einsum("ki,ki->k", nh, N), dist]
+    nh = corner.high_normals(hface, u, v)
+    n_out = 4 + 3 * extras.object_space + bool(extras.ao_rays) + (extras.light is not None)
+    out = np.empty((p.shape[0], n_out), np.float32)
+    out[:, 0] = np.einsum("ki,ki->k", nh, T)
+    out[:, 1] = np.einsum("ki,ki->k", nh, B)
+    out[:, 2] = np.einsum("ki,ki->k", nh, N)
+    out[:, 3] = dist
+    col = 4
     if extras.object_space:
-        columns += [nh[:, 0], nh[:, 1], nh[:, 2]]
+        out[:, 4:7] = nh
+        col = 7
     if extras.ao_rays or extras.light is not None:
         rng = np.random.default_rng([extras.seed, chunk_id])
         if extras.ao_rays:
-            columns.append(_ambient_occlusion(scene, q, nh, extras.ao_rays, extras.ao_distance, extras.eps, rng))
+            out[:, col] = _ambient_occlusion(scene, q, nh, extras.ao_rays, extras.ao_distance, extras.eps, rng)
+            col += 1
         if extras.light is not None:
-            columns.append(_direct_light(scene, q, nh, extras.light, extras.eps, rng))
-    return np.column_stack(columns).astype(np.float32), hit
+            out[:, col] = _direct_light(scene, q, nh, extras.light, extras.eps, rng)
+    return out, hit
 
 
 def bake_maps(
@@ -298,10 +407,9 @@ def bake_maps(
     stats: dict = {"res": res, "samples": samples, "cage": float(cage)}
     t_start = time.perf_counter()
 
-    t0 = time.perf_counter()
     if scene is None:
+        # The BVH builds on Embree's threads while the atlas is rasterized here.
         scene = RayScene(high.V, high.F)
-    stats["build_s"] = time.perf_counter() - t0
     high_n = high.N if high.N is not None else vertex_normals(high.V, high.F)
 
     t0 = time.perf_counter()
@@ -310,26 +418,42 @@ def bake_maps(
     stats["raster_s"] = time.perf_counter() - t0
     if uvs.face.size == 0:
         raise BakeError("the low-poly mesh's UV layout covers no texel; check its UVs")
+    corner = _CornerData(low, high, high_n)
 
     t0 = time.perf_counter()
-    progress.update(0.35, f"tracing {2 * uvs.face.size:,} rays")
-    corner = _CornerData(low, high, high_n)
+    progress.update(0.3, "building the ray-tracing structure")
+    scene.wait()
+    stats["build_wait_s"] = time.perf_counter() - t0
+    stats["build_s"] = scene.build_s
+
+    t0 = time.perf_counter()
+    progress.update(0.35, f"tracing {uvs.face.size:,} samples")
     n_samples = uvs.face.size
     rays_before = scene.rays_cast
-    spans = [(a, min(a + SAMPLE_CHUNK, n_samples)) for a in range(0, n_samples, SAMPLE_CHUNK)]
     n_channels = 4 + 3 * object_space + bool(extras.ao_rays) + (light is not None)
     channels = np.empty((n_samples, n_channels), np.float32)
     hit = np.empty(n_samples, bool)
+    # Two passes: the first sample offset (one sample per texel) guesses outward; the
+    # other offsets then guess the side their texel's first sample found (a sample is
+    # at most a texel away from it), so most of them need one ray.
+    first = int(uvs.offset_start[1])
+    guess = np.ones(res * res, np.float32)
+    spans = [(a, min(a + SAMPLE_CHUNK, b)) for a, b in ((0, first), (first, n_samples)) for a in range(a, b, SAMPLE_CHUNK)]
     done = [0]
 
     def work(item):
         index, (a, b) = item
-        channels[a:b], hit[a:b] = _shade_samples(corner, scene, uvs.face[a:b], uvs.bary[a:b], cage, extras, index)
+        side = guess[uvs.texel[a:b]] if a >= first else None
+        channels[a:b], hit[a:b] = _shade_samples(corner, scene, uvs.face[a:b], uvs.bary[a:b], cage, extras, index,
+                                                 side=side)
         done[0] += 1
         progress.update(0.35 + 0.45 * done[0] / len(spans), "tracing")
 
     with ThreadPoolExecutor(n_threads()) as pool:
-        list(pool.map(work, enumerate(spans)))
+        items = list(enumerate(spans))
+        list(pool.map(work, [it for it in items if it[1][0] < first]))
+        guess[uvs.texel[:first]] = np.where(channels[:first, 3] < 0, -1.0, 1.0)
+        list(pool.map(work, [it for it in items if it[1][0] >= first]))
     stats["trace_s"] = time.perf_counter() - t0
 
     miss_fraction = 1.0 - hit.mean()
@@ -345,7 +469,7 @@ def bake_maps(
         # Second chance with a cage RETRY_CAGE times deeper, then with unbounded rays
         # (ear tips and other places where the LOD's normal runs nearly parallel to the
         # high surface, or where the LOD cuts far inside it).
-        for attempt, reach in enumerate((cage * RETRY_CAGE, 1e30)):
+        for attempt, reach in enumerate((cage * RETRY_CAGE, np.inf)):
             retry = np.flatnonzero(~hit)
             if retry.size == 0:
                 break
@@ -418,15 +542,12 @@ def bake_maps(
 
 
 def _texel_mean(uvs: UVSamples, values: np.ndarray, res: int) -> np.ndarray:
-    """Mean of sample values per texel, (res, res, c) float32; zero where uncovered.
-
-    Samples are sorted by texel, so each texel's samples are one contiguous segment.
-    """
-    starts = np.flatnonzero(np.r_[True, np.diff(uvs.texel) != 0])
-    counts = np.diff(np.r_[starts, uvs.texel.size])
-    sums = np.add.reduceat(values, starts, axis=0)
-    out = np.zeros((res * res, values.shape[1]), np.float32)
-    out[uvs.texel[starts]] = sums / counts[:, None]
+    """Mean of sample values per texel, (res, res, c) float32; zero where uncovered."""
+    counts = np.bincount(uvs.texel, minlength=res * res).astype(np.float32)
+    inv = np.divide(1.0, counts, out=np.zeros_like(counts), where=counts > 0)
+    out = np.empty((res * res, values.shape[1]), np.float32)
+    for c in range(values.shape[1]):  # one bincount per channel
+        out[:, c] = np.bincount(uvs.texel, weights=values[:, c], minlength=res * res) * inv
     return out.reshape(res, res, values.shape[1])
 
 

@@ -5,8 +5,10 @@ Texel space: x = u * res, y = v * res; texel (row y, column x) has its centre at
 (OpenGL's texture-memory order); :mod:`meshlab_vis.bake.images` flips rows when writing
 image files, whose first row is the top (v = 1).
 
-Everything is vectorized over (face, texel in its bounding box) pairs, in chunks of
-faces to bound memory; no Python loop runs per triangle or per texel.
+Everything is vectorized over the row spans of all faces at once (one pass per sample
+offset): span ends are computed exactly per (face, row), so the work follows the
+covered samples, not the faces' bounding boxes; no Python loop runs per triangle or
+per texel.
 """
 
 from __future__ import annotations
@@ -16,9 +18,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from meshlab_vis.errors import OptionError
-
-#: Candidate (face, texel) pairs handled per chunk (memory ~ 100 bytes each per sample).
-CHUNK_PAIRS = 2_000_000
 
 
 def sample_offsets(samples: int, seed: int = 0) -> np.ndarray:
@@ -40,13 +39,18 @@ def sample_offsets(samples: int, seed: int = 0) -> np.ndarray:
 
 @dataclass(frozen=True)
 class UVSamples:
-    """Covered texel samples, sorted by texel (coherent order for ray tracing).
+    """Covered texel samples in scanline order: all samples of the first sample offset
+    row by row (texel order), then those of the next offset, and so on. Consecutive
+    samples are neighbouring texels (coherent order for ray tracing); each (texel,
+    offset) appears at most once.
 
-    texel : (k,) int64 flat texel index y * res + x
-    face : (k,) int64 covering face
+    texel : (k,) int32 flat texel index y * res + x
+    face : (k,) int32 covering face
     bary : (k, 3) float32 barycentric coordinates of the sample in that face (within
         1e-6 of the triangle)
     res : int, samples : int (per texel)
+    offset_start : (samples + 1,) int64; the samples of offset s are
+        ``[offset_start[s], offset_start[s + 1])``
     """
 
     texel: np.ndarray
@@ -54,6 +58,7 @@ class UVSamples:
     bary: np.ndarray
     res: int
     samples: int
+    offset_start: np.ndarray
 
     def coverage(self) -> np.ndarray:
         """Fraction of each texel's samples covered by some face, (res, res) float."""
@@ -61,16 +66,9 @@ class UVSamples:
         return (counts / self.samples).reshape(self.res, self.res)
 
 
-def _texel_space(UV: np.ndarray, FUV: np.ndarray, res: int):
-    """UV triangles in texel space (m, 3, 2), their texel bounding boxes lo/hi (m, 2)
-    and candidate counts (m,), and chunks of faces with ~CHUNK_PAIRS candidates each."""
-    tri = UV[FUV] * res
-    lo = np.clip(np.floor(tri.min(axis=1)).astype(np.int64), 0, res - 1)
-    hi = np.clip(np.floor(tri.max(axis=1)).astype(np.int64), 0, res - 1)
-    size = (hi - lo + 1).prod(axis=1)
-    chunk_of_face = np.cumsum(size) // CHUNK_PAIRS
-    chunks = np.split(np.arange(FUV.shape[0]), np.flatnonzero(np.diff(chunk_of_face)) + 1)
-    return tri, lo, hi, size, chunks
+def _texel_space(UV: np.ndarray, FUV: np.ndarray, res: int) -> np.ndarray:
+    """UV triangles in texel space, (m, 3, 2) float64."""
+    return np.asarray(UV, np.float64)[FUV] * res
 
 
 def rasterize_uv(UV: np.ndarray, FUV: np.ndarray, res: int, samples: int = 1, seed: int = 0) -> UVSamples:
@@ -80,20 +78,19 @@ def rasterize_uv(UV: np.ndarray, FUV: np.ndarray, res: int, samples: int = 1, se
     face; samples covered by overlapping faces go to one of them.
     """
     offsets = sample_offsets(samples, seed)
-    tri, lo, hi, size, chunks = _texel_space(UV, FUV, res)
-    owner = np.full(res * res * samples, -1, dtype=np.int32)
-    bary_out = np.zeros((res * res * samples, 2), dtype=np.float32)
-    for faces in chunks:
-        for idx, face, b1, b2 in _inside_samples(tri, lo, hi, size, faces, offsets, res, -1e-6):
-            owner[idx] = face
-            bary_out[idx, 0] = b1
-            bary_out[idx, 1] = b2
-    covered = np.nonzero(owner >= 0)[0]
-    bary = np.empty((covered.size, 3), np.float32)
-    bary[:, 1:] = bary_out[covered]
+    tri = _texel_space(UV, FUV, res)
+    parts = [_span_samples(*_spans(tri, ox, oy, res, -1e-6, unique=True), res)
+             for ox, oy in offsets]
+    bary = np.empty((sum(p[0].size for p in parts), 3), np.float32)
+    at = 0
+    for _, _, b1, b2 in parts:
+        bary[at:at + b1.size, 1] = b1
+        bary[at:at + b1.size, 2] = b2
+        at += b1.size
     bary[:, 0] = 1.0 - bary[:, 1] - bary[:, 2]
     return UVSamples(
-        texel=covered // samples, face=owner[covered].astype(np.int64), bary=bary, res=res, samples=samples
+        texel=np.concatenate([p[0] for p in parts]), face=np.concatenate([p[1] for p in parts]),
+        bary=bary, res=res, samples=samples, offset_start=np.cumsum([0] + [p[0].size for p in parts]),
     )
 
 
@@ -102,53 +99,84 @@ def overlapping_faces(UV: np.ndarray, FUV: np.ndarray, res: int = 512) -> np.nda
 
     Shared edges do not count: a texel centre must lie strictly inside both triangles.
     """
-    tri, lo, hi, size, chunks = _texel_space(UV, FUV, res)
-    count = np.zeros(res * res, np.int32)
-    pairs_idx, pairs_face = [], []
-    offsets = sample_offsets(1)
-    for faces in chunks:
-        for idx, face, _, _ in _inside_samples(tri, lo, hi, size, faces, offsets, res, 1e-4):
-            np.add.at(count, idx, 1)
-            pairs_idx.append(idx)
-            pairs_face.append(face)
-    if not pairs_idx:
-        return np.zeros(0, np.int64)
-    idx = np.concatenate(pairs_idx)
-    face = np.concatenate(pairs_face)
-    return np.unique(face[count[idx] > 1]).astype(np.int64)
+    tri = _texel_space(UV, FUV, res)
+    texel, face, _, _ = _span_samples(*_spans(tri, 0.5, 0.5, res, 1e-4, unique=False), res)
+    count = np.bincount(texel, minlength=res * res)
+    return np.unique(face[count[texel] > 1]).astype(np.int64)
 
 
-def _barycentric_planes(tri: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Per-face affine maps (x, y) -> (b1, b2): coefficients (m, 3) each, rows (A, B, C)
-    with b = A x + B y + C; degenerate UV faces get NaN (never inside)."""
+def _barycentric_planes(tri: np.ndarray) -> np.ndarray:
+    """Per-face affine maps (x, y) -> (b0, b1, b2): (m, 3, 3) float64 with
+    ``b_k = P[:, k, 0] x + P[:, k, 1] y + P[:, k, 2]``; degenerate UV faces get NaN
+    (never inside)."""
     a, e1, e2 = tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
     det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
     inv = np.divide(1.0, det, out=np.full_like(det, np.nan), where=np.abs(det) > 1e-12)
-    p1 = np.column_stack([e2[:, 1], -e2[:, 0], a[:, 1] * e2[:, 0] - a[:, 0] * e2[:, 1]]) * inv[:, None]
-    p2 = np.column_stack([-e1[:, 1], e1[:, 0], a[:, 0] * e1[:, 1] - a[:, 1] * e1[:, 0]]) * inv[:, None]
-    return p1, p2
+    P = np.empty((tri.shape[0], 3, 3))
+    P[:, 1] = np.column_stack([e2[:, 1], -e2[:, 0], a[:, 1] * e2[:, 0] - a[:, 0] * e2[:, 1]]) * inv[:, None]
+    P[:, 2] = np.column_stack([-e1[:, 1], e1[:, 0], a[:, 0] * e1[:, 1] - a[:, 1] * e1[:, 0]]) * inv[:, None]
+    P[:, 0] = -P[:, 1] - P[:, 2]
+    P[:, 0, 2] += 1.0
+    return P
 
 
-def _inside_samples(tri, lo, hi, size, faces, offsets, res, eps):
-    """Yield, per sample offset, the (sample index, face, b1, b2) of samples inside the
-    given faces' UV triangles (``eps`` > 0 shrinks the triangles, < 0 grows them)."""
-    counts = size[faces]
-    face = np.repeat(faces, counts)
-    local = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
-    width = hi[face, 0] - lo[face, 0] + 1
-    x = lo[face, 0] + local % width
-    y = lo[face, 1] + local // width
-    p1, p2 = _barycentric_planes(tri[faces])
-    p1 = np.repeat(p1.astype(np.float32), counts, axis=0)
-    p2 = np.repeat(p2.astype(np.float32), counts, axis=0)
-    xf, yf = x.astype(np.float32), y.astype(np.float32)
-    base1 = p1[:, 0] * xf + p1[:, 1] * yf + p1[:, 2]
-    base2 = p2[:, 0] * xf + p2[:, 1] * yf + p2[:, 2]
-    texel = y * res + x
-    eps = np.float32(eps)
-    n_off = len(offsets)
-    for s, (ox, oy) in enumerate(offsets.astype(np.float32)):
-        b1 = base1 + p1[:, 0] * ox + p1[:, 1] * oy
-        b2 = base2 + p2[:, 0] * ox + p2[:, 1] * oy
-        inside = (b1 >= eps) & (b2 >= eps) & (b1 + b2 <= 1 - eps)
-        yield texel[inside] * n_off + s, face[inside], b1[inside], b2[inside]
+def _spans(tri: np.ndarray, ox: float, oy: float, res: int, eps: float, *, unique: bool):
+    """Row spans of the sample grid ``(i + ox, j + oy)`` inside each face's UV triangle.
+
+    A sample is inside when all its barycentrics are >= ``eps`` (> 0 shrinks the
+    triangles, < 0 grows them); each span's ends come from the exact (float64) crossing
+    of the three edge lines with the row, so no sample in it needs testing. Spans are
+    sorted by (row, first column); with ``unique`` a sample claimed by an earlier span
+    of its row is cut from later ones (shared edges, overlapping faces: one owner).
+
+    Returns per span: face (r,) int32, row j (r,), first column i0 (r,), length (r,),
+    barycentrics (b1, b2) at the first sample (r, 2) float64 and their step per column
+    (r, 2) float64.
+    """
+    P = _barycentric_planes(tri)
+    lo, hi = tri.min(axis=1), tri.max(axis=1)
+    j0 = np.clip(np.ceil(lo[:, 1] - oy) - 1, 0, res - 1).astype(np.int64)
+    j1 = np.clip(np.floor(hi[:, 1] - oy) + 1, 0, res - 1).astype(np.int64)
+    rows = np.where(np.isfinite(P).all(axis=(1, 2)), j1 - j0 + 1, 0)
+    face = np.repeat(np.arange(P.shape[0]), rows)
+    j = j0[face] + (np.arange(face.size) - np.repeat(np.cumsum(rows) - rows, rows))
+    y = j + oy
+    A = P[face, :, 0]  # (r, 3): each b_k = A_k x + (B_k y + C_k)
+    rest = P[face, :, 1] * y[:, None] + P[face, :, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        bound = (eps - rest) / A  # b_k >= eps  <=>  x >= bound (A > 0) or x <= bound (A < 0)
+    left = np.max(np.where(A > 0, bound, -np.inf), axis=1)
+    right = np.min(np.where(A < 0, bound, np.inf), axis=1)
+    empty = np.any((A == 0) & (rest < eps), axis=1)
+    first = np.clip(np.ceil(left - ox), 0, res).astype(np.int64)
+    last = np.clip(np.floor(right - ox), -1, res - 1).astype(np.int64)
+    keep = ~empty & (last >= first)
+    face, j, first, last, A, rest = face[keep], j[keep], first[keep], last[keep], A[keep], rest[keep]
+    order = np.lexsort((first, j))
+    face, j, first, last, A, rest = face[order], j[order], first[order], last[order], A[order], rest[order]
+    if unique and face.size:
+        # Running maximum of the last column claimed so far in each row (rows ascend,
+        # so row * (res + 1) + last only grows across rows).
+        key = j * (res + 1) + last
+        claimed = np.maximum.accumulate(key)
+        prev = np.r_[-1, claimed[:-1]]
+        same_row = prev >= j * (res + 1)
+        first = np.where(same_row, np.maximum(first, prev - j * (res + 1) + 1), first)
+    length = np.maximum(last - first + 1, 0)
+    x0 = first + ox
+    at0 = A[:, 1:] * x0[:, None] + rest[:, 1:]
+    return face.astype(np.int32), j, first, length, at0, A[:, 1:]
+
+
+def _span_samples(face, j, first, length, at0, step, res):
+    """Expand spans into their samples: texel (k,) int32, face (k,) int32, b1, b2 (k,)
+    float32. Barycentrics are exact (float64) at each span's first sample and stepped in
+    float32 along it (at most a span's length of steps: rounding stays near float32's
+    epsilon)."""
+    starts = np.cumsum(length) - length
+    local = np.arange(int(length.sum()), dtype=np.int32) - np.repeat(starts.astype(np.int32), length)
+    texel = np.repeat((j * res + first).astype(np.int32), length) + local
+    k = local.astype(np.float32)
+    b1 = np.repeat(at0[:, 0].astype(np.float32), length) + np.repeat(step[:, 0].astype(np.float32), length) * k
+    b2 = np.repeat(at0[:, 1].astype(np.float32), length) + np.repeat(step[:, 1].astype(np.float32), length) * k
+    return texel, np.repeat(face, length), b1, b2

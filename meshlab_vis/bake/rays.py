@@ -8,8 +8,10 @@ split into chunks traced on a thread pool (all cores). Keep rays in a coherent o
 
 from __future__ import annotations
 
+import ctypes
 import os
 import threading
+import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
@@ -55,25 +57,53 @@ class Hits:
 class RayScene:
     """An acceleration structure over one triangle mesh.
 
+    The BVH is built on a background thread (Embree's build runs on all cores with the
+    GIL released), so the caller can do other work meanwhile; every query waits for it.
+    ``build_s`` is the build's duration, ``wait()`` blocks until it is done.
+
     Parameters
     ----------
     V : (n, 3) float
     F : (m, 3) int
     """
 
-    def __init__(self, V: np.ndarray, F: np.ndarray):
-        from embreex import mesh_construction, rtcore_scene
+    def __init__(self, V: np.ndarray, F: np.ndarray, *, robust: bool = True):
+        from embreex import rtcore, rtcore_scene
 
         self.n_faces = int(F.shape[0])
-        self._scene = rtcore_scene.EmbreeScene()
-        self._vertices = np.ascontiguousarray(V, dtype=np.float32)
-        self._indices = np.ascontiguousarray(F, dtype=np.int32)
-        mesh_construction.TriangleMesh(self._scene, self._vertices, self._indices)
-        # Embree builds lazily on the first query: force the build now so that timings
-        # of "build" and "trace" are separate and honest.
-        self._scene.run(np.zeros((1, 3), np.float32), np.ones((1, 3), np.float32))
+        device = rtcore.EmbreeDevice()
+        self._scene = rtcore_scene.EmbreeScene(device, robust=robust)
+        self._device = device
         self.rays_cast = 0
         self._count_lock = threading.Lock()
+        self.build_s = 0.0
+        native = _native_handles(self._scene, device)
+        if native is None:
+            self._keep = _attach_copied(self._scene, V, F)
+            self._build = None
+            self._commit_by_query()
+        else:
+            self._keep = _attach_shared(native, V, F)
+            self._build = threading.Thread(target=self._commit_native, args=(native,), daemon=True)
+            self._build.start()
+
+    def _commit_native(self, native) -> None:
+        start = time.perf_counter()
+        native.lib.rtcCommitScene(native.scene)  # ctypes releases the GIL
+        self._scene.is_committed = 1
+        self.build_s = time.perf_counter() - start
+
+    def _commit_by_query(self) -> None:
+        # embreex builds lazily on the first query (holding the GIL).
+        start = time.perf_counter()
+        self._scene.run(np.zeros((1, 3), np.float32), np.ones((1, 3), np.float32))
+        self.build_s = time.perf_counter() - start
+
+    def wait(self) -> None:
+        """Block until the BVH is built."""
+        build = self._build
+        if build is not None:
+            build.join()
 
     def _chunks(self, k: int):
         return [(s, min(s + CHUNK, k)) for s in range(0, k, CHUNK)]
@@ -85,6 +115,7 @@ class RayScene:
         units of the direction's length). tfar : (k,) float, scalar or None (infinite).
         """
         o, d, dist = _prepare(origins, directions, tfar)
+        self.wait()
         k = o.shape[0]
         t = np.empty(k, np.float32)
         face = np.empty(k, np.int64)
@@ -102,6 +133,7 @@ class RayScene:
         """:meth:`intersect` on the calling thread only (for callers that already run a
         thread pool); counts its rays."""
         o, d, dist = _prepare(origins, directions, tfar)
+        self.wait()
         self._count(o.shape[0])
         return Hits(*self._trace(o, d, dist))
 
@@ -113,6 +145,7 @@ class RayScene:
     def occluded(self, origins: np.ndarray, directions: np.ndarray, tfar: np.ndarray | float | None = None) -> np.ndarray:
         """Whether anything is hit within ``[0, tfar]`` along each ray, (k,) bool."""
         o, d, dist = _prepare(origins, directions, tfar)
+        self.wait()
         k = o.shape[0]
         out = np.empty(k, bool)
 
@@ -126,6 +159,7 @@ class RayScene:
     def occluded_serial(self, origins: np.ndarray, directions: np.ndarray, tfar=None) -> np.ndarray:
         """:meth:`occluded` on the calling thread only; counts its rays."""
         o, d, dist = _prepare(origins, directions, tfar)
+        self.wait()
         self._count(o.shape[0])
         return self._scene.run(o, d, dists=dist.copy(), query="OCCLUDED") >= 0
 
@@ -142,3 +176,116 @@ class RayScene:
             return
         with ThreadPoolExecutor(n_threads()) as pool:
             list(pool.map(work, spans))
+
+
+# Embree through ctypes, for the one step embreex does slowly: its TriangleMesh copies
+# vertices and indices element by element through Python (~2.5 s for 3.6M triangles).
+# Embree can instead read the numpy arrays in place (shared buffers). embreex keeps the
+# scene handle in a C field; its position is checked against two fields whose values
+# are known (the device object and the public ``is_committed``) before it is used, and
+# anything unexpected falls back to embreex's own copy.
+_RTC_GEOMETRY_TYPE_TRIANGLE = 0
+_RTC_BUFFER_TYPE_INDEX = 0
+_RTC_BUFFER_TYPE_VERTEX = 1
+_RTC_FORMAT_UINT3 = 0x5003
+_RTC_FORMAT_FLOAT3 = 0x9003
+
+
+@dataclass(frozen=True)
+class _Native:
+    lib: ctypes.CDLL
+    scene: int
+    device: int
+
+
+def _embree_library() -> ctypes.CDLL | None:
+    """The Embree library embreex loaded (found among the process's mapped files)."""
+    global _LIB
+    if _LIB is not False:
+        return _LIB
+    _LIB = None
+    try:
+        with open("/proc/self/maps") as fh:
+            paths = {line.split()[-1] for line in fh if "embree4" in line and line.rstrip().endswith((".so", ".4"))}
+    except OSError:
+        return None
+    for path in sorted(paths):
+        if "libembree4" not in os.path.basename(path):
+            continue
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        vp = ctypes.c_void_p
+        lib.rtcNewGeometry.restype = vp
+        lib.rtcNewGeometry.argtypes = [vp, ctypes.c_int]
+        lib.rtcSetSharedGeometryBuffer.argtypes = [vp, ctypes.c_int, ctypes.c_uint, ctypes.c_int, vp,
+                                                   ctypes.c_size_t, ctypes.c_size_t, ctypes.c_size_t]
+        lib.rtcCommitGeometry.argtypes = [vp]
+        lib.rtcAttachGeometry.argtypes = [vp, vp]
+        lib.rtcAttachGeometry.restype = ctypes.c_uint
+        lib.rtcReleaseGeometry.argtypes = [vp]
+        lib.rtcCommitScene.argtypes = [vp]
+        lib.rtcGetSceneFlags.argtypes = [vp]
+        lib.rtcGetSceneFlags.restype = ctypes.c_int
+        _LIB = lib
+        break
+    return _LIB
+
+
+_LIB: ctypes.CDLL | None | bool = False
+
+
+def _native_handles(scene, device) -> _Native | None:
+    """Embree's scene and device handles behind embreex's objects, or None."""
+    lib = _embree_library()
+    if lib is None:
+        return None
+    ptr = ctypes.sizeof(ctypes.c_void_p)
+    head = 2 * ptr  # PyObject_HEAD: reference count and type
+    # EmbreeScene: RTCScene scene_i; int is_committed; EmbreeDevice device.
+    if ctypes.c_void_p.from_address(id(scene) + head + 2 * ptr).value != id(device):
+        return None
+    flag = ctypes.c_int.from_address(id(scene) + head + ptr)
+    if flag.value != 0:
+        return None
+    scene.is_committed = 7
+    seen = flag.value
+    scene.is_committed = 0
+    if seen != 7:
+        return None
+    handle = ctypes.c_void_p.from_address(id(scene) + head).value
+    if not handle:
+        return None
+    device_handle = ctypes.c_void_p.from_address(id(device) + head).value  # EmbreeDevice: RTCDevice device
+    if not device_handle:
+        return None
+    return _Native(lib=lib, scene=handle, device=device_handle)
+
+
+def _attach_shared(native: _Native, V: np.ndarray, F: np.ndarray):
+    """Attach the triangles as shared buffers; returns the arrays Embree reads."""
+    n = V.shape[0]
+    # Embree reads vertices with 16-byte loads: one padding vertex at the end.
+    vertices = np.zeros((n + 1, 3), np.float32)
+    vertices[:n] = V
+    indices = np.ascontiguousarray(F, dtype=np.uint32)
+    lib = native.lib
+    geom = lib.rtcNewGeometry(native.device, _RTC_GEOMETRY_TYPE_TRIANGLE)
+    lib.rtcSetSharedGeometryBuffer(geom, _RTC_BUFFER_TYPE_VERTEX, 0, _RTC_FORMAT_FLOAT3, vertices.ctypes.data, 0, 12, n)
+    lib.rtcSetSharedGeometryBuffer(geom, _RTC_BUFFER_TYPE_INDEX, 0, _RTC_FORMAT_UINT3, indices.ctypes.data, 0, 12,
+                                   indices.shape[0])
+    lib.rtcCommitGeometry(geom)
+    lib.rtcAttachGeometry(native.scene, geom)
+    lib.rtcReleaseGeometry(geom)
+    return vertices, indices
+
+
+def _attach_copied(scene, V: np.ndarray, F: np.ndarray):
+    """embreex's own (copying) triangle mesh."""
+    from embreex import mesh_construction
+
+    vertices = np.ascontiguousarray(V, dtype=np.float32)
+    indices = np.ascontiguousarray(F, dtype=np.int32)
+    mesh_construction.TriangleMesh(scene, vertices, indices)
+    return vertices, indices
