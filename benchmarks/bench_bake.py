@@ -8,7 +8,7 @@
    samples per texel, acceleration structure included; rays/s as a fraction of a
    plain coherent-ray throughput measured on the same scene in the same run.
 
-Run: ``.venv/bin/python benchmarks/bench_bake.py [--res 2048] [--skip-default]``.
+Run: ``.venv/bin/python benchmarks/bench_bake.py [--res 2048] [--skip-sphere] [--skip-default]``.
 """
 
 from __future__ import annotations
@@ -80,7 +80,15 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--res", type=int, default=2048)
     parser.add_argument("--skip-default", action="store_true")
+    parser.add_argument("--skip-sphere", action="store_true")
     args = parser.parse_args()
+    if not args.skip_sphere:
+        sphere_vs_pymeshlab()
+    if not args.skip_default:
+        default_model_bake(args.res)
+
+
+def sphere_vs_pymeshlab() -> None:
 
     print("== exactness vs pymeshlab closest-point transfer (displaced sphere)")
     high, exact = displaced_sphere(subdivisions=7, amplitude=0.03, frequency=7.0)
@@ -99,24 +107,29 @@ def main() -> None:
     print(f"  pymeshlab transfer     : {t_theirs:6.2f} s   mean {e_theirs.mean():.3f} deg  p99 {np.percentile(e_theirs, 99):.3f} deg")
     print(f"  time ratio ours / pymeshlab = {t_ours / t_theirs:.2f}; error ratio = {e_ours.mean() / e_theirs.mean():.2f}")
 
-    if args.skip_default:
-        return
-    print(f"== default model: {args.res}^2 tangent-space normal map, 4 samples/texel")
+
+def default_model_bake(res: int) -> None:
+    print(f"== default model: {res}^2 tangent-space normal map, 4 samples/texel")
     high, _ = default_model()
     low = simplify(high, faces=500).mesh
-    low = compute_tangents(build_atlas(low, resolution=args.res, gutter=4).mesh)
+    low = compute_tangents(build_atlas(low, resolution=res, gutter=4).mesh)
     cage = default_cage(hausdorff(high, low).max, high.bbox_diagonal())
-    start = time.perf_counter()
-    scene = RayScene(high.V, high.F)
-    result = bake_maps(high, low, res=args.res, samples=4, cage=cage, scene=scene)
-    total = time.perf_counter() - start
-    st = result.stats
-    plain = coherent_throughput(scene, high.V)
-    print(f"  total {total:.2f} s (build {total - st['time_s']:.2f} s, raster {st['raster_s']:.2f} s, "
-          f"trace+shade {st['trace_s']:.2f} s, fill {st['fill_s']:.2f} s)")
-    print(f"  rays {st['rays']:,} at {st['rays_per_s'] / 1e6:.2f} M/s; plain coherent rays {plain / 1e6:.2f} M/s; "
-          f"fraction {st['rays_per_s'] / plain:.2f}")
-    print(f"  miss texels {st['miss_texels']} of {st['covered_texels']:,} covered")
+    for run in ("first", "second"):
+        start = time.perf_counter()
+        # The scene starts its BVH build at once; bake_maps rasterizes meanwhile.
+        scene = RayScene(high.V, high.F)
+        result = bake_maps(high, low, res=res, samples=4, cage=cage, scene=scene, object_space=False)
+        total = time.perf_counter() - start
+        st = result.stats
+        plain = coherent_throughput(scene, high.V)
+        print(f"  {run} run: total {total:.2f} s, BVH included (build {st['build_s']:.2f} s of which "
+              f"{st['build_wait_s']:.2f} s not overlapped, raster {st['raster_s']:.2f} s, "
+              f"trace+shade {st['trace_s']:.2f} s, retries {st['retry_s']:.2f} s, fill {st['fill_s']:.2f} s)")
+        print(f"    rays {st['rays']:,} ({st['rays'] / st['samples_total']:.2f} per sample) at "
+              f"{st['rays_per_s'] / 1e6:.2f} M/s; plain coherent rays {plain / 1e6:.2f} M/s; "
+              f"fraction {st['rays_per_s'] / plain:.2f}; samples {st['samples_total'] / st['trace_s'] / 1e6:.2f} M/s")
+        print(f"    miss texels {st['miss_texels']} of {st['covered_texels']:,} covered; closest-point fallback "
+              f"{st['closest_point_samples']} of {st['samples_total']:,} samples")
 
 
 if __name__ == "__main__":

@@ -6,9 +6,9 @@ are computed; two rays leave p, outward along N up to the cage's front distance 
 inward up to its rear distance, and the hit nearest to p wins. The high mesh's
 interpolated shading normal at the hit is expressed in (T, B, N): the exact inverse of
 the shader's decode ``n = x T + y B + z N``. Samples whose rays both miss are traced
-again with a ``RETRY_CAGE`` times deeper cage, then with unbounded rays, then with a ray
-toward the nearest high-res vertex (closest-point fallback, counted in the stats); any
-still missing take that vertex's normal and are counted as misses. Samples are averaged per texel,
+again with a ``RETRY_CAGE`` times deeper cage, then with unbounded rays, then take the
+nearest hit of rays in all directions (closest-point fallback, counted in the stats); any
+still missing take the nearest vertex's normal and are counted as misses. Samples are averaged per texel,
 then the gutter is filled (dilation + pull-push) so no background bleeds into charts at
 any mip level.
 """
@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from meshlab_vis.bake import kernels
 from meshlab_vis.bake.images import fill_gutter
 from meshlab_vis.bake.raster import UVSamples, rasterize_uv
 from meshlab_vis.bake.rays import RayScene, n_threads
@@ -99,29 +100,34 @@ class _CornerData:
         self.W = np.concatenate([low.V[low.F], low.N[low.F], low.tangents], axis=2).astype(np.float32)
         self.high_corner_N = np.take(high_n.astype(np.float32), high.F, axis=0)
 
-    def _interpolate(self, face: np.ndarray, bary: np.ndarray) -> np.ndarray:
-        return np.einsum("kc,kcd->kd", bary, np.take(self.W, face, axis=0))
+    def _interpolate(self, face: np.ndarray, bary: np.ndarray):
+        """Interpolated position (k, 3), normal (k, 3) and tangent (k, 4), float32."""
+        k = face.shape[0]
+        p, n, t4 = np.empty((k, 3), np.float32), np.empty((k, 3), np.float32), np.empty((k, 4), np.float32)
+        kernels.interpolate(self.W, face, np.ascontiguousarray(bary, np.float32), p, n, t4)
+        return p, n, t4
 
-    def high_normals(self, face: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """Unit interpolated normals of the high mesh at hits (face, u, v), (k, 3);
-        face -1 (no hit) gives face 0's."""
-        w = np.empty((face.shape[0], 3), np.float32)
-        w[:, 1], w[:, 2] = u, v
-        w[:, 0] = 1.0 - w[:, 1] - w[:, 2]
-        nh = np.einsum("kc,kcd->kd", w, np.take(self.high_corner_N, np.maximum(face, 0), axis=0))
-        nh /= np.maximum(np.sqrt(np.einsum("ki,ki->k", nh, nh)), 1e-30)[:, None]
+    def shade(self, face, u, v, T, B, N, ts: np.ndarray) -> np.ndarray:
+        """Unit interpolated normals of the high mesh at hits (face, u, v), (k, 3)
+        (face -1, no hit, gives face 0's); writes their tangent-space form into ts
+        (k, 3)."""
+        nh = np.empty((face.shape[0], 3), np.float32)
+        kernels.shade_normals(self.high_corner_N, face, u, v, T, B, N, nh, ts)
         return nh
 
     def points_normals(self, face, bary):
         """Interpolated positions and (unnormalized) normals, (k, 3) each."""
-        s = self._interpolate(face, bary)
-        return s[:, 0:3], s[:, 3:6]
+        return self._interpolate(face, bary)[:2]
 
     def sample(self, face, bary):
-        """Position p and the shader's frame T, B, N at samples, (k, 3) each."""
-        s = self._interpolate(face, bary)
-        T, B, N = fragment_frame(s[:, 3:6], s[:, 6:10])
-        return s[:, 0:3], T, B, N
+        """Position p and the shader's frame T, B, N (``tangents.fragment_frame``) at
+        samples, (k, 3) each."""
+        p, n, t4 = self._interpolate(face, bary)
+        T, B, N = (np.empty_like(n) for _ in range(3))
+        if kernels.fragment_frames(n, t4, T, B, N):
+            bad = ~np.any(T != 0.0, axis=1)
+            T[bad], B[bad], N[bad] = fragment_frame(n[bad], t4[bad])
+        return p, T, B, N
 
     def frames(self, face, bary):
         return self.sample(face, bary)[1:]
@@ -279,6 +285,33 @@ def _hits_at(hits, where):
     return type(hits)(hits.t[where], hits.face[where], hits.u[where], hits.v[where])
 
 
+#: Ray directions of the closest-point fallback (a Fibonacci sphere).
+FALLBACK_DIRECTIONS = 256
+
+
+def nearest_any_direction(scene: RayScene, p: np.ndarray):
+    """The nearest hit to each point among ``FALLBACK_DIRECTIONS`` unbounded rays
+    spread evenly over the sphere: an estimate of the closest surface point (within the
+    directions' spacing, about 13 degrees) that always lands exactly on the surface.
+
+    Returns (hits, q): rays.Hits of the nearest hit per point (face -1 if every ray
+    missed) and the hit points (k, 3) float32 (p where none).
+    """
+    m = FALLBACK_DIRECTIONS
+    i = np.arange(m) + 0.5
+    z = 1.0 - 2.0 * i / m
+    phi = np.pi * (1.0 + 5.0**0.5) * i
+    r = np.sqrt(1.0 - z * z)
+    dirs = np.column_stack([r * np.cos(phi), r * np.sin(phi), z]).astype(np.float32)
+    k = p.shape[0]
+    hits = scene.intersect_serial(np.repeat(p, m, axis=0), np.tile(dirs, (k, 1)))
+    best = np.argmin(hits.t.reshape(k, m), axis=1)
+    pick = np.arange(k) * m + best
+    nearest = type(hits)(hits.t[pick], hits.face[pick], hits.u[pick], hits.v[pick])
+    q = p + np.where(nearest.hit, nearest.t, 0.0)[:, None].astype(np.float32) * dirs[best]
+    return nearest, q
+
+
 def nearest_surface(scene: RayScene, p: np.ndarray, n: np.ndarray, reach: float,
                     side: np.ndarray | None = None) -> _Nearest:
     """Nearest hit within ``reach`` along +-n (:func:`nearest_two_rays`' result), with
@@ -292,38 +325,30 @@ def nearest_surface(scene: RayScene, p: np.ndarray, n: np.ndarray, reach: float,
 
 
 def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage, extras: _Extras, chunk_id: int = 0,
-                   toward: np.ndarray | None = None, side: np.ndarray | None = None):
+                   side: np.ndarray | None = None, closest: bool = False):
     """Trace and shade one chunk of samples (runs on a worker thread).
 
     By default the nearest hit along +N or -N within ``cage`` wins
-    (:func:`nearest_surface`, ``side`` its guess); with ``toward`` (k, 3) one ray goes from each sample to
-    that point (the nearest high-res vertex: the closest-point fallback, traced to get
-    an exact hit).
+    (:func:`nearest_surface`, ``side`` its guess); with ``closest`` the nearest hit of
+    rays in all directions (:func:`nearest_any_direction`: the closest-point fallback).
 
     Returns per-sample channels (k, c) float32 — tangent-space normal (3), signed
     distance along N (1), then object-space normal (3), AO (1) and light (1) if asked —
     and hit flags (k,) bool.
     """
     p, T, B, N = corner.sample(face, bary)
-    if toward is None:
+    if not closest:
         near = nearest_surface(scene, p, N, cage, side)
         hface, u, v, dist = near.face, near.u, near.v, near.dist
-        hit = hface >= 0
         q = p + dist[:, None] * N if (extras.ao_rays or extras.light is not None) else None
     else:
-        d = (toward - p).astype(np.float32)
-        length = np.maximum(np.linalg.norm(d, axis=1), 1e-30)
-        d /= length[:, None]
-        hits = scene.intersect_serial(p, d, 2.0 * length)
-        hface, u, v, hit = hits.face, hits.u, hits.v, hits.hit
-        q = p + np.where(hit, hits.t, 0.0)[:, None].astype(np.float32) * d
+        hits, q = nearest_any_direction(scene, p)
+        hface, u, v = hits.face, hits.u, hits.v
         dist = np.einsum("ki,ki->k", q - p, N).astype(np.float32)
-    nh = corner.high_normals(hface, u, v)
+    hit = hface >= 0
     n_out = 4 + 3 * extras.object_space + bool(extras.ao_rays) + (extras.light is not None)
     out = np.empty((p.shape[0], n_out), np.float32)
-    out[:, 0] = np.einsum("ki,ki->k", nh, T)
-    out[:, 1] = np.einsum("ki,ki->k", nh, B)
-    out[:, 2] = np.einsum("ki,ki->k", nh, N)
+    nh = corner.shade(hface, u, v, T, B, N, out[:, 0:3])
     out[:, 3] = dist
     col = 4
     if extras.object_space:
@@ -478,26 +503,22 @@ def bake_maps(
             )
             ok = retry[r_hit]
             channels[ok], hit[ok] = r_channels[r_hit], True
-    tree = None
+    t_retry = time.perf_counter()
     if not hit.all():
-        # Closest-point fallback: a ray toward the nearest high-res vertex, which hits
-        # the surface there (exact position and interpolated normal).
-        from scipy.spatial import cKDTree
-
-        tree = cKDTree(high.V)
+        # Closest-point fallback: the nearest hit of rays in all directions.
         lost = np.flatnonzero(~hit)
-        p_miss, _ = corner.points_normals(uvs.face[lost], uvs.bary[lost])
-        _, nearest = tree.query(p_miss, workers=-1)
         r_channels, r_hit = _shade_samples(corner, scene, uvs.face[lost], uvs.bary[lost], 0.0, extras,
-                                           len(spans) + 2, toward=high.V[nearest])
+                                           len(spans) + 2, closest=True)
         stats["closest_point_samples"] = int(r_hit.sum())
         channels[lost[r_hit]], hit[lost[r_hit]] = r_channels[r_hit], True
     if not hit.all():
-        # Nothing found even then (degenerate geometry): the nearest vertex's normal,
-        # counted as a miss; no AO or light there (fully open, fully lit).
+        # Nothing found even then (no surface in any direction): the nearest vertex's
+        # normal, counted as a miss; no AO or light there (fully open, fully lit).
+        from scipy.spatial import cKDTree
+
         lost = np.flatnonzero(~hit)
         p_miss, n_miss = corner.points_normals(uvs.face[lost], uvs.bary[lost])
-        _, nearest = tree.query(p_miss, workers=-1)
+        nearest = cKDTree(high.V).query(p_miss, workers=-1)[1]
         nh = high_n[nearest].astype(np.float32)
         T, B, N = corner.frames(uvs.face[lost], uvs.bary[lost])
         channels[lost, 0:3] = np.column_stack([np.sum(nh * T, 1), np.sum(nh * B, 1), np.sum(nh * N, 1)])
@@ -505,15 +526,17 @@ def bake_maps(
         if object_space:
             channels[lost, 4:7] = nh
         channels[lost, 4 + 3 * object_space:] = 1.0
+    stats["retry_s"] = time.perf_counter() - t_retry
     stats["rays"] = int(scene.rays_cast - rays_before)
     stats["rays_per_s"] = stats["rays"] / max(stats["trace_s"], 1e-9)
 
     t0 = time.perf_counter()
     progress.update(0.85, "filling gutters")
-    coverage = uvs.coverage()
-    covered = coverage > 0
+    means, counts = _texel_mean(uvs, channels, res)
+    coverage = counts / samples
+    covered = counts > 0
     # One gutter fill for all maps at once.
-    stacked = fill_gutter(_texel_mean(uvs, channels, res), covered, BAKE.dilate_texels)
+    stacked = fill_gutter(means, covered, BAKE.dilate_texels)
     miss = np.zeros(res * res, bool)
     miss[uvs.texel[~hit]] = True
     stats["fill_s"] = time.perf_counter() - t0
@@ -530,10 +553,10 @@ def bake_maps(
         time_s=time.perf_counter() - t_start,
     )
     return BakeResult(
-        normal_ts=_unit(stacked[..., 0:3], fallback=(0.0, 0.0, 1.0)).astype(np.float32),
-        normal_os=_unit(stacked[..., 4:7], fallback=(0.0, 0.0, 1.0)).astype(np.float32) if object_space else None,
+        normal_ts=_unit(stacked[..., 0:3], fallback=(0.0, 0.0, 1.0)),
+        normal_os=_unit(stacked[..., 4:7], fallback=(0.0, 0.0, 1.0)) if object_space else None,
         height=stacked[..., 3].astype(np.float32),
-        coverage=coverage.astype(np.float32),
+        coverage=coverage,
         miss=miss.reshape(res, res),
         ao=ao_map,
         light=light_map,
@@ -541,17 +564,20 @@ def bake_maps(
     )
 
 
-def _texel_mean(uvs: UVSamples, values: np.ndarray, res: int) -> np.ndarray:
-    """Mean of sample values per texel, (res, res, c) float32; zero where uncovered."""
-    counts = np.bincount(uvs.texel, minlength=res * res).astype(np.float32)
-    inv = np.divide(1.0, counts, out=np.zeros_like(counts), where=counts > 0)
-    out = np.empty((res * res, values.shape[1]), np.float32)
-    for c in range(values.shape[1]):  # one bincount per channel
-        out[:, c] = np.bincount(uvs.texel, weights=values[:, c], minlength=res * res) * inv
-    return out.reshape(res, res, values.shape[1])
+def _texel_mean(uvs: UVSamples, values: np.ndarray, res: int) -> tuple[np.ndarray, np.ndarray]:
+    """Mean of sample values per texel, (res, res, c) float32 (zero where uncovered),
+    and the samples per texel (res, res) float32."""
+    means = np.zeros((res * res, values.shape[1]), np.float32)
+    counts = np.zeros(res * res, np.float32)
+    kernels.texel_means(uvs.texel, values, means, counts)
+    return means.reshape(res, res, values.shape[1]), counts.reshape(res, res)
 
 
 def _unit(v: np.ndarray, fallback) -> np.ndarray:
-    length = np.linalg.norm(v, axis=-1, keepdims=True)
-    out = np.where(length > 1e-12, v / np.maximum(length, 1e-12), np.asarray(fallback))
-    return out
+    """Unit vectors along v (..., 3) float32; ``fallback`` where v is zero."""
+    v = v.astype(np.float32)
+    length = np.sqrt(np.einsum("...i,...i->...", v, v))
+    ok = length > 1e-12
+    v /= np.where(ok, length, 1.0)[..., None]
+    v[~ok] = fallback
+    return v
