@@ -228,3 +228,191 @@ def test_baked_sphere_normals_match_analytic_normals():
     ts = result.normal_ts.reshape(-1, 3)[s.texel]
     decoded = ts[:, :1] * T + ts[:, 1:2] * B + ts[:, 2:3] * N
     assert np.degrees(np.arccos(np.clip(np.sum(decoded * baked, axis=1), -1, 1))).mean() < 0.5
+
+
+def _sheets():
+    """Three wavy sheets stacked in z (0, 0.05, 0.1 apart plus waves) and a scatter of
+    small random triangles between them: many places with surfaces on both sides."""
+    from meshlab_vis.mesh import as_mesh
+
+    rng = np.random.default_rng(5)
+    parts, offset = [], 0
+    for z0 in (0.0, 0.05, 0.1):
+        sheet, _ = displaced_plane(n=48, amplitude=0.01, waves=2)
+        parts.append((sheet.V + [0.0, 0.0, z0], sheet.F + offset))
+        offset += sheet.n_vertices
+    centres = rng.uniform([-1, -1, -0.02], [1, 1, 0.12], size=(300, 3))
+    tri = centres[:, None] + rng.normal(scale=0.02, size=(300, 3, 3))
+    parts.append((tri.reshape(-1, 3), np.arange(900).reshape(300, 3) + offset))
+    V = np.concatenate([p[0] for p in parts])
+    F = np.concatenate([p[1] for p in parts])
+    return as_mesh(V, F)
+
+
+def test_one_ray_first_equals_nearest_of_both_directions():
+    """nearest_one_ray_first (either guess) finds what two rays from p find: the same
+    face and signed distance, in all three of its cases (one ray, two, four)."""
+    from meshlab_vis.bake.maps import nearest_one_ray_first, nearest_two_rays
+
+    mesh = _sheets()
+    scene = RayScene(mesh.V, mesh.F)
+    rng = np.random.default_rng(6)
+    k = 20000
+    p = np.column_stack([rng.uniform(-0.9, 0.9, (k, 2)), rng.uniform(-0.03, 0.13, k)]).astype(np.float32)
+    n = rng.normal(size=(k, 3)) * [0.3, 0.3, 1.0]
+    n = (n / np.linalg.norm(n, axis=1, keepdims=True)).astype(np.float32)
+    reach = 0.06
+    ref = nearest_two_rays(scene, p, n, reach)
+    for side in (np.ones(k, np.float32), -np.ones(k, np.float32), rng.choice([-1.0, 1.0], k).astype(np.float32)):
+        before = scene.rays_cast
+        got = nearest_one_ray_first(scene, p, n, reach, side)
+        rays = scene.rays_cast - before
+        assert k < rays < 4 * k  # one ray where the guess holds, two or four where not
+        assert np.array_equal(got.face >= 0, ref.face >= 0)
+        same = got.face == ref.face
+        # Different faces only where two hits are equally near (a shared edge or vertex).
+        np.testing.assert_allclose(got.dist, ref.dist, atol=2e-6)
+        assert same.mean() > 0.999
+        hit = ref.face >= 0
+        assert (ref.dist[hit] > 0).any() and (ref.dist[hit] < 0).any()
+        np.testing.assert_allclose(got.u[same], ref.u[same], atol=1e-4)
+    # Both sides within reach occur (the four-ray case): surfaces at both signs.
+    up = nearest_two_rays(scene, p, n, reach, np.ones(k, np.float32))
+    down = scene.intersect(p, -n, reach)
+    assert ((up.face >= 0) & (scene.intersect(p, n, reach).hit) & down.hit).sum() > 100
+
+
+def test_guessed_side_costs_one_ray_where_right():
+    from meshlab_vis.bake.maps import nearest_one_ray_first
+
+    high, _ = displaced_plane(n=64, amplitude=0.02, waves=2)
+    scene = RayScene(high.V, high.F)
+    rng = np.random.default_rng(1)
+    p = np.column_stack([rng.uniform(-0.9, 0.9, (5000, 2)), np.zeros(5000)]).astype(np.float32)
+    n = np.tile(np.float32([0, 0, 1]), (5000, 1))
+    truth = scene.intersect(p, n, 0.1).hit  # the surface lies above p
+    side = np.where(truth, 1.0, -1.0).astype(np.float32)
+    before = scene.rays_cast
+    got = nearest_one_ray_first(scene, p, n, 0.1, side)
+    assert scene.rays_cast - before == 5000
+    assert (got.face >= 0).all()
+    # Signed distance on the right side (up to float32 rounding of the shifted origin).
+    assert np.all(np.where(truth, got.dist > -1e-6, got.dist < 1e-6))
+
+
+def test_ray_scene_shares_the_arrays_and_builds_in_the_background():
+    """The scene reads the numpy arrays in place (not embreex's copy) and answers like
+    a scene built from embreex's own copy."""
+    from embreex import mesh_construction, rtcore_scene
+
+    high, _ = displaced_plane(n=64, amplitude=0.05, waves=2)
+    scene = RayScene(high.V, high.F)
+    assert scene.shared
+    scene.wait()
+    assert scene.build_s > 0
+    ref = rtcore_scene.EmbreeScene()
+    mesh_construction.TriangleMesh(ref, high.V.astype(np.float32), high.F.astype(np.int32))
+    rng = np.random.default_rng(2)
+    o = np.column_stack([rng.uniform(-1, 1, (2000, 2)), np.full(2000, 1.0)]).astype(np.float32)
+    d = (rng.normal(size=(2000, 3)) * [0.2, 0.2, 1.0] - [0, 0, 3]).astype(np.float32)
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    got = scene.intersect(o, d)
+    want = ref.run(o, d, output=1)
+    assert np.array_equal(got.face, want["primID"].astype(np.int64))
+    np.testing.assert_allclose(got.t[got.hit], want["tfar"][got.hit], rtol=1e-6)
+
+
+def test_raster_spans_match_a_per_sample_test():
+    """Every sample inside a triangle (brute force over all samples) is found once, in
+    scanline order per offset, with its barycentrics."""
+    rng = np.random.default_rng(3)
+    UV = rng.uniform(0.05, 0.95, (60, 2))
+    F = rng.integers(0, 60, (25, 3))
+    F = F[(F[:, 0] != F[:, 1]) & (F[:, 1] != F[:, 2]) & (F[:, 0] != F[:, 2])]
+    res, S = 61, 4  # odd size, overlapping faces
+    s = rasterize_uv(UV, F, res, S)
+    off = sample_offsets(S)
+    assert s.offset_start[-1] == s.face.size and len(s.offset_start) == S + 1
+    for k in range(S):
+        a, b = s.offset_start[k], s.offset_start[k + 1]
+        assert (np.diff(s.texel[a:b]) > 0).all()  # scanline order, each texel once
+        x, y = np.meshgrid(np.arange(res) + off[k, 0], np.arange(res) + off[k, 1], indexing="xy")
+        pts = np.column_stack([x.ravel(), y.ravel()])
+        tri = UV[F] * res
+        e1, e2 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+        det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+        rel = pts[:, None, :] - tri[None, :, 0]
+        b1 = (rel[..., 0] * e2[:, 1] - rel[..., 1] * e2[:, 0]) / det
+        b2 = (e1[:, 0] * rel[..., 1] - e1[:, 1] * rel[..., 0]) / det
+        inside = (b1 > 1e-5) & (b2 > 1e-5) & (b1 + b2 < 1 - 1e-5)
+        clear = (b1 < -1e-5) | (b2 < -1e-5) | (b1 + b2 > 1 + 1e-5)
+        sure_in = np.flatnonzero(inside.any(axis=1))
+        sure_out = np.flatnonzero(clear.all(axis=1))
+        got = s.texel[a:b]
+        assert np.isin(sure_in, got).all() and not np.isin(sure_out, got).any()
+        # Barycentrics reproduce the sample positions.
+        pos = np.einsum("kc,kcd->kd", s.bary[a:b].astype(float), tri[s.face[a:b]])
+        np.testing.assert_allclose(pos, pts[got], atol=1e-3)
+
+
+def test_kernels_match_their_numpy_forms():
+    from meshlab_vis.bake import kernels
+    from meshlab_vis.geometry.tangents import fragment_frame
+
+    rng = np.random.default_rng(4)
+    k = 1000
+    n = rng.normal(size=(k, 3)).astype(np.float32)
+    side = np.cross(n, rng.normal(size=(k, 3)))  # tangents well away from the normals
+    t4 = np.concatenate([side + 0.3 * rng.normal(size=(k, 3)), rng.choice([-1.0, 1.0], (k, 1))], axis=1)
+    t4 = t4.astype(np.float32)
+    t4[:5, :3] = 0.0  # no tangent: the degenerate case
+    T, B, N = (np.empty((k, 3), np.float32) for _ in range(3))
+    assert kernels.fragment_frames(n, t4, T, B, N) == 5
+    want = fragment_frame(n, t4)
+    for got, ref in zip((T[5:], B[5:], N), (want[0][5:], want[1][5:], want[2])):
+        np.testing.assert_allclose(got, ref, atol=1e-6)
+    W = rng.normal(size=(7, 3, 10)).astype(np.float32)
+    face = rng.integers(0, 7, k)
+    bary = rng.dirichlet([1, 1, 1], k).astype(np.float32)
+    p, nn, tt = (np.empty((k, c), np.float32) for c in (3, 3, 4))
+    kernels.interpolate(W, face, bary, p, nn, tt)
+    np.testing.assert_allclose(np.concatenate([p, nn, tt], axis=1), np.einsum("kc,kcd->kd", bary, W[face]), atol=1e-5)
+    corner_n = rng.normal(size=(7, 3, 3)).astype(np.float32)
+    u, v = bary[:, 1].copy(), bary[:, 2].copy()
+    nh, ts = np.empty((k, 3), np.float32), np.empty((k, 3), np.float32)
+    kernels.shade_normals(corner_n, face, u, v, T, B, N, nh, ts)
+    ref = np.einsum("kc,kcd->kd", bary, corner_n[face])
+    ref /= np.linalg.norm(ref, axis=1, keepdims=True)
+    np.testing.assert_allclose(nh, ref, atol=1e-5)
+    np.testing.assert_allclose(ts, np.stack([(ref * T).sum(1), (ref * B).sum(1), (ref * N).sum(1)], 1), atol=1e-5)
+    texel = rng.integers(0, 50, k)
+    means, counts = np.zeros((60, 3), np.float32), np.zeros(60, np.float32)
+    kernels.texel_means(texel, nh, means, counts)
+    np.testing.assert_array_equal(counts, np.bincount(texel, minlength=60))
+    for c in range(3):
+        want_c = np.bincount(texel, nh[:, c], minlength=60) / np.maximum(counts, 1)
+        np.testing.assert_allclose(means[:, c], want_c, atol=1e-5)
+
+
+def test_closest_point_fallback_where_normal_rays_miss():
+    """A patch just above a sphere's top whose normals turn to +x on one side: there the
+    rays along +-N run above the sphere and miss; the fallback (nearest hit of rays in
+    all directions) finds the sphere below, close to its closest point."""
+    from data_gen import displaced_sphere
+
+    sphere, exact = displaced_sphere(subdivisions=5, amplitude=0.0)
+    patch = flat_plane(6, half=0.3)
+    tilt = np.clip((patch.V[:, 0] - 0.05) / 0.1, 0.0, 1.0)[:, None]  # +z -> +x across x in [0.05, 0.15]
+    N = (1 - tilt) * [0.0, 0.0, 1.0] + tilt * [1.0, 0.0, 0.0]
+    low = compute_tangents(patch.replace(V=patch.V + [0.0, 0.0, 1.001], N=N / np.linalg.norm(N, axis=1, keepdims=True)))
+    res = 32
+    result = bake_maps(sphere, low, res=res, samples=1, cage=0.05)
+    st = result.stats
+    assert st["closest_point_samples"] > 0.1 * res * res and st["miss_texels"] == 0
+    c = ((np.arange(res) + 0.5) / res * 2 - 1) * 0.3
+    X, Y = np.meshgrid(c, c, indexing="xy")
+    sideways = X > 0.2
+    # The normal found is the sphere's near the point below (within the rays' spacing).
+    truth = exact(np.column_stack([X[sideways], Y[sideways], np.sqrt(1 - X[sideways] ** 2 - Y[sideways] ** 2)]))
+    angle = np.degrees(np.arccos(np.clip(np.sum(result.normal_os[sideways] * truth, axis=1), -1, 1)))
+    assert angle.max() < 3.0

@@ -2,8 +2,10 @@
 
 For every covered texel sample (see ``raster``) the point p on the low-poly surface and
 its interpolated frame (T, B, N as the shader builds it, ``tangents.fragment_frame``)
-are computed; two rays leave p, outward along N up to the cage's front distance and
-inward up to its rear distance, and the hit nearest to p wins. The high mesh's
+are computed, and the high-res surface nearest to p along +N or -N within the cage
+distance wins (``nearest_surface``: one ray from the cage's far side through p, in the
+direction where the texel's first sample found the surface, settles most samples;
+``nearest_one_ray_first`` proves it equal to two rays from p). The high mesh's
 interpolated shading normal at the hit is expressed in (T, B, N): the exact inverse of
 the shader's decode ``n = x T + y B + z N``. Samples whose rays both miss are traced
 again with a ``RETRY_CAGE`` times deeper cage, then with unbounded rays, then take the

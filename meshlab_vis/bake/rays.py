@@ -78,6 +78,8 @@ class RayScene:
         self._count_lock = threading.Lock()
         self.build_s = 0.0
         native = _native_handles(self._scene, device)
+        #: Whether Embree reads the arrays in place (else embreex copied them).
+        self.shared = native is not None
         if native is None:
             self._keep = _attach_copied(self._scene, V, F)
             self._build = None
