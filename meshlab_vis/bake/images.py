@@ -12,71 +12,20 @@ from pathlib import Path
 
 import numpy as np
 
+from meshlab_vis.bake import kernels
+
 
 def dilate(values: np.ndarray, filled: np.ndarray, texels: int) -> tuple[np.ndarray, np.ndarray]:
     """Grow filled regions by ``texels`` rings, each empty texel taking the mean of its
     filled 8-neighbours.
 
-    values : (h, w, c) float, filled : (h, w) bool. Returns new (values, filled). Only
-    the ring texels are computed (gathered by flat index), so the cost follows the
-    charts' perimeter, not the image area.
+    values : (h, w, c) float, filled : (h, w) bool. Returns new (values, filled), the
+    values as float32 (one compiled pass over the image per ring).
     """
-    h, w, c = values.shape
-    # Pad by one texel so every ring texel has 8 neighbours in the flat arrays.
-    vals = np.zeros((h + 2, w + 2, c), values.dtype)
-    vals[1:-1, 1:-1] = values
-    full = np.zeros((h + 2, w + 2), bool)
-    full[1:-1, 1:-1] = filled
-    flat_v = vals.reshape(-1, c)
-    flat_f = full.reshape(-1)
-    stride = w + 2
-    offsets = np.array([-stride - 1, -stride, -stride + 1, -1, 1, stride - 1, stride, stride + 1])
-    inner = np.zeros_like(full)
-    inner[1:-1, 1:-1] = True
-    for _ in range(texels):
-        near = np.zeros_like(full)
-        near[1:, :] |= full[:-1, :]
-        near[:-1, :] |= full[1:, :]
-        near[:, 1:] |= full[:, :-1]
-        near[:, :-1] |= full[:, 1:]
-        near[1:, 1:] |= full[:-1, :-1]
-        near[1:, :-1] |= full[:-1, 1:]
-        near[:-1, 1:] |= full[1:, :-1]
-        near[:-1, :-1] |= full[1:, 1:]
-        ring = np.flatnonzero(near & ~full & inner)
-        if ring.size == 0:
-            break
-        nb = ring[:, None] + offsets
-        weight = flat_f[nb].astype(values.dtype)
-        acc = np.einsum("kn,knc->kc", weight, flat_v[nb])
-        flat_v[ring] = acc / weight.sum(axis=1, keepdims=True)
-        flat_f[ring] = True
-    return vals[1:-1, 1:-1].copy(), full[1:-1, 1:-1].copy()
-
-
-def _downsample(values: np.ndarray, weight: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """One pull step: weight-averaged 2x2 reduction of (h, w, c) values and (h, w)
-    weights (odd sizes padded with zero weight); the coarse weight is clipped to 1."""
-    h, w = weight.shape
-    if h % 2 or w % 2:
-        values = np.pad(values, ((0, h % 2), (0, w % 2), (0, 0)))
-        weight = np.pad(weight, ((0, h % 2), (0, w % 2)))
-    wv = values * weight[..., None]
-    rows = wv[0::2] + wv[1::2]
-    s_wv = rows[:, 0::2] + rows[:, 1::2]
-    w_rows = weight[0::2] + weight[1::2]
-    s_w = w_rows[:, 0::2] + w_rows[:, 1::2]
-    out = np.divide(s_wv, s_w[..., None], out=np.zeros_like(s_wv), where=s_w[..., None] > 0)
-    return out, np.minimum(s_w, 1.0)
-
-
-def _upsample_into(coarse: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
-    """Nearest-neighbour 2x upsampling of (h2, w2, c) to ``shape`` (h, w) rows and
-    columns, written by broadcasting (no repeated temporaries)."""
-    h2, w2, c = coarse.shape
-    up = np.empty((h2, 2, w2, 2, c), coarse.dtype)
-    up[:] = coarse[:, None, :, None, :]
-    return up.reshape(2 * h2, 2 * w2, c)[: shape[0], : shape[1]]
+    out = np.array(values, dtype=np.float32, order="C")
+    state = filled.astype(np.uint8)
+    kernels.dilate_rings(out, state, texels)
+    return out, state.astype(bool)
 
 
 def pull_push(values: np.ndarray, weight: np.ndarray) -> np.ndarray:
@@ -84,31 +33,27 @@ def pull_push(values: np.ndarray, weight: np.ndarray) -> np.ndarray:
 
     Pull: a pyramid of weight-averaged 2x2 reductions; push: from the coarsest level
     down, each texel blends its own value with the coarser level's by (1 - weight).
-    values : (h, w, c) float, weight : (h, w) float in [0, 1]. Returns (h, w, c) in the
-    values' floating dtype (float32 stays float32). Texels of weight 1 are returned
-    unchanged.
+    values : (h, w, c) float, weight : (h, w) float in [0, 1]. Returns (h, w, c)
+    float32. Texels of weight 1 are returned unchanged.
     """
-    dtype = values.dtype if values.dtype.kind == "f" else np.float64
-    levels = [(values.astype(dtype, copy=False), np.clip(weight, 0.0, 1.0).astype(dtype))]
+    levels = [(np.ascontiguousarray(values, np.float32), np.clip(weight, 0.0, 1.0).astype(np.float32))]
     while max(levels[-1][1].shape) > 1:
-        levels.append(_downsample(*levels[-1]))
+        vals, w = levels[-1]
+        shape = ((w.shape[0] + 1) // 2, (w.shape[1] + 1) // 2)
+        coarse, coarse_w = np.empty(shape + vals.shape[2:], np.float32), np.empty(shape, np.float32)
+        kernels.pull(vals, w, coarse, coarse_w)
+        levels.append((coarse, coarse_w))
     filled = levels[-1][0]
-    for level, (vals, w) in reversed(list(enumerate(levels[:-1]))):
-        up = _upsample_into(filled, w.shape)
-        if level == 0 and weight.dtype == bool:
-            np.copyto(up, vals, where=weight[..., None])  # weights 0 or 1: one pass
-        else:
-            # vals * w + up * (1 - w), in place on the upsampled copy
-            up -= vals
-            up *= (1.0 - w)[..., None]
-            up += vals
-        filled = up
+    for vals, w in reversed(levels[:-1]):
+        out = np.empty_like(vals)
+        kernels.push(vals, w, filled, out)
+        filled = out
     return filled
 
 
 def fill_gutter(values: np.ndarray, filled: np.ndarray, dilate_texels: int = 2) -> np.ndarray:
     """Dilation by ``dilate_texels`` rings, then pull-push for all remaining empty texels
-    (in the values' dtype)."""
+    (float32)."""
     values, filled = dilate(values, filled, dilate_texels)
     if filled.all():
         return values

@@ -99,3 +99,107 @@ def texel_means(texel, values, means, counts):  # pragma: no cover - compiled
             inv = np.float32(1.0) / counts[t]
             for c in range(means.shape[1]):
                 means[t, c] *= inv
+
+
+@njit(cache=True, nogil=True)
+def through_rays(p, n, side, reach, o, d):  # pragma: no cover - compiled
+    """Rays of ``maps.nearest_one_ray_first``: from p - reach s n along s n, s = side
+    (k,) +-1; p, n (k, 3) float32; writes o, d (k, 3)."""
+    for i in range(p.shape[0]):
+        s = side[i]
+        for c in range(3):
+            d[i, c] = s * n[i, c]
+            o[i, c] = p[i, c] - reach * d[i, c]
+
+
+@njit(cache=True, nogil=True)
+def settle_through_hits(t, face, u, v, side, reach, out_face, out_u, out_v, out_dist, rest):  # pragma: no cover
+    """Where the through ray's first hit lies at or beyond p (t >= reach), it is the
+    answer (signed distance s (t - reach), or no hit at all): written to the out_
+    arrays. The indices of the other samples go to ``rest``; returns their count."""
+    m = 0
+    for i in range(t.shape[0]):
+        if t[i] >= reach:
+            if face[i] >= 0:
+                out_face[i], out_u[i], out_v[i] = face[i], u[i], v[i]
+                out_dist[i] = side[i] * (t[i] - reach)
+            else:
+                out_face[i], out_u[i], out_v[i], out_dist[i] = -1, 0.0, 0.0, 0.0
+        else:
+            rest[m] = i
+            m += 1
+    return m
+
+
+@njit(cache=True, nogil=True)
+def dilate_rings(values, filled, rings):  # pragma: no cover - compiled
+    """Grow the filled region of values (h, w, c) float32 by ``rings`` rings in place,
+    each empty texel with filled 8-neighbours taking their mean (all texels of a ring
+    from the state before it); filled (h, w) uint8 is updated (1 = filled)."""
+    h, w, nc = values.shape
+    for _ in range(rings):
+        grew = False
+        for y in range(h):
+            for x in range(w):
+                if filled[y, x] != 0:
+                    continue
+                for yy in range(max(y - 1, 0), min(y + 2, h)):
+                    for xx in range(max(x - 1, 0), min(x + 2, w)):
+                        if filled[yy, xx] == 1:
+                            filled[y, x] = 2
+                if filled[y, x] != 2:
+                    continue
+                grew = True
+                count = 0
+                for c in range(nc):
+                    values[y, x, c] = 0.0
+                for yy in range(max(y - 1, 0), min(y + 2, h)):
+                    for xx in range(max(x - 1, 0), min(x + 2, w)):
+                        if filled[yy, xx] == 1:
+                            count += 1
+                            for c in range(nc):
+                                values[y, x, c] += values[yy, xx, c]
+                for c in range(nc):
+                    values[y, x, c] /= count
+        if not grew:
+            break
+        for y in range(h):
+            for x in range(w):
+                if filled[y, x] == 2:
+                    filled[y, x] = 1
+
+
+@njit(cache=True, nogil=True)
+def pull(values, weight, coarse, coarse_weight):  # pragma: no cover - compiled
+    """One pull step: the weight-averaged 2x2 reduction of values (h, w, c) with weights
+    (h, w) into coarse (ceil(h/2), ceil(w/2), c) and coarse_weight (clipped to 1);
+    texels past an odd edge count with weight 0."""
+    h, w, nc = values.shape
+    for y in range(coarse.shape[0]):
+        for x in range(coarse.shape[1]):
+            total = 0.0
+            for c in range(nc):
+                coarse[y, x, c] = 0.0
+            for yy in range(2 * y, min(2 * y + 2, h)):
+                for xx in range(2 * x, min(2 * x + 2, w)):
+                    wt = weight[yy, xx]
+                    if wt > 0.0:
+                        total += wt
+                        for c in range(nc):
+                            coarse[y, x, c] += wt * values[yy, xx, c]
+            if total > 0.0:
+                for c in range(nc):
+                    coarse[y, x, c] /= total
+            coarse_weight[y, x] = min(total, 1.0)
+
+
+@njit(cache=True, nogil=True)
+def push(values, weight, coarse, out):  # pragma: no cover - compiled
+    """One push step: out = values w + up(coarse) (1 - w), up = nearest-neighbour 2x
+    upsampling; values, out (h, w, c), weight (h, w)."""
+    h, w, nc = values.shape
+    for y in range(h):
+        for x in range(w):
+            wt = weight[y, x]
+            for c in range(nc):
+                out[y, x, c] = values[y, x, c] * wt + coarse[y // 2, x // 2, c] * (1.0 - wt)

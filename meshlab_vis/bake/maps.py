@@ -212,9 +212,6 @@ class _Nearest:
         self.face[where], self.u[where], self.v[where] = hits.face, hits.u, hits.v
         self.dist[where] = np.where(hits.face >= 0, dist, 0.0)
 
-    def take(self, where: np.ndarray) -> "_Nearest":
-        return _Nearest(self.face[where], self.u[where], self.v[where], self.dist[where])
-
 
 def nearest_two_rays(scene: RayScene, p: np.ndarray, n: np.ndarray, reach: float,
                      side: np.ndarray | None = None) -> _Nearest:
@@ -252,17 +249,18 @@ def nearest_one_ray_first(scene: RayScene, p: np.ndarray, n: np.ndarray, reach: 
     rays 1 and 2 found. A good guess costs one ray, a wrong one two.
     """
     k = p.shape[0]
-    s = side.astype(np.float32)[:, None]
-    sn = s * n
+    side = np.ascontiguousarray(side, np.float32)
+    o, sn = np.empty_like(p), np.empty_like(p)
+    kernels.through_rays(p, n, side, np.float32(reach), o, sn)
+    first = scene.intersect_serial(o, sn, 2.0 * reach)
     result = _Nearest.empty(k)
-    margin = np.float32(1e-4 * reach)
-    first = scene.intersect_serial(p - reach * sn, sn, 2.0 * reach)
-    done = first.t >= reach
-    where = np.flatnonzero(done)
-    result.put(where, _hits_at(first, where), (s[where, 0] * (first.t[where] - reach)))
-    rest = np.flatnonzero(~done)
+    rest = np.empty(k, np.int64)
+    rest = rest[:kernels.settle_through_hits(first.t, first.face, first.u, first.v, side, np.float32(reach),
+                                             result.face, result.u, result.v, result.dist, rest)]
     if rest.size == 0:
         return result
+    s = side[:, None]
+    margin = np.float32(1e-4 * reach)
     t1 = first.t[rest]
     p2, sn2, s2 = p[rest], sn[rest], s[rest, 0]
     second = scene.intersect_serial(p2 + reach * sn2, -sn2, np.minimum(2.0 * reach - t1 + margin, 2.0 * reach))

@@ -141,8 +141,9 @@ class RayScene:
 
     def _trace(self, o, d, dist):
         r = self._scene.run(o, d, dists=dist.copy(), output=1)
-        prim = r["primID"]
-        return np.where(prim >= 0, r["tfar"], np.inf).astype(np.float32), prim.astype(np.int64), r["u"], r["v"]
+        prim, t = r["primID"], r["tfar"]
+        t[prim < 0] = np.inf
+        return t, prim.astype(np.int64), r["u"], r["v"]
 
     def occluded(self, origins: np.ndarray, directions: np.ndarray, tfar: np.ndarray | float | None = None) -> np.ndarray:
         """Whether anything is hit within ``[0, tfar]`` along each ray, (k,) bool."""
