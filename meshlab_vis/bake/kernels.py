@@ -203,3 +203,26 @@ def push(values, weight, coarse, out):  # pragma: no cover - compiled
             wt = weight[y, x]
             for c in range(nc):
                 out[y, x, c] = values[y, x, c] * wt + coarse[y // 2, x // 2, c] * (1.0 - wt)
+
+
+def warm_up() -> None:
+    """Load every kernel (from the on-disk cache, or compile it) by calling it once on
+    tiny arrays of the dtypes and layouts the baker passes; the baker does this while
+    the BVH builds, so loading overlaps the build."""
+    f4, k = np.float32, 2
+    W = np.zeros((1, 3, 10), f4)
+    face32, face64 = np.zeros(k, np.int32), np.zeros(k, np.int64)
+    v3 = [np.zeros((k, 3), f4) for _ in range(6)]
+    interpolate(W, face32, v3[0], v3[1], v3[2], np.zeros((k, 4), f4))
+    fragment_frames(v3[0], np.ones((k, 4), f4), v3[1], v3[2], v3[3])
+    out = np.zeros((k, 4), f4)
+    one = np.zeros(k, f4)
+    shade_normals(np.zeros((1, 3, 3), f4), face64, one, one, v3[0], v3[1], v3[2], v3[3], out[:, 0:3])
+    texel_means(face32, out, np.zeros((k, 4), f4), np.zeros(k, f4))
+    through_rays(v3[0], v3[1], np.ones(k, f4), f4(1.0), v3[4], v3[5])
+    settle_through_hits(one, face64, one, one, np.ones(k, f4), f4(1.0), face64.copy(), one.copy(), one.copy(),
+                        one.copy(), np.zeros(k, np.int64))
+    img, weight = np.zeros((2, 2, 4), f4), np.ones((2, 2), f4)
+    dilate_rings(img, np.ones((2, 2), np.uint8), 2)
+    pull(img, weight, np.zeros((1, 1, 4), f4), np.zeros((1, 1), f4))
+    push(img, weight, np.zeros((1, 1, 4), f4), np.zeros((2, 2, 4), f4))

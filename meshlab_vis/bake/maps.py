@@ -444,6 +444,7 @@ def bake_maps(
     if uvs.face.size == 0:
         raise BakeError("the low-poly mesh's UV layout covers no texel; check its UVs")
     corner = _CornerData(low, high, high_n)
+    kernels.warm_up()  # while the BVH builds
 
     t0 = time.perf_counter()
     progress.update(0.3, "building the ray-tracing structure")

@@ -67,12 +67,12 @@ class RayScene:
     F : (m, 3) int
     """
 
-    def __init__(self, V: np.ndarray, F: np.ndarray, *, robust: bool = True):
+    def __init__(self, V: np.ndarray, F: np.ndarray):
         from embreex import rtcore, rtcore_scene
 
         self.n_faces = int(F.shape[0])
         device = rtcore.EmbreeDevice()
-        self._scene = rtcore_scene.EmbreeScene(device, robust=robust)
+        self._scene = rtcore_scene.EmbreeScene(device)  # robust mode: watertight at edges
         self._device = device
         self.rays_cast = 0
         self._count_lock = threading.Lock()
