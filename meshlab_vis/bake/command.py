@@ -59,6 +59,7 @@ def run(args) -> int:
     from meshlab_vis.bake.images import encode_normals, save_map, write_png_atomic
     from meshlab_vis.bake.maps import BakeLight, bake_maps, default_cage
     from meshlab_vis.bake.raster import overlapping_faces
+    from meshlab_vis.bake.rays import RayScene
     from meshlab_vis.geometry.atlas import build_atlas
     from meshlab_vis.geometry.distance import hausdorff
     from meshlab_vis.geometry.normals import vertex_normals
@@ -91,6 +92,9 @@ def run(args) -> int:
             low = build_atlas(low, resolution=args.res, gutter=args.gutter, progress=progress).mesh
         parametrized = True
     t_work = time.perf_counter()
+    # The BVH over HIGH builds on Embree's threads while tangents, the cage and the
+    # atlas raster are computed.
+    scene = RayScene(high.V, high.F)
     with progress.stage("tangents"):
         low = compute_tangents(low)
     if args.cage is None:
@@ -109,7 +113,7 @@ def run(args) -> int:
     with progress.stage("bake", f"{args.res}x{args.res}, {args.samples} samples"):
         result = bake_maps(high, low, res=args.res, samples=args.samples, cage=cage,
                            ao_rays=args.ao_rays if "ao" in args.maps else 0, light=light,
-                           object_space="object_normal" in args.maps, progress=progress)
+                           object_space="object_normal" in args.maps, scene=scene, progress=progress)
     work_s = time.perf_counter() - t_work
 
     files = [f"{name}.png" for name in args.maps] + ["mask.png", "bake.json"] + (["low_uv.obj"] if parametrized else [])
@@ -132,7 +136,8 @@ def run(args) -> int:
         write_json(stage / "bake.json", {
             "high": str(args.high), "low": str(args.low), "maps": list(args.maps),
             "time_s": work_s,
-            "timings_s": {k: v for k, v in result.stats.items() if k.endswith("_s")} | dict(progress.timings),
+            "timings_s": {k: v for k, v in result.stats.items() if k.endswith("_s") and k != "rays_per_s"}
+            | dict(progress.timings),
             "rays": result.stats["rays"], "rays_per_s": result.stats["rays_per_s"],
             "miss_samples": result.stats["miss_samples"], "miss_texels": result.stats["miss_texels"],
             "covered_texels": result.stats["covered_texels"], "coverage": result.stats["coverage"],
