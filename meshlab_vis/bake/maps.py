@@ -225,10 +225,8 @@ def nearest_two_rays(scene: RayScene, p: np.ndarray, n: np.ndarray, reach: float
     sn = n if side is None else side.astype(np.float32)[:, None] * n
     first = scene.intersect_serial(p, sn, reach)
     second = scene.intersect_serial(p, -sn, np.minimum(reach, first.t))
-    use_first = first.t <= second.t
+    best, use_first = _nearer(first, second)
     result = _Nearest.empty(p.shape[0])
-    best = type(first)(*(np.where(use_first, a, b) for a, b in zip((first.t, first.face, first.u, first.v),
-                                                                   (second.t, second.face, second.u, second.v))))
     signed = np.where(use_first, first.t, -second.t)
     result.put(slice(None), best, signed if side is None else side * signed)
     return result
@@ -274,19 +272,27 @@ def nearest_one_ray_first(scene: RayScene, p: np.ndarray, n: np.ndarray, reach: 
     pb, snb, sb = p2[both], sn2[both], s2[both]
     ahead = scene.intersect_serial(pb, snb, np.minimum(reach - second.t[both] + margin, reach))
     behind = scene.intersect_serial(pb, -snb, np.minimum(np.minimum(reach - t1[both] + margin, reach), ahead.t))
-    use_ahead = ahead.t <= behind.t
-    best = type(ahead)(*(np.where(use_ahead, a, b) for a, b in zip((ahead.t, ahead.face, ahead.u, ahead.v),
-                                                                   (behind.t, behind.face, behind.u, behind.v))))
+    best, use_ahead = _nearer(ahead, behind)
     result.put(rest[both], best, sb * np.where(use_ahead, ahead.t, -behind.t))
     return result
+
+
+def _nearer(first, second):
+    """Per ray pair the nearer of two rays.Hits (the first on ties), and where that is
+    the first."""
+    use_first = first.t <= second.t
+    pairs = zip((first.t, first.face, first.u, first.v), (second.t, second.face, second.u, second.v))
+    return type(first)(*(np.where(use_first, a, b) for a, b in pairs)), use_first
 
 
 def _hits_at(hits, where):
     return type(hits)(hits.t[where], hits.face[where], hits.u[where], hits.v[where])
 
 
-#: Ray directions of the closest-point fallback (a Fibonacci sphere).
+#: Ray directions of the closest-point fallback (a Fibonacci sphere), and samples per
+#: work item of it.
 FALLBACK_DIRECTIONS = 256
+FALLBACK_BLOCK = 4096
 
 
 def nearest_any_direction(scene: RayScene, p: np.ndarray):
@@ -508,10 +514,17 @@ def bake_maps(
     if not hit.all():
         # Closest-point fallback: the nearest hit of rays in all directions.
         lost = np.flatnonzero(~hit)
-        r_channels, r_hit = _shade_samples(corner, scene, uvs.face[lost], uvs.bary[lost], 0.0, extras,
-                                           len(spans) + 2, closest=True)
-        stats["closest_point_samples"] = int(r_hit.sum())
-        channels[lost[r_hit]], hit[lost[r_hit]] = r_channels[r_hit], True
+        blocks = [lost[a:a + FALLBACK_BLOCK] for a in range(0, lost.size, FALLBACK_BLOCK)]
+
+        def fallback(item):
+            index, idx = item
+            return idx, *_shade_samples(corner, scene, uvs.face[idx], uvs.bary[idx], 0.0, extras,
+                                        len(spans) + 2 + index, closest=True)
+
+        with ThreadPoolExecutor(n_threads()) as pool:
+            for idx, r_channels, r_hit in pool.map(fallback, enumerate(blocks)):
+                stats["closest_point_samples"] += int(r_hit.sum())
+                channels[idx[r_hit]], hit[idx[r_hit]] = r_channels[r_hit], True
     if not hit.all():
         # Nothing found even then (no surface in any direction): the nearest vertex's
         # normal, counted as a miss; no AO or light there (fully open, fully lit).
