@@ -14,6 +14,7 @@ Run: ``.venv/bin/python benchmarks/bench_bake.py [--res 2048] [--skip-sphere] [-
 from __future__ import annotations
 
 import argparse
+import os
 import tempfile
 import time
 from pathlib import Path
@@ -64,16 +65,17 @@ def pymeshlab_transfer(high, low, res: int) -> tuple[np.ndarray, float]:
     return decode_normals(np.flipud(img)), seconds
 
 
-def coherent_throughput(scene: RayScene, V: np.ndarray, n: int = 4_000_000) -> float:
-    """Rays/s of a grid of parallel rays across the model's bounding box (coherent)."""
+def coherent_throughput(scene: RayScene, V: np.ndarray, n: int = 4_000_000) -> tuple[float, float]:
+    """Rays/s of a grid of parallel rays across the model's bounding box (coherent):
+    per wall second and per CPU second (all threads; robust to other processes' load)."""
     lo, hi = V.min(0), V.max(0)
     side = int(np.sqrt(n))
     x, y = np.meshgrid(np.linspace(lo[0], hi[0], side), np.linspace(lo[1], hi[1], side))
     o = np.column_stack([x.ravel(), y.ravel(), np.full(side * side, lo[2] - 0.1)])
     d = np.tile([0.0, 0.0, 1.0], (side * side, 1))
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     scene.intersect(o, d)
-    return side * side / (time.perf_counter() - start)
+    return side * side / (time.perf_counter() - start), side * side / (time.process_time() - cpu)
 
 
 def main() -> None:
@@ -121,13 +123,16 @@ def default_model_bake(res: int) -> None:
         result = bake_maps(high, low, res=res, samples=4, cage=cage, scene=scene, object_space=False)
         total = time.perf_counter() - start
         st = result.stats
-        plain = coherent_throughput(scene, high.V)
+        plain, plain_cpu = coherent_throughput(scene, high.V)
+        per_cpu = st["trace_rays"] / st["trace_cpu_s"]
         print(f"  {run} run: total {total:.2f} s, BVH included (build {st['build_s']:.2f} s of which "
               f"{st['build_wait_s']:.2f} s not overlapped, raster {st['raster_s']:.2f} s, "
               f"trace+shade {st['trace_s']:.2f} s, retries {st['retry_s']:.2f} s, fill {st['fill_s']:.2f} s)")
         print(f"    rays {st['rays']:,} ({st['rays'] / st['samples_total']:.2f} per sample) at "
               f"{st['rays_per_s'] / 1e6:.2f} M/s; plain coherent rays {plain / 1e6:.2f} M/s; "
               f"fraction {st['rays_per_s'] / plain:.2f}; samples {st['samples_total'] / st['trace_s'] / 1e6:.2f} M/s")
+        print(f"    per CPU second (load-independent): {per_cpu / 1e6:.2f} M/s vs plain {plain_cpu / 1e6:.2f} M/s, "
+              f"fraction {per_cpu / plain_cpu:.2f}; load average {os.getloadavg()[0]:.2f}")
         print(f"    miss texels {st['miss_texels']} of {st['covered_texels']:,} covered; closest-point fallback "
               f"{st['closest_point_samples']} of {st['samples_total']:,} samples")
 

@@ -38,6 +38,9 @@ from meshlab_vis.progress import Progress, silent
 BYTES_PER_SAMPLE = 120
 #: Cage multiplier of the second pass for samples whose rays missed.
 RETRY_CAGE = 4.0
+#: Texel rows of the first sample offset traced first (one in GUESS_ROWS); the rest
+#: guess their side from them.
+GUESS_ROWS = 4
 #: Samples traced and shaded per work item (cache-sized; items run on all cores).
 SAMPLE_CHUNK = 1 << 18
 
@@ -458,35 +461,49 @@ def bake_maps(
     stats["build_wait_s"] = time.perf_counter() - t0
     stats["build_s"] = scene.build_s
 
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), time.process_time()
     progress.update(0.35, f"tracing {uvs.face.size:,} samples")
     n_samples = uvs.face.size
     rays_before = scene.rays_cast
     n_channels = 4 + 3 * object_space + bool(extras.ao_rays) + (light is not None)
     channels = np.empty((n_samples, n_channels), np.float32)
     hit = np.empty(n_samples, bool)
-    # Two passes: the first sample offset (one sample per texel) guesses outward; the
-    # other offsets then guess the side their texel's first sample found (a sample is
-    # at most a texel away from it), so most of them need one ray.
+    # Three passes, each on all cores; every sample guesses the side of the nearest
+    # surface, and a right guess costs one ray (nearest_one_ray_first). Every
+    # GUESS_ROWS-th texel row of the first sample offset guesses outward; the other rows
+    # of that offset guess the side found in the row below; the other offsets guess the
+    # side their texel's first sample found (a sample is at most a texel away from it).
     first = int(uvs.offset_start[1])
+    seed = (uvs.texel[:first] // res) % GUESS_ROWS == 0
+    phases = [_pieces(np.flatnonzero(seed)), _pieces(np.flatnonzero(~seed)),
+              [slice(a, min(a + SAMPLE_CHUNK, n_samples)) for a in range(first, n_samples, SAMPLE_CHUNK)]]
+    n_items = sum(len(items) for items in phases)
     guess = np.ones(res * res, np.float32)
-    spans = [(a, min(a + SAMPLE_CHUNK, b)) for a, b in ((0, first), (first, n_samples)) for a in range(a, b, SAMPLE_CHUNK)]
     done = [0]
 
     def work(item):
-        index, (a, b) = item
-        side = guess[uvs.texel[a:b]] if a >= first else None
-        channels[a:b], hit[a:b] = _shade_samples(corner, scene, uvs.face[a:b], uvs.bary[a:b], cage, extras, index,
-                                                 side=side)
+        index, (phase, at) = item
+        side = guess[uvs.texel[at]] if phase else None
+        channels[at], hit[at] = _shade_samples(corner, scene, uvs.face[at], uvs.bary[at], cage, extras, index,
+                                               side=side)
         done[0] += 1
-        progress.update(0.35 + 0.45 * done[0] / len(spans), "tracing")
+        progress.update(0.35 + 0.45 * done[0] / n_items, "tracing")
 
+    items = list(enumerate((phase, at) for phase, pieces in enumerate(phases) for at in pieces))
     with ThreadPoolExecutor(n_threads()) as pool:
-        items = list(enumerate(spans))
-        list(pool.map(work, [it for it in items if it[1][0] < first]))
-        guess[uvs.texel[:first]] = np.where(channels[:first, 3] < 0, -1.0, 1.0)
-        list(pool.map(work, [it for it in items if it[1][0] >= first]))
+        for phase in range(3):
+            list(pool.map(work, [item for item in items if item[1][0] == phase]))
+            if phase == 0:
+                seeds = np.flatnonzero(seed)
+                guess[uvs.texel[seeds]] = np.where(channels[seeds, 3] < 0, -1.0, 1.0)
+                rows = np.arange(res) // GUESS_ROWS * GUESS_ROWS
+                guess = guess.reshape(res, res)[rows].ravel()
+            elif phase == 1:
+                guess = np.ones(res * res, np.float32)
+                guess[uvs.texel[:first]] = np.where(channels[:first, 3] < 0, -1.0, 1.0)
     stats["trace_s"] = time.perf_counter() - t0
+    stats["trace_cpu_s"] = time.process_time() - cpu0  # all threads: robust to other load
+    stats["trace_rays"] = int(scene.rays_cast - rays_before)
 
     miss_fraction = 1.0 - hit.mean()
     if miss_fraction > BAKE.max_miss_fraction:
@@ -506,7 +523,7 @@ def bake_maps(
             if retry.size == 0:
                 break
             r_channels, r_hit = _shade_samples(
-                corner, scene, uvs.face[retry], uvs.bary[retry], reach, extras, len(spans) + attempt
+                corner, scene, uvs.face[retry], uvs.bary[retry], reach, extras, n_items + attempt
             )
             ok = retry[r_hit]
             channels[ok], hit[ok] = r_channels[r_hit], True
@@ -519,7 +536,7 @@ def bake_maps(
         def fallback(item):
             index, idx = item
             return idx, *_shade_samples(corner, scene, uvs.face[idx], uvs.bary[idx], 0.0, extras,
-                                        len(spans) + 2 + index, closest=True)
+                                        n_items + 2 + index, closest=True)
 
         with ThreadPoolExecutor(n_threads()) as pool:
             for idx, r_channels, r_hit in pool.map(fallback, enumerate(blocks)):
@@ -576,6 +593,11 @@ def bake_maps(
         light=light_map,
         stats=stats,
     )
+
+
+def _pieces(index: np.ndarray) -> list[np.ndarray]:
+    """Sample indices in work items of SAMPLE_CHUNK."""
+    return [index[a:a + SAMPLE_CHUNK] for a in range(0, index.size, SAMPLE_CHUNK)]
 
 
 def _texel_mean(uvs: UVSamples, values: np.ndarray, res: int) -> tuple[np.ndarray, np.ndarray]:
