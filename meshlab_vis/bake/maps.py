@@ -2,13 +2,15 @@
 
 For every covered texel sample (see ``raster``) the point p on the low-poly surface and
 its interpolated frame (T, B, N as the shader builds it, ``tangents.fragment_frame``)
-are computed; two rays leave p, outward along N up to the cage's front distance and
-inward up to its rear distance, and the hit nearest to p wins. The high mesh's
+are computed, and the high-res surface nearest to p along +N or -N within the cage
+distance wins (``nearest_surface``: one ray from the cage's far side through p, in the
+direction where the texel's first sample found the surface, settles most samples;
+``nearest_one_ray_first`` proves it equal to two rays from p). The high mesh's
 interpolated shading normal at the hit is expressed in (T, B, N): the exact inverse of
 the shader's decode ``n = x T + y B + z N``. Samples whose rays both miss are traced
-again with a ``RETRY_CAGE`` times deeper cage, then with unbounded rays, then with a ray
-toward the nearest high-res vertex (closest-point fallback, counted in the stats); any
-still missing take that vertex's normal and are counted as misses. Samples are averaged per texel,
+again with a ``RETRY_CAGE`` times deeper cage, then with unbounded rays, then take the
+nearest hit of rays in all directions (closest-point fallback, counted in the stats); any
+still missing take the nearest vertex's normal and are counted as misses. Samples are averaged per texel,
 then the gutter is filled (dilation + pull-push) so no background bleeds into charts at
 any mip level.
 """
@@ -21,6 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from meshlab_vis.bake import kernels
 from meshlab_vis.bake.images import fill_gutter
 from meshlab_vis.bake.raster import UVSamples, rasterize_uv
 from meshlab_vis.bake.rays import RayScene, n_threads
@@ -35,6 +38,9 @@ from meshlab_vis.progress import Progress, silent
 BYTES_PER_SAMPLE = 120
 #: Cage multiplier of the second pass for samples whose rays missed.
 RETRY_CAGE = 4.0
+#: Texel rows of the first sample offset traced first (one in GUESS_ROWS); the rest
+#: guess their side from them.
+GUESS_ROWS = 4
 #: Samples traced and shaded per work item (cache-sized; items run on all cores).
 SAMPLE_CHUNK = 1 << 18
 
@@ -91,31 +97,42 @@ def default_cage(hausdorff_max: float, diagonal: float) -> float:
 
 
 class _CornerData:
-    """Per-corner float32 arrays of the low mesh (positions, normals, tangents in one
-    (m, 3, 10) array, gathered once per sample) and the high mesh's faces and normals."""
+    """Per-corner float32 arrays: the low mesh's positions, normals and tangents in one
+    (m, 3, 10) array and the high mesh's vertex normals per face corner (M, 3, 3), each
+    gathered once per sample."""
 
     def __init__(self, low: Mesh, high: Mesh, high_n: np.ndarray):
         self.W = np.concatenate([low.V[low.F], low.N[low.F], low.tangents], axis=2).astype(np.float32)
-        self.high_F = high.F
-        self.high_N = high_n.astype(np.float32)
+        self.high_corner_N = np.take(high_n.astype(np.float32), high.F, axis=0)
 
-    def _interpolate(self, face: np.ndarray, bary: np.ndarray) -> np.ndarray:
-        v = self.W[face]
-        out = bary[:, 0:1] * v[:, 0]
-        out += bary[:, 1:2] * v[:, 1]
-        out += bary[:, 2:3] * v[:, 2]
-        return out
+    def _interpolate(self, face: np.ndarray, bary: np.ndarray):
+        """Interpolated position (k, 3), normal (k, 3) and tangent (k, 4), float32."""
+        k = face.shape[0]
+        p, n, t4 = np.empty((k, 3), np.float32), np.empty((k, 3), np.float32), np.empty((k, 4), np.float32)
+        kernels.interpolate(self.W, face, np.ascontiguousarray(bary, np.float32), p, n, t4)
+        return p, n, t4
+
+    def shade(self, face, u, v, T, B, N, ts: np.ndarray) -> np.ndarray:
+        """Unit interpolated normals of the high mesh at hits (face, u, v), (k, 3)
+        (face -1, no hit, gives face 0's); writes their tangent-space form into ts
+        (k, 3)."""
+        nh = np.empty((face.shape[0], 3), np.float32)
+        kernels.shade_normals(self.high_corner_N, face, u, v, T, B, N, nh, ts)
+        return nh
 
     def points_normals(self, face, bary):
         """Interpolated positions and (unnormalized) normals, (k, 3) each."""
-        s = self._interpolate(face, bary)
-        return s[:, 0:3], s[:, 3:6]
+        return self._interpolate(face, bary)[:2]
 
     def sample(self, face, bary):
-        """Position p and the shader's frame T, B, N at samples, (k, 3) each."""
-        s = self._interpolate(face, bary)
-        T, B, N = fragment_frame(s[:, 3:6], s[:, 6:10])
-        return s[:, 0:3], T, B, N
+        """Position p and the shader's frame T, B, N (``tangents.fragment_frame``) at
+        samples, (k, 3) each."""
+        p, n, t4 = self._interpolate(face, bary)
+        T, B, N = (np.empty_like(n) for _ in range(3))
+        if kernels.fragment_frames(n, t4, T, B, N):
+            bad = ~np.any(T != 0.0, axis=1)
+            T[bad], B[bad], N[bad] = fragment_frame(n[bad], t4[bad])
+        return p, T, B, N
 
     def frames(self, face, bary):
         return self.sample(face, bary)[1:]
@@ -179,55 +196,181 @@ class _Extras:
     object_space: bool = True
 
 
+@dataclass(frozen=True)
+class _Nearest:
+    """The hit nearest to each sample along its normal: high-res ``face`` (-1: none),
+    barycentrics ``u``, ``v`` and the signed distance ``dist`` along N (0 where none)."""
+
+    face: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    dist: np.ndarray
+
+    @classmethod
+    def empty(cls, k: int) -> "_Nearest":
+        return cls(np.full(k, -1, np.int64), np.zeros(k, np.float32), np.zeros(k, np.float32), np.zeros(k, np.float32))
+
+    def put(self, where: np.ndarray, hits, dist: np.ndarray) -> None:
+        """Store ``hits`` (rays.Hits) at indices ``where`` with signed distances ``dist``."""
+        self.face[where], self.u[where], self.v[where] = hits.face, hits.u, hits.v
+        self.dist[where] = np.where(hits.face >= 0, dist, 0.0)
+
+
+def nearest_two_rays(scene: RayScene, p: np.ndarray, n: np.ndarray, reach: float,
+                     side: np.ndarray | None = None) -> _Nearest:
+    """Nearest hit within ``reach`` of each point along +n or -n: one ray each way from
+    p, the second only as long as the first one's hit; the first ray wins ties.
+
+    p, n : (k, 3) float32, n unit. ``reach`` may be infinite. ``side`` (k,) = +1 or -1
+    picks the first ray's direction (+n if not given): when it guesses the side of the
+    nearest surface, the second ray is short.
+    """
+    sn = n if side is None else side.astype(np.float32)[:, None] * n
+    first = scene.intersect_serial(p, sn, reach)
+    second = scene.intersect_serial(p, -sn, np.minimum(reach, first.t))
+    best, use_first = _nearer(first, second)
+    result = _Nearest.empty(p.shape[0])
+    signed = np.where(use_first, first.t, -second.t)
+    result.put(slice(None), best, signed if side is None else side * signed)
+    return result
+
+
+def nearest_one_ray_first(scene: RayScene, p: np.ndarray, n: np.ndarray, reach: float,
+                          side: np.ndarray) -> _Nearest:
+    """:func:`nearest_two_rays` for a finite ``reach``, mostly with one ray per point.
+
+    ``side`` (k,) = +1 or -1 guesses where the nearest surface lies (s = side). Ray 1
+    starts at p - reach s n and runs along s n for 2 reach. Its first hit at t1 >= reach
+    lies at or beyond p, so nothing lies on the other side within reach, and it is the
+    nearest hit on the guessed side (or there is none at all): done. Otherwise (t1 <
+    reach) a surface lies on the other side; ray 2 starts at p + reach s n along -s n,
+    as far as that surface: a first hit at t2 >= reach proves the guessed side empty and
+    is the nearest hit on the other side. Only where surfaces lie on both sides (t2 <
+    reach) are the two rays of :func:`nearest_two_rays` cast from p, bounded by what
+    rays 1 and 2 found. A good guess costs one ray, a wrong one two.
+    """
+    k = p.shape[0]
+    side = np.ascontiguousarray(side, np.float32)
+    o, sn = np.empty_like(p), np.empty_like(p)
+    kernels.through_rays(p, n, side, np.float32(reach), o, sn)
+    first = scene.intersect_serial(o, sn, 2.0 * reach)
+    result = _Nearest.empty(k)
+    rest = np.empty(k, np.int64)
+    rest = rest[:kernels.settle_through_hits(first.t, first.face, first.u, first.v, side, np.float32(reach),
+                                             result.face, result.u, result.v, result.dist, rest)]
+    if rest.size == 0:
+        return result
+    s = side[:, None]
+    margin = np.float32(1e-4 * reach)
+    t1 = first.t[rest]
+    p2, sn2, s2 = p[rest], sn[rest], s[rest, 0]
+    second = scene.intersect_serial(p2 + reach * sn2, -sn2, np.minimum(2.0 * reach - t1 + margin, 2.0 * reach))
+    done2 = second.t >= reach
+    where = np.flatnonzero(done2)
+    result.put(rest[where], _hits_at(second, where), -s2[where] * (second.t[where] - reach))
+    both = np.flatnonzero(~done2)
+    if both.size == 0:
+        return result
+    # Surfaces on both sides: the nearest on each, from p.
+    pb, snb, sb = p2[both], sn2[both], s2[both]
+    ahead = scene.intersect_serial(pb, snb, np.minimum(reach - second.t[both] + margin, reach))
+    behind = scene.intersect_serial(pb, -snb, np.minimum(np.minimum(reach - t1[both] + margin, reach), ahead.t))
+    best, use_ahead = _nearer(ahead, behind)
+    result.put(rest[both], best, sb * np.where(use_ahead, ahead.t, -behind.t))
+    return result
+
+
+def _nearer(first, second):
+    """Per ray pair the nearer of two rays.Hits (the first on ties), and where that is
+    the first."""
+    use_first = first.t <= second.t
+    pairs = zip((first.t, first.face, first.u, first.v), (second.t, second.face, second.u, second.v))
+    return type(first)(*(np.where(use_first, a, b) for a, b in pairs)), use_first
+
+
+def _hits_at(hits, where):
+    return type(hits)(hits.t[where], hits.face[where], hits.u[where], hits.v[where])
+
+
+#: Ray directions of the closest-point fallback (a Fibonacci sphere), and samples per
+#: work item of it.
+FALLBACK_DIRECTIONS = 256
+FALLBACK_BLOCK = 4096
+
+
+def nearest_any_direction(scene: RayScene, p: np.ndarray):
+    """The nearest hit to each point among ``FALLBACK_DIRECTIONS`` unbounded rays
+    spread evenly over the sphere: an estimate of the closest surface point (within the
+    directions' spacing, about 13 degrees) that always lands exactly on the surface.
+
+    Returns (hits, q): rays.Hits of the nearest hit per point (face -1 if every ray
+    missed) and the hit points (k, 3) float32 (p where none).
+    """
+    m = FALLBACK_DIRECTIONS
+    i = np.arange(m) + 0.5
+    z = 1.0 - 2.0 * i / m
+    phi = np.pi * (1.0 + 5.0**0.5) * i
+    r = np.sqrt(1.0 - z * z)
+    dirs = np.column_stack([r * np.cos(phi), r * np.sin(phi), z]).astype(np.float32)
+    k = p.shape[0]
+    hits = scene.intersect_serial(np.repeat(p, m, axis=0), np.tile(dirs, (k, 1)))
+    best = np.argmin(hits.t.reshape(k, m), axis=1)
+    pick = np.arange(k) * m + best
+    nearest = type(hits)(hits.t[pick], hits.face[pick], hits.u[pick], hits.v[pick])
+    q = p + np.where(nearest.hit, nearest.t, 0.0)[:, None].astype(np.float32) * dirs[best]
+    return nearest, q
+
+
+def nearest_surface(scene: RayScene, p: np.ndarray, n: np.ndarray, reach: float,
+                    side: np.ndarray | None = None) -> _Nearest:
+    """Nearest hit within ``reach`` along +-n (:func:`nearest_two_rays`' result), with
+    ``side`` (k,) = +-1 the guessed side of the nearest surface (+1: outward, default):
+    :func:`nearest_one_ray_first` for a finite reach, two rays from p otherwise."""
+    if side is None:
+        side = np.ones(p.shape[0], np.float32)
+    if not np.isfinite(reach):
+        return nearest_two_rays(scene, p, n, reach, side)
+    return nearest_one_ray_first(scene, p, n, reach, side)
+
+
 def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage, extras: _Extras, chunk_id: int = 0,
-                   toward: np.ndarray | None = None):
+                   side: np.ndarray | None = None, closest: bool = False):
     """Trace and shade one chunk of samples (runs on a worker thread).
 
-    By default two rays leave each sample along +N and -N up to ``cage`` and the nearer
-    hit wins; with ``toward`` (k, 3) one ray goes from each sample to that point (the
-    nearest high-res vertex: the closest-point fallback, traced to get an exact hit).
+    By default the nearest hit along +N or -N within ``cage`` wins
+    (:func:`nearest_surface`, ``side`` its guess); with ``closest`` the nearest hit of
+    rays in all directions (:func:`nearest_any_direction`: the closest-point fallback).
 
     Returns per-sample channels (k, c) float32 — tangent-space normal (3), signed
     distance along N (1), then object-space normal (3), AO (1) and light (1) if asked —
     and hit flags (k,) bool.
     """
     p, T, B, N = corner.sample(face, bary)
-    if toward is None:
-        out_hits = scene.intersect_serial(p, N, cage)
-        # Only an inward hit nearer than the outward one matters: shorter rays, less
-        # traversal.
-        in_hits = scene.intersect_serial(p, -N, np.minimum(cage, out_hits.t))
-        use_out = out_hits.t <= in_hits.t
-        hface = np.where(use_out, out_hits.face, in_hits.face)
-        u = np.where(use_out, out_hits.u, in_hits.u)
-        v = np.where(use_out, out_hits.v, in_hits.v)
-        dist = np.where(use_out, out_hits.t, -in_hits.t)
-        hit = hface >= 0
-        dist = np.where(hit, dist, 0.0).astype(np.float32)
-        q = p + dist[:, None] * N
+    if not closest:
+        near = nearest_surface(scene, p, N, cage, side)
+        hface, u, v, dist = near.face, near.u, near.v, near.dist
+        q = p + dist[:, None] * N if (extras.ao_rays or extras.light is not None) else None
     else:
-        d = (toward - p).astype(np.float32)
-        length = np.maximum(np.linalg.norm(d, axis=1), 1e-30)
-        d /= length[:, None]
-        hits = scene.intersect_serial(p, d, 2.0 * length)
-        hface, u, v, hit = hits.face, hits.u, hits.v, hits.hit
-        q = p + np.where(hit, hits.t, 0.0)[:, None].astype(np.float32) * d
+        hits, q = nearest_any_direction(scene, p)
+        hface, u, v = hits.face, hits.u, hits.v
         dist = np.einsum("ki,ki->k", q - p, N).astype(np.float32)
-    hb = np.column_stack([1.0 - u - v, u, v]).astype(np.float32)
-    fh = corner.high_F[np.maximum(hface, 0)]
-    hn = corner.high_N
-    nh = hb[:, 0:1] * hn[fh[:, 0]] + hb[:, 1:2] * hn[fh[:, 1]] + hb[:, 2:3] * hn[fh[:, 2]]
-    nh /= np.maximum(np.sqrt(np.einsum("ki,ki->k", nh, nh)), 1e-30)[:, None]
-    columns = [np.einsum("ki,ki->k", nh, T), np.einsum("ki,ki->k", nh, B), np.einsum("ki,ki->k", nh, N), dist]
+    hit = hface >= 0
+    n_out = 4 + 3 * extras.object_space + bool(extras.ao_rays) + (extras.light is not None)
+    out = np.empty((p.shape[0], n_out), np.float32)
+    nh = corner.shade(hface, u, v, T, B, N, out[:, 0:3])
+    out[:, 3] = dist
+    col = 4
     if extras.object_space:
-        columns += [nh[:, 0], nh[:, 1], nh[:, 2]]
+        out[:, 4:7] = nh
+        col = 7
     if extras.ao_rays or extras.light is not None:
         rng = np.random.default_rng([extras.seed, chunk_id])
         if extras.ao_rays:
-            columns.append(_ambient_occlusion(scene, q, nh, extras.ao_rays, extras.ao_distance, extras.eps, rng))
+            out[:, col] = _ambient_occlusion(scene, q, nh, extras.ao_rays, extras.ao_distance, extras.eps, rng)
+            col += 1
         if extras.light is not None:
-            columns.append(_direct_light(scene, q, nh, extras.light, extras.eps, rng))
-    return np.column_stack(columns).astype(np.float32), hit
+            out[:, col] = _direct_light(scene, q, nh, extras.light, extras.eps, rng)
+    return out, hit
 
 
 def bake_maps(
@@ -298,10 +441,9 @@ def bake_maps(
     stats: dict = {"res": res, "samples": samples, "cage": float(cage)}
     t_start = time.perf_counter()
 
-    t0 = time.perf_counter()
     if scene is None:
+        # The BVH builds on Embree's threads while the atlas is rasterized here.
         scene = RayScene(high.V, high.F)
-    stats["build_s"] = time.perf_counter() - t0
     high_n = high.N if high.N is not None else vertex_normals(high.V, high.F)
 
     t0 = time.perf_counter()
@@ -310,27 +452,58 @@ def bake_maps(
     stats["raster_s"] = time.perf_counter() - t0
     if uvs.face.size == 0:
         raise BakeError("the low-poly mesh's UV layout covers no texel; check its UVs")
+    corner = _CornerData(low, high, high_n)
+    kernels.warm_up()  # while the BVH builds
 
     t0 = time.perf_counter()
-    progress.update(0.35, f"tracing {2 * uvs.face.size:,} rays")
-    corner = _CornerData(low, high, high_n)
+    progress.update(0.3, "building the ray-tracing structure")
+    scene.wait()
+    stats["build_wait_s"] = time.perf_counter() - t0
+    stats["build_s"] = scene.build_s
+
+    t0, cpu0 = time.perf_counter(), time.process_time()
+    progress.update(0.35, f"tracing {uvs.face.size:,} samples")
     n_samples = uvs.face.size
     rays_before = scene.rays_cast
-    spans = [(a, min(a + SAMPLE_CHUNK, n_samples)) for a in range(0, n_samples, SAMPLE_CHUNK)]
     n_channels = 4 + 3 * object_space + bool(extras.ao_rays) + (light is not None)
     channels = np.empty((n_samples, n_channels), np.float32)
     hit = np.empty(n_samples, bool)
+    # Three passes, each on all cores; every sample guesses the side of the nearest
+    # surface, and a right guess costs one ray (nearest_one_ray_first). Every
+    # GUESS_ROWS-th texel row of the first sample offset guesses outward; the other rows
+    # of that offset guess the side found in the row below; the other offsets guess the
+    # side their texel's first sample found (a sample is at most a texel away from it).
+    first = int(uvs.offset_start[1])
+    seed = (uvs.texel[:first] // res) % GUESS_ROWS == 0
+    phases = [_pieces(np.flatnonzero(seed)), _pieces(np.flatnonzero(~seed)),
+              [slice(a, min(a + SAMPLE_CHUNK, n_samples)) for a in range(first, n_samples, SAMPLE_CHUNK)]]
+    n_items = sum(len(items) for items in phases)
+    guess = np.ones(res * res, np.float32)
     done = [0]
 
     def work(item):
-        index, (a, b) = item
-        channels[a:b], hit[a:b] = _shade_samples(corner, scene, uvs.face[a:b], uvs.bary[a:b], cage, extras, index)
+        index, (phase, at) = item
+        side = guess[uvs.texel[at]] if phase else None
+        channels[at], hit[at] = _shade_samples(corner, scene, uvs.face[at], uvs.bary[at], cage, extras, index,
+                                               side=side)
         done[0] += 1
-        progress.update(0.35 + 0.45 * done[0] / len(spans), "tracing")
+        progress.update(0.35 + 0.45 * done[0] / n_items, "tracing")
 
+    items = list(enumerate((phase, at) for phase, pieces in enumerate(phases) for at in pieces))
     with ThreadPoolExecutor(n_threads()) as pool:
-        list(pool.map(work, enumerate(spans)))
+        for phase in range(3):
+            list(pool.map(work, [item for item in items if item[1][0] == phase]))
+            if phase == 0:
+                seeds = np.flatnonzero(seed)
+                guess[uvs.texel[seeds]] = np.where(channels[seeds, 3] < 0, -1.0, 1.0)
+                rows = np.arange(res) // GUESS_ROWS * GUESS_ROWS
+                guess = guess.reshape(res, res)[rows].ravel()
+            elif phase == 1:
+                guess = np.ones(res * res, np.float32)
+                guess[uvs.texel[:first]] = np.where(channels[:first, 3] < 0, -1.0, 1.0)
     stats["trace_s"] = time.perf_counter() - t0
+    stats["trace_cpu_s"] = time.process_time() - cpu0  # all threads: robust to other load
+    stats["trace_rays"] = int(scene.rays_cast - rays_before)
 
     miss_fraction = 1.0 - hit.mean()
     if miss_fraction > BAKE.max_miss_fraction:
@@ -345,35 +518,38 @@ def bake_maps(
         # Second chance with a cage RETRY_CAGE times deeper, then with unbounded rays
         # (ear tips and other places where the LOD's normal runs nearly parallel to the
         # high surface, or where the LOD cuts far inside it).
-        for attempt, reach in enumerate((cage * RETRY_CAGE, 1e30)):
+        for attempt, reach in enumerate((cage * RETRY_CAGE, np.inf)):
             retry = np.flatnonzero(~hit)
             if retry.size == 0:
                 break
             r_channels, r_hit = _shade_samples(
-                corner, scene, uvs.face[retry], uvs.bary[retry], reach, extras, len(spans) + attempt
+                corner, scene, uvs.face[retry], uvs.bary[retry], reach, extras, n_items + attempt
             )
             ok = retry[r_hit]
             channels[ok], hit[ok] = r_channels[r_hit], True
-    tree = None
+    t_retry = time.perf_counter()
     if not hit.all():
-        # Closest-point fallback: a ray toward the nearest high-res vertex, which hits
-        # the surface there (exact position and interpolated normal).
+        # Closest-point fallback: the nearest hit of rays in all directions.
+        lost = np.flatnonzero(~hit)
+        blocks = [lost[a:a + FALLBACK_BLOCK] for a in range(0, lost.size, FALLBACK_BLOCK)]
+
+        def fallback(item):
+            index, idx = item
+            return idx, *_shade_samples(corner, scene, uvs.face[idx], uvs.bary[idx], 0.0, extras,
+                                        n_items + 2 + index, closest=True)
+
+        with ThreadPoolExecutor(n_threads()) as pool:
+            for idx, r_channels, r_hit in pool.map(fallback, enumerate(blocks)):
+                stats["closest_point_samples"] += int(r_hit.sum())
+                channels[idx[r_hit]], hit[idx[r_hit]] = r_channels[r_hit], True
+    if not hit.all():
+        # Nothing found even then (no surface in any direction): the nearest vertex's
+        # normal, counted as a miss; no AO or light there (fully open, fully lit).
         from scipy.spatial import cKDTree
 
-        tree = cKDTree(high.V)
-        lost = np.flatnonzero(~hit)
-        p_miss, _ = corner.points_normals(uvs.face[lost], uvs.bary[lost])
-        _, nearest = tree.query(p_miss, workers=-1)
-        r_channels, r_hit = _shade_samples(corner, scene, uvs.face[lost], uvs.bary[lost], 0.0, extras,
-                                           len(spans) + 2, toward=high.V[nearest])
-        stats["closest_point_samples"] = int(r_hit.sum())
-        channels[lost[r_hit]], hit[lost[r_hit]] = r_channels[r_hit], True
-    if not hit.all():
-        # Nothing found even then (degenerate geometry): the nearest vertex's normal,
-        # counted as a miss; no AO or light there (fully open, fully lit).
         lost = np.flatnonzero(~hit)
         p_miss, n_miss = corner.points_normals(uvs.face[lost], uvs.bary[lost])
-        _, nearest = tree.query(p_miss, workers=-1)
+        nearest = cKDTree(high.V).query(p_miss, workers=-1)[1]
         nh = high_n[nearest].astype(np.float32)
         T, B, N = corner.frames(uvs.face[lost], uvs.bary[lost])
         channels[lost, 0:3] = np.column_stack([np.sum(nh * T, 1), np.sum(nh * B, 1), np.sum(nh * N, 1)])
@@ -381,15 +557,17 @@ def bake_maps(
         if object_space:
             channels[lost, 4:7] = nh
         channels[lost, 4 + 3 * object_space:] = 1.0
+    stats["retry_s"] = time.perf_counter() - t_retry
     stats["rays"] = int(scene.rays_cast - rays_before)
     stats["rays_per_s"] = stats["rays"] / max(stats["trace_s"], 1e-9)
 
     t0 = time.perf_counter()
     progress.update(0.85, "filling gutters")
-    coverage = uvs.coverage()
-    covered = coverage > 0
+    means, counts = _texel_mean(uvs, channels, res)
+    coverage = counts / samples
+    covered = counts > 0
     # One gutter fill for all maps at once.
-    stacked = fill_gutter(_texel_mean(uvs, channels, res), covered, BAKE.dilate_texels)
+    stacked = fill_gutter(means, covered, BAKE.dilate_texels)
     miss = np.zeros(res * res, bool)
     miss[uvs.texel[~hit]] = True
     stats["fill_s"] = time.perf_counter() - t0
@@ -406,10 +584,10 @@ def bake_maps(
         time_s=time.perf_counter() - t_start,
     )
     return BakeResult(
-        normal_ts=_unit(stacked[..., 0:3], fallback=(0.0, 0.0, 1.0)).astype(np.float32),
-        normal_os=_unit(stacked[..., 4:7], fallback=(0.0, 0.0, 1.0)).astype(np.float32) if object_space else None,
+        normal_ts=_unit(stacked[..., 0:3], fallback=(0.0, 0.0, 1.0)),
+        normal_os=_unit(stacked[..., 4:7], fallback=(0.0, 0.0, 1.0)) if object_space else None,
         height=stacked[..., 3].astype(np.float32),
-        coverage=coverage.astype(np.float32),
+        coverage=coverage,
         miss=miss.reshape(res, res),
         ao=ao_map,
         light=light_map,
@@ -417,20 +595,25 @@ def bake_maps(
     )
 
 
-def _texel_mean(uvs: UVSamples, values: np.ndarray, res: int) -> np.ndarray:
-    """Mean of sample values per texel, (res, res, c) float32; zero where uncovered.
+def _pieces(index: np.ndarray) -> list[np.ndarray]:
+    """Sample indices in work items of SAMPLE_CHUNK."""
+    return [index[a:a + SAMPLE_CHUNK] for a in range(0, index.size, SAMPLE_CHUNK)]
 
-    Samples are sorted by texel, so each texel's samples are one contiguous segment.
-    """
-    starts = np.flatnonzero(np.r_[True, np.diff(uvs.texel) != 0])
-    counts = np.diff(np.r_[starts, uvs.texel.size])
-    sums = np.add.reduceat(values, starts, axis=0)
-    out = np.zeros((res * res, values.shape[1]), np.float32)
-    out[uvs.texel[starts]] = sums / counts[:, None]
-    return out.reshape(res, res, values.shape[1])
+
+def _texel_mean(uvs: UVSamples, values: np.ndarray, res: int) -> tuple[np.ndarray, np.ndarray]:
+    """Mean of sample values per texel, (res, res, c) float32 (zero where uncovered),
+    and the samples per texel (res, res) float32."""
+    means = np.zeros((res * res, values.shape[1]), np.float32)
+    counts = np.zeros(res * res, np.float32)
+    kernels.texel_means(uvs.texel, values, means, counts)
+    return means.reshape(res, res, values.shape[1]), counts.reshape(res, res)
 
 
 def _unit(v: np.ndarray, fallback) -> np.ndarray:
-    length = np.linalg.norm(v, axis=-1, keepdims=True)
-    out = np.where(length > 1e-12, v / np.maximum(length, 1e-12), np.asarray(fallback))
-    return out
+    """Unit vectors along v (..., 3) float32; ``fallback`` where v is zero."""
+    v = v.astype(np.float32)
+    length = np.sqrt(np.einsum("...i,...i->...", v, v))
+    ok = length > 1e-12
+    v /= np.where(ok, length, 1.0)[..., None]
+    v[~ok] = fallback
+    return v

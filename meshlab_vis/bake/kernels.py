@@ -1,0 +1,228 @@
+"""Compiled per-sample loops of the baker (numba, compiled once and cached on disk).
+
+The baker handles about ten million texel samples at 2048^2 x 4; every numpy pass over
+them costs milliseconds, and the per-sample work between two ray casts is a dozen
+passes. These loops do that work in one pass each, without temporaries, and release the
+GIL, so the baker's worker threads run them on all cores. Each kernel is the loop form
+of a numpy expression kept beside it in the tests.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, nogil=True)
+def interpolate(W, face, bary, p, n, t4):  # pragma: no cover - compiled
+    """Barycentric interpolation of per-corner attributes.
+
+    W : (m, 3, 10) float32 per face corner: position (3), normal (3), tangent (4);
+    face (k,) int, bary (k, 3) float32. Writes p (k, 3), n (k, 3), t4 (k, 4) float32.
+    """
+    for i in range(face.shape[0]):
+        f = face[i]
+        b0, b1, b2 = bary[i, 0], bary[i, 1], bary[i, 2]
+        for c in range(3):
+            p[i, c] = b0 * W[f, 0, c] + b1 * W[f, 1, c] + b2 * W[f, 2, c]
+            n[i, c] = b0 * W[f, 0, 3 + c] + b1 * W[f, 1, 3 + c] + b2 * W[f, 2, 3 + c]
+        for c in range(4):
+            t4[i, c] = b0 * W[f, 0, 6 + c] + b1 * W[f, 1, 6 + c] + b2 * W[f, 2, 6 + c]
+
+
+@njit(cache=True, nogil=True)
+def shade_normals(corner_n, face, u, v, T, B, N, nh, ts):  # pragma: no cover - compiled
+    """The high mesh's unit interpolated normal at each hit and its tangent-space form.
+
+    corner_n : (M, 3, 3) float32 vertex normals per face corner; face (k,) int (-1: no
+    hit, face 0 is used), u, v (k,) float32 barycentrics of the hit; T, B, N (k, 3)
+    float32 frames. Writes nh (k, 3) and ts (k, 3) = (nh . T, nh . B, nh . N).
+    """
+    for i in range(face.shape[0]):
+        f = max(face[i], 0)
+        w1, w2 = u[i], v[i]
+        w0 = 1.0 - w1 - w2
+        x = w0 * corner_n[f, 0, 0] + w1 * corner_n[f, 1, 0] + w2 * corner_n[f, 2, 0]
+        y = w0 * corner_n[f, 0, 1] + w1 * corner_n[f, 1, 1] + w2 * corner_n[f, 2, 1]
+        z = w0 * corner_n[f, 0, 2] + w1 * corner_n[f, 1, 2] + w2 * corner_n[f, 2, 2]
+        inv = 1.0 / max(np.sqrt(x * x + y * y + z * z), 1e-30)
+        x, y, z = x * inv, y * inv, z * inv
+        nh[i, 0], nh[i, 1], nh[i, 2] = x, y, z
+        ts[i, 0] = x * T[i, 0] + y * T[i, 1] + z * T[i, 2]
+        ts[i, 1] = x * B[i, 0] + y * B[i, 1] + z * B[i, 2]
+        ts[i, 2] = x * N[i, 0] + y * N[i, 1] + z * N[i, 2]
+
+
+@njit(cache=True, nogil=True)
+def fragment_frames(n, t4, T, B, N):  # pragma: no cover - compiled
+    """``tangents.fragment_frame`` (the shader's TBN) as one loop: N = normalize(n),
+    T = normalize(t - N (N . t)), B = sign(w) cross(N, T), float32.
+
+    n (k, 3), t4 (k, 4); writes T, B, N (k, 3). Returns the number of samples whose
+    tangent is parallel to the normal (T left zero there: the caller completes them
+    with ``fragment_frame``, which picks a perpendicular).
+    """
+    bad = 0
+    for i in range(n.shape[0]):
+        nx, ny, nz = n[i, 0], n[i, 1], n[i, 2]
+        inv = np.float32(1.0) / max(np.sqrt(nx * nx + ny * ny + nz * nz), np.float32(1e-30))
+        nx, ny, nz = nx * inv, ny * inv, nz * inv
+        tx, ty, tz = t4[i, 0], t4[i, 1], t4[i, 2]
+        d = tx * nx + ty * ny + tz * nz
+        tx, ty, tz = tx - d * nx, ty - d * ny, tz - d * nz
+        length = np.sqrt(tx * tx + ty * ty + tz * tz)
+        if length > np.float32(1e-30):
+            tx, ty, tz = tx / length, ty / length, tz / length
+        else:
+            tx, ty, tz = np.float32(0.0), np.float32(0.0), np.float32(0.0)
+            bad += 1
+        s = np.float32(-1.0) if t4[i, 3] < 0.0 else np.float32(1.0)
+        N[i, 0], N[i, 1], N[i, 2] = nx, ny, nz
+        T[i, 0], T[i, 1], T[i, 2] = tx, ty, tz
+        B[i, 0] = s * (ny * tz - nz * ty)
+        B[i, 1] = s * (nz * tx - nx * tz)
+        B[i, 2] = s * (nx * ty - ny * tx)
+    return bad
+
+
+@njit(cache=True, nogil=True)
+def texel_means(texel, values, means, counts):  # pragma: no cover - compiled
+    """Per-texel mean of sample values: texel (k,) int, values (k, c) float32; adds
+    into means (t, c) and counts (t,) float32 (zero-initialized), then divides."""
+    for i in range(texel.shape[0]):
+        t = texel[i]
+        counts[t] += 1.0
+        for c in range(values.shape[1]):
+            means[t, c] += values[i, c]
+    for t in range(means.shape[0]):
+        if counts[t] > 0.0:
+            inv = np.float32(1.0) / counts[t]
+            for c in range(means.shape[1]):
+                means[t, c] *= inv
+
+
+@njit(cache=True, nogil=True)
+def through_rays(p, n, side, reach, o, d):  # pragma: no cover - compiled
+    """Rays of ``maps.nearest_one_ray_first``: from p - reach s n along s n, s = side
+    (k,) +-1; p, n (k, 3) float32; writes o, d (k, 3)."""
+    for i in range(p.shape[0]):
+        s = side[i]
+        for c in range(3):
+            d[i, c] = s * n[i, c]
+            o[i, c] = p[i, c] - reach * d[i, c]
+
+
+@njit(cache=True, nogil=True)
+def settle_through_hits(t, face, u, v, side, reach, out_face, out_u, out_v, out_dist, rest):  # pragma: no cover
+    """Where the through ray's first hit lies at or beyond p (t >= reach), it is the
+    answer (signed distance s (t - reach), or no hit at all): written to the out_
+    arrays. The indices of the other samples go to ``rest``; returns their count."""
+    m = 0
+    for i in range(t.shape[0]):
+        if t[i] >= reach:
+            if face[i] >= 0:
+                out_face[i], out_u[i], out_v[i] = face[i], u[i], v[i]
+                out_dist[i] = side[i] * (t[i] - reach)
+            else:
+                out_face[i], out_u[i], out_v[i], out_dist[i] = -1, 0.0, 0.0, 0.0
+        else:
+            rest[m] = i
+            m += 1
+    return m
+
+
+@njit(cache=True, nogil=True)
+def dilate_rings(values, filled, rings):  # pragma: no cover - compiled
+    """Grow the filled region of values (h, w, c) float32 by ``rings`` rings in place,
+    each empty texel with filled 8-neighbours taking their mean (all texels of a ring
+    from the state before it); filled (h, w) uint8 is updated (1 = filled)."""
+    h, w, nc = values.shape
+    for _ in range(rings):
+        grew = False
+        for y in range(h):
+            for x in range(w):
+                if filled[y, x] != 0:
+                    continue
+                for yy in range(max(y - 1, 0), min(y + 2, h)):
+                    for xx in range(max(x - 1, 0), min(x + 2, w)):
+                        if filled[yy, xx] == 1:
+                            filled[y, x] = 2
+                if filled[y, x] != 2:
+                    continue
+                grew = True
+                count = 0
+                for c in range(nc):
+                    values[y, x, c] = 0.0
+                for yy in range(max(y - 1, 0), min(y + 2, h)):
+                    for xx in range(max(x - 1, 0), min(x + 2, w)):
+                        if filled[yy, xx] == 1:
+                            count += 1
+                            for c in range(nc):
+                                values[y, x, c] += values[yy, xx, c]
+                for c in range(nc):
+                    values[y, x, c] /= count
+        if not grew:
+            break
+        for y in range(h):
+            for x in range(w):
+                if filled[y, x] == 2:
+                    filled[y, x] = 1
+
+
+@njit(cache=True, nogil=True)
+def pull(values, weight, coarse, coarse_weight):  # pragma: no cover - compiled
+    """One pull step: the weight-averaged 2x2 reduction of values (h, w, c) with weights
+    (h, w) into coarse (ceil(h/2), ceil(w/2), c) and coarse_weight (clipped to 1);
+    texels past an odd edge count with weight 0."""
+    h, w, nc = values.shape
+    for y in range(coarse.shape[0]):
+        for x in range(coarse.shape[1]):
+            total = 0.0
+            for c in range(nc):
+                coarse[y, x, c] = 0.0
+            for yy in range(2 * y, min(2 * y + 2, h)):
+                for xx in range(2 * x, min(2 * x + 2, w)):
+                    wt = weight[yy, xx]
+                    if wt > 0.0:
+                        total += wt
+                        for c in range(nc):
+                            coarse[y, x, c] += wt * values[yy, xx, c]
+            if total > 0.0:
+                for c in range(nc):
+                    coarse[y, x, c] /= total
+            coarse_weight[y, x] = min(total, 1.0)
+
+
+@njit(cache=True, nogil=True)
+def push(values, weight, coarse, out):  # pragma: no cover - compiled
+    """One push step: out = values w + up(coarse) (1 - w), up = nearest-neighbour 2x
+    upsampling; values, out (h, w, c), weight (h, w)."""
+    h, w, nc = values.shape
+    for y in range(h):
+        for x in range(w):
+            wt = weight[y, x]
+            for c in range(nc):
+                out[y, x, c] = values[y, x, c] * wt + coarse[y // 2, x // 2, c] * (1.0 - wt)
+
+
+def warm_up() -> None:
+    """Load every kernel (from the on-disk cache, or compile it) by calling it once on
+    tiny arrays of the dtypes and layouts the baker passes; the baker does this while
+    the BVH builds, so loading overlaps the build."""
+    f4, k = np.float32, 2
+    W = np.zeros((1, 3, 10), f4)
+    face32, face64 = np.zeros(k, np.int32), np.zeros(k, np.int64)
+    v3 = [np.zeros((k, 3), f4) for _ in range(6)]
+    interpolate(W, face32, v3[0], v3[1], v3[2], np.zeros((k, 4), f4))
+    fragment_frames(v3[0], np.ones((k, 4), f4), v3[1], v3[2], v3[3])
+    out = np.zeros((k, 4), f4)
+    one = np.zeros(k, f4)
+    shade_normals(np.zeros((1, 3, 3), f4), face64, one, one, v3[0], v3[1], v3[2], v3[3], out[:, 0:3])
+    texel_means(face32, out, np.zeros((k, 4), f4), np.zeros(k, f4))
+    through_rays(v3[0], v3[1], np.ones(k, f4), f4(1.0), v3[4], v3[5])
+    settle_through_hits(one, face64, one, one, np.ones(k, f4), f4(1.0), face64.copy(), one.copy(), one.copy(),
+                        one.copy(), np.zeros(k, np.int64))
+    img, weight = np.zeros((2, 2, 4), f4), np.ones((2, 2), f4)
+    dilate_rings(img, np.ones((2, 2), np.uint8), 2)
+    pull(img, weight, np.zeros((1, 1, 4), f4), np.zeros((1, 1), f4))
+    push(img, weight, np.zeros((1, 1, 4), f4), np.zeros((2, 2, 4), f4))
