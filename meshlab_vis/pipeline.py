@@ -84,6 +84,7 @@ def build_lod(high: Mesh, *, faces: int, res: int, samples: int, gutter: int,
               progress: Progress | None = None) -> LodResult:
     """Simplify, parametrize, compute tangents and bake a normal map of ``high``."""
     from meshlab_vis.bake.maps import bake_maps, default_cage
+    from meshlab_vis.bake.rays import RayScene
     from meshlab_vis.geometry.atlas import build_atlas
     from meshlab_vis.geometry.distance import hausdorff
     from meshlab_vis.geometry.normals import vertex_normals
@@ -93,6 +94,9 @@ def build_lod(high: Mesh, *, faces: int, res: int, samples: int, gutter: int,
     progress = progress or silent()
     if high.N is None:
         high = high.replace(N=vertex_normals(high.V, high.F))
+    # The bake's BVH over HIGH builds on Embree's threads while the LOD is simplified and
+    # parametrized (the simplifiers run on one core).
+    scene = RayScene(high.V, high.F)
     with progress.stage("simplify", f"{high.n_faces:,} -> {faces:,} faces"):
         simplified = simplify(high, faces=faces, progress=progress)
     with progress.stage("hausdorff"):
@@ -104,7 +108,7 @@ def build_lod(high: Mesh, *, faces: int, res: int, samples: int, gutter: int,
     with progress.stage("bake", f"normal map {res}x{res}, {samples} samples/texel"):
         bake = bake_maps(
             high, low, res=res, samples=samples, cage=default_cage(dist.max, high.bbox_diagonal()),
-            object_space=False, progress=progress,
+            object_space=False, scene=scene, progress=progress,
         )
     return LodResult(low=low, atlas=atlas, bake=bake, hausdorff=dist, staged=simplified.staged,
                      intermediate_faces=simplified.intermediate_faces)
