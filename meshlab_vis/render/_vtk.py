@@ -46,6 +46,7 @@ from vtkmodules.vtkRenderingOpenGL2 import (  # noqa: F401
 )
 import vtkmodules.vtkRenderingOpenGL2  # noqa: F401,E402  (registers the OpenGL backend)
 import vtkmodules.vtkInteractionStyle  # noqa: F401,E402
+from vtkmodules.vtkInteractionStyle import vtkInteractorStyleTrackballCamera  # noqa: F401,E402
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy  # noqa: F401,E402
 from vtkmodules.vtkCommonCore import vtkUnsignedCharArray  # noqa: F401,E402
 from vtkmodules.vtkRenderingOpenGL2 import vtkOpenGLVertexBufferObject  # noqa: F401,E402

@@ -1,5 +1,11 @@
-"""Render views: pyvistaqt interactors with a title, triangle count and frame time, and a
-row of them sharing one camera.
+"""Render views: native VTK render widgets with a title, triangle count and frame time, and
+a row of them sharing one camera.
+
+Each view is VTK's own ``QVTKRenderWindowInteractor``: a native child window that VTK
+draws into and swaps itself. pyvistaqt's ``QtInteractor`` is a ``QOpenGLWidget``, and Qt
+draws a window holding OpenGL widgets again as a whole (every view's texture and the rest
+of the window) for each new frame of any view: on llvmpipe that took longer than the two
+LOD frames of a drag themselves (``benchmarks/bench_viewer.py``).
 
 Linked cameras: every view's renderer uses the same ``vtkCamera``. After a view redraws
 with a camera that differs from the last one propagated, the other cheap views (LODs)
@@ -15,11 +21,40 @@ import numpy as np
 from PySide6.QtCore import Qt, QTimer, Signal
 from PySide6.QtWidgets import QHBoxLayout, QLabel, QSizePolicy, QVBoxLayout, QWidget
 
+from vtkmodules.qt.QVTKRenderWindowInteractor import QVTKRenderWindowInteractor
+
 from meshlab_vis.defaults import VIEWER
 from meshlab_vis.render import _vtk
 
 #: Views with more triangles than this redraw only when the linked camera rests.
 CHEAP_TRIANGLES = 200_000
+
+
+class Canvas(QVTKRenderWindowInteractor):
+    """One native render window: left drag rotates, middle pans, right drag and the wheel
+    zoom (VTK's trackball camera). VTK's one-letter shortcuts (``w`` wireframe, ``3``
+    stereo, ``e``/``q`` exit, ...) are left out: they would change one view of a
+    comparison behind the panels' back."""
+
+    def __init__(self, parent: QWidget | None = None):
+        super().__init__(parent)
+        self.renderer = _vtk.vtkRenderer()
+        # Before any frame: a renderer without lights would make itself a headlight.
+        self.renderer.SetAutomaticLightCreation(False)
+        self.renderer.SetBackground(1.0, 1.0, 1.0)
+        self.window = self.GetRenderWindow()
+        self.window.SetMultiSamples(VIEWER.multi_samples)
+        # Stencil shadow volumes need a stencil buffer, which must exist before the first frame.
+        self.window.SetStencilCapable(True)
+        self.window.AddRenderer(self.renderer)
+        self.window.GetInteractor().SetInteractorStyle(_vtk.vtkInteractorStyleTrackballCamera())
+        self.Initialize()
+
+    def keyPressEvent(self, ev) -> None:
+        QWidget.keyPressEvent(self, ev)
+
+    def keyReleaseEvent(self, ev) -> None:
+        QWidget.keyReleaseEvent(self, ev)
 
 
 class RenderView(QWidget):
@@ -35,8 +70,6 @@ class RenderView(QWidget):
 
     def __init__(self, key: str, title: str, parent: QWidget | None = None):
         super().__init__(parent)
-        from pyvistaqt import QtInteractor
-
         self.key = key
         self.title = title
         self.triangles = 0
@@ -49,15 +82,10 @@ class RenderView(QWidget):
         # Changing frame times must not change the view's width: the label may be cut.
         self.info.setSizePolicy(QSizePolicy.Ignored, QSizePolicy.Preferred)
         self.info.setAlignment(Qt.AlignRight | Qt.AlignVCenter)
-        self.plotter = QtInteractor(self, auto_update=False, off_screen=False, multi_samples=VIEWER.multi_samples)
-        self.plotter.setSizePolicy(QSizePolicy.Expanding, QSizePolicy.Expanding)
-        self.plotter.set_background("white")
-        self.renderer = self.plotter.renderer
-        self.renderer.RemoveAllLights()
-        self.renderer.SetAutomaticLightCreation(False)
-        self.window = self.plotter.ren_win
-        # Stencil shadow volumes need a stencil buffer, which must exist before the first frame.
-        self.window.SetStencilCapable(True)
+        self.canvas = Canvas(self)
+        self.canvas.setSizePolicy(QSizePolicy.Expanding, QSizePolicy.Expanding)
+        self.renderer = self.canvas.renderer
+        self.window = self.canvas.window
         self._t0 = 0.0
         self.window.AddObserver(_vtk.vtkCommand.StartEvent, self._frame_start)
         self.window.AddObserver(_vtk.vtkCommand.EndEvent, self._frame_end)
@@ -67,7 +95,7 @@ class RenderView(QWidget):
         head.addWidget(self.header)
         head.addWidget(self.info, 1)
         lay.addLayout(head)
-        lay.addWidget(self.plotter, 1)
+        lay.addWidget(self.canvas, 1)
 
     # -- frames
     def _frame_start(self, *_):
@@ -114,6 +142,11 @@ class RenderView(QWidget):
         w, h, _ = out.GetDimensions()
         arr = _vtk.vtk_to_numpy(out.GetPointData().GetScalars()).reshape(h, w, -1)
         return np.ascontiguousarray(arr[::-1, :, :3])
+
+    def close_canvas(self) -> None:
+        """Release the render window (before the widget goes away)."""
+        self.detach()
+        self.canvas.Finalize()
 
     # -- scene
     def clear(self) -> None:

@@ -14,8 +14,8 @@ import time
 from pathlib import Path
 
 import numpy as np
-from PySide6.QtCore import QSettings, Qt, Signal
-from PySide6.QtGui import QAction, QImage, QKeySequence, QPixmap
+from PySide6.QtCore import QPoint, QRect, QSettings, Qt, Signal
+from PySide6.QtGui import QAction, QImage, QKeySequence, QPainter, QPixmap
 from PySide6.QtWidgets import (
     QComboBox, QFileDialog, QGridLayout, QHBoxLayout, QLabel, QMainWindow, QMessageBox, QScrollArea,
     QTabWidget, QVBoxLayout, QWidget,
@@ -32,12 +32,16 @@ VIEW_SPECS = (("high", "Original"), ("low", "LOD"), ("mapped", "LOD + maps"))
 MESH_FILTER = "Meshes (" + " ".join(f"*{s}" for s in SUPPORTED_SUFFIXES) + ")"
 
 
-def to_pixmap(image: np.ndarray) -> QPixmap:
-    """A QPixmap of an (h, w, 3) uint8 image, row 0 at the top."""
+def to_qimage(image: np.ndarray) -> QImage:
+    """A QImage (own copy) of an (h, w, 3) uint8 image, row 0 at the top."""
     img = np.ascontiguousarray(image[..., :3])
     h, w, _ = img.shape
-    q = QImage(img.data, w, h, 3 * w, QImage.Format_RGB888)
-    return QPixmap.fromImage(q.copy())
+    return QImage(img.data, w, h, 3 * w, QImage.Format_RGB888).copy()
+
+
+def to_pixmap(image: np.ndarray) -> QPixmap:
+    """A QPixmap of an (h, w, 3) uint8 image, row 0 at the top."""
+    return QPixmap.fromImage(to_qimage(image))
 
 
 class MapsTab(QWidget):
@@ -294,8 +298,7 @@ class MainWindow(QMainWindow):
             self.job.cancel()
             self.job.wait(10_000)
         for view in self.row.views.values():
-            view.detach()
-            view.plotter.close()
+            view.close_canvas()
         super().closeEvent(event)
 
     # ------------------------------------------------------------------ errors, jobs
@@ -439,9 +442,20 @@ class MainWindow(QMainWindow):
             self.save_screenshot(Path(path))
 
     def save_screenshot(self, path: Path) -> Path:
-        """Grab the whole window (views included) into a PNG, atomically."""
-        self.row.render_all()
+        """Grab the whole window (views included) into a PNG, atomically.
+
+        Qt's grab draws the widgets but not the native render windows: each view's own
+        frame is drawn over its place.
+        """
         image = self.grab().toImage()
+        painter = QPainter(image)
+        try:
+            for view in self.row.views.values():
+                if view.isVisible():
+                    place = QRect(view.canvas.mapTo(self, QPoint(0, 0)), view.canvas.size())
+                    painter.drawImage(place, to_qimage(view.image()))
+        finally:
+            painter.end()
         tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
         if not image.save(str(tmp), "PNG"):
             self.error(f"cannot write {path}")
