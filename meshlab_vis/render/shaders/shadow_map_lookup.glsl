@@ -5,7 +5,8 @@
 // The baker stores exp(depthC * d) per texel, d = light-space depth in [0, 1], linear
 // from the light camera's near to far plane; log(texel) / depthC decodes it exactly.
 // Texels are read unfiltered (texelFetch): a depth compare per tap, then the taps are
-// averaged (percentage-closer filtering).
+// averaged (percentage-closer filtering). The wide kernels look up a few probe taps first
+// and the rest only where the probes disagree (see "Early exits" below).
 //
 // Compile-time constants (the technique defines them in front of this text):
 //   MLV_KERNEL       0: one tap, 1: 3x3, 2: 5x5, 3: rotated Poisson disk (32 taps)
@@ -23,21 +24,30 @@
 //   mlvLightRadius   area light radius, world units (PCSS)
 //   mlvPcssMaxRadius largest blocker-search / filter radius, texels (PCSS)
 
+// Poisson disks. The first four taps of each lie near the rim, about a quarter turn
+// apart: with the centre they are the probes of the early exits below.
 const vec2 mlvDisk16[16] = vec2[16](
-  vec2(+0.2502, +0.7944), vec2(+0.5514, -0.5496), vec2(-0.3997, +0.7471), vec2(+0.5941, -0.0641),
-  vec2(-0.3939, -0.4431), vec2(+0.0091, +0.1070), vec2(+0.2251, -0.9121), vec2(-0.9286, +0.0298),
-  vec2(-0.0063, -0.5050), vec2(+0.9575, +0.1800), vec2(-0.6680, +0.3557), vec2(+0.7256, +0.5943),
+  vec2(+0.9575, +0.1800), vec2(-0.3997, +0.7471), vec2(-0.9286, +0.0298), vec2(+0.2251, -0.9121),
+  vec2(+0.2502, +0.7944), vec2(+0.5514, -0.5496), vec2(+0.5941, -0.0641), vec2(-0.3939, -0.4431),
+  vec2(+0.0091, +0.1070), vec2(-0.0063, -0.5050), vec2(-0.6680, +0.3557), vec2(+0.7256, +0.5943),
   vec2(-0.7485, -0.6315), vec2(-0.4341, +0.0323), vec2(+0.4057, +0.2874), vec2(-0.0668, +0.5109));
 
 const vec2 mlvDisk32[32] = vec2[32](
+  vec2(-0.9312, -0.2204), vec2(+0.9673, -0.0804), vec2(-0.0937, +0.9371), vec2(-0.0513, -0.9699),
   vec2(+0.0073, -0.3239), vec2(+0.6536, -0.2381), vec2(+0.6895, +0.5705), vec2(-0.1054, +0.4258),
-  vec2(-0.9312, -0.2204), vec2(+0.7207, +0.1591), vec2(+0.3553, +0.1672), vec2(-0.1587, -0.6330),
-  vec2(-0.4147, -0.4142), vec2(-0.2949, -0.1052), vec2(-0.2567, +0.1629), vec2(+0.3711, -0.8534),
-  vec2(+0.4131, +0.5410), vec2(-0.8751, +0.3658), vec2(-0.5077, +0.2867), vec2(-0.4874, -0.8650),
-  vec2(-0.0513, -0.9699), vec2(-0.4607, +0.5849), vec2(+0.6337, -0.6782), vec2(+0.3878, -0.1579),
-  vec2(-0.7356, -0.6315), vec2(+0.8560, -0.4432), vec2(+0.1002, +0.6932), vec2(+0.4616, -0.4426),
-  vec2(+0.4775, +0.8451), vec2(-0.9886, +0.0434), vec2(-0.0937, +0.9371), vec2(-0.6150, -0.0609),
-  vec2(+0.1521, -0.5799), vec2(-0.7436, +0.6023), vec2(+0.9673, -0.0804), vec2(-0.3598, +0.8542));
+  vec2(+0.7207, +0.1591), vec2(+0.3553, +0.1672), vec2(-0.1587, -0.6330), vec2(-0.4147, -0.4142),
+  vec2(-0.2949, -0.1052), vec2(-0.2567, +0.1629), vec2(+0.3711, -0.8534), vec2(+0.4131, +0.5410),
+  vec2(-0.8751, +0.3658), vec2(-0.5077, +0.2867), vec2(-0.4874, -0.8650), vec2(-0.4607, +0.5849),
+  vec2(+0.6337, -0.6782), vec2(+0.3878, -0.1579), vec2(-0.7356, -0.6315), vec2(+0.8560, -0.4432),
+  vec2(+0.1002, +0.6932), vec2(+0.4616, -0.4426), vec2(+0.4775, +0.8451), vec2(-0.9886, +0.0434),
+  vec2(-0.6150, -0.0609), vec2(+0.1521, -0.5799), vec2(-0.7436, +0.6023), vec2(-0.3598, +0.8542));
+
+// The taps of the 3x3 and 5x5 boxes that are not their probes (corners and centre).
+const ivec2 mlvBox3[4] = ivec2[4](ivec2(0, -1), ivec2(-1, 0), ivec2(1, 0), ivec2(0, 1));
+const ivec2 mlvBox5[20] = ivec2[20](
+  ivec2(-1, -2), ivec2(0, -2), ivec2(1, -2), ivec2(-2, -1), ivec2(-1, -1), ivec2(0, -1), ivec2(1, -1),
+  ivec2(2, -1), ivec2(-2, 0), ivec2(-1, 0), ivec2(1, 0), ivec2(2, 0), ivec2(-2, 1), ivec2(-1, 1),
+  ivec2(0, 1), ivec2(1, 1), ivec2(2, 1), ivec2(-1, 2), ivec2(0, 2), ivec2(1, 2));
 
 // The fragment seen from one light.
 struct MlvLightPoint
@@ -92,8 +102,8 @@ MlvLightPoint mlvProject(vec4 vert, mat4 S, int parallel, float nearZ, float far
 // Depth of the nearest surface in texel t, or 2.0 (beyond the far plane) if none.
 float mlvOccluder(sampler2D map, ivec2 t, ivec2 size)
 {
-  if (any(lessThan(t, ivec2(0))) || any(greaterThanEqual(t, size))) { return 2.0; }
-  float raw = texelFetch(map, t, 0).r;
+  bool inside = all(greaterThanEqual(t, ivec2(0))) && all(lessThan(t, size));
+  float raw = inside ? texelFetch(map, clamp(t, ivec2(0), size - 1), 0).r : 0.0;
   // exp(depthC * d) >= 1 where geometry was drawn; the cleared background reads 0.
   return raw < 0.5 ? 2.0 : log(raw) / depthC;
 }
@@ -121,46 +131,90 @@ mat2 mlvRotation()
   return mat2(c, s, -s, c);
 }
 
-float mlvFilter(sampler2D map, ivec2 size, MlvLightPoint lp, int kernel, float radius, float bias)
+// Early exits. llvmpipe shades a block of fragments as one SIMD group: it runs both sides
+// of every branch (an if costs its body everywhere), but it skips a loop that no fragment
+// of the group enters. So each kernel looks up a few probe taps (its corners or rim, and
+// its centre) in straight code, and its other taps in a loop whose bound is 0 where the
+// probes agree: wide lit or shadowed regions take the probes' answer, and only groups
+// near a shadow's edge pay for the full kernel (the probes count among its taps where
+// they are its taps). Measured on llvmpipe, one level of such loops pays; a loop nested
+// in another (or a break at the probes inside one loop) costs more than it saves.
+
+// A (2h + 1)^2 box of taps with spacing radius, h = 1 (3x3) or 2 (5x5).
+float mlvBox(sampler2D map, ivec2 size, MlvLightPoint lp, int h, float radius, float bias)
 {
-  if (kernel == 0) { return mlvTap(map, size, lp, vec2(0.0), bias); }
-  float sum = 0.0;
-  if (kernel == 1 || kernel == 2)
+  float d = float(h) * radius;
+  float probe = mlvTap(map, size, lp, vec2(-d, -d), bias) + mlvTap(map, size, lp, vec2(d, -d), bias)
+              + mlvTap(map, size, lp, vec2(-d, d), bias) + mlvTap(map, size, lp, vec2(d, d), bias)
+              + mlvTap(map, size, lp, vec2(0.0), bias);
+  int rest = probe == 0.0 || probe == 5.0 ? 0 : (h == 1 ? 4 : 20);
+  float sum = probe;
+  for (int k = 0; k < rest; ++k)
   {
-    int h = kernel;  // 3x3: offsets -1..1, 5x5: -2..2
-    for (int j = -h; j <= h; ++j)
-    {
-      for (int i = -h; i <= h; ++i) { sum += mlvTap(map, size, lp, vec2(i, j) * radius, bias); }
-    }
-    return sum / float((2 * h + 1) * (2 * h + 1));
+    sum += mlvTap(map, size, lp, vec2(h == 1 ? mlvBox3[k & 3] : mlvBox5[k]) * radius, bias);
   }
-  mat2 rot = mlvRotation();
-  for (int k = 0; k < 32; ++k) { sum += mlvTap(map, size, lp, rot * mlvDisk32[k] * radius, bias); }
-  return sum / 32.0;
+  return rest == 0 ? probe / 5.0 : sum / float(rest + 5);
+}
+
+// The 32 taps of the Poisson disk of the given radius, rotated per pixel (the centre is
+// a probe only).
+float mlvPoisson(sampler2D map, ivec2 size, MlvLightPoint lp, float radius, float bias)
+{
+  mat2 rot = mlvRotation() * radius;
+  float rim = mlvTap(map, size, lp, rot * mlvDisk32[0], bias) + mlvTap(map, size, lp, rot * mlvDisk32[1], bias)
+            + mlvTap(map, size, lp, rot * mlvDisk32[2], bias) + mlvTap(map, size, lp, rot * mlvDisk32[3], bias);
+  float probe = rim + mlvTap(map, size, lp, vec2(0.0), bias);
+  int rest = probe == 0.0 || probe == 5.0 ? 0 : 28;
+  float sum = rim;
+  for (int k = 0; k < rest; ++k) { sum += mlvTap(map, size, lp, rot * mlvDisk32[k + 4], bias); }
+  return rest == 0 ? probe / 5.0 : sum / 32.0;
+}
+
+// 1.0 if the texel at offset off (texels) holds a blocker: a surface nearer the light than
+// the receiver; its depth is added to depthSum.
+float mlvBlocker(sampler2D map, ivec2 size, MlvLightPoint lp, vec2 off, float bias, inout float depthSum)
+{
+  ivec2 t = ivec2(floor(lp.texel + off));
+  float occ = mlvOccluder(map, t, size);
+  bool blocks = occ < mlvReceiver(lp, t) - bias;
+  depthSum += blocks ? occ : 0.0;
+  return blocks ? 1.0 : 0.0;
 }
 
 // Percentage-closer soft shadows for a spherical light of radius mlvLightRadius at the
 // light camera's eye. Eye depths z: the cone from the receiver (depth zr) to the light
 // has world radius R (zr - z) / zr at depth z, and a world length there covers zr / z
 // times the texels it covers at the receiver.
+//
+// The blocker search (16 rotated Poisson taps) starts with probes: the centre and the
+// disk's first eight taps (four on the rim, four inside). Where none of them finds a
+// blocker the point counts as lit; where all do, their mean blocker depth stands for the
+// search's (the filter's own probes then find the umbra); elsewhere the other eight taps
+// complete the search. Five probes (rim and centre) were cheaper but missed the blockers
+// of the outer penumbra (MAE in the penumbra +17% against +6% with nine).
 float mlvPcssFilter(sampler2D map, ivec2 size, MlvLightPoint lp, float bias, float nearZ, float farZ)
 {
   float zr = nearZ + lp.depth * (farZ - nearZ);
   float lightTexels = mlvLightRadius * lp.texelsPerWorld;  // light radius, texels at zr
   float search = min(lightTexels * (zr - nearZ) / nearZ, mlvPcssMaxRadius);
-  mat2 rot = mlvRotation();
-  float blockers = 0.0;
+  mat2 rot = mlvRotation() * search;
   float depthSum = 0.0;
-  for (int k = 0; k < 16; ++k)
-  {
-    ivec2 t = ivec2(floor(lp.texel + rot * mlvDisk16[k] * search));
-    float occ = mlvOccluder(map, t, size);
-    if (occ < mlvReceiver(lp, t) - bias) { blockers += 1.0; depthSum += occ; }
-  }
-  if (blockers == 0.0) { return 1.0; }
-  float zb = nearZ + (depthSum / blockers) * (farZ - nearZ);
+  float blockers = mlvBlocker(map, size, lp, rot * mlvDisk16[0], bias, depthSum)
+                 + mlvBlocker(map, size, lp, rot * mlvDisk16[1], bias, depthSum)
+                 + mlvBlocker(map, size, lp, rot * mlvDisk16[2], bias, depthSum)
+                 + mlvBlocker(map, size, lp, rot * mlvDisk16[3], bias, depthSum)
+                 + mlvBlocker(map, size, lp, rot * mlvDisk16[4], bias, depthSum)
+                 + mlvBlocker(map, size, lp, rot * mlvDisk16[5], bias, depthSum)
+                 + mlvBlocker(map, size, lp, rot * mlvDisk16[6], bias, depthSum)
+                 + mlvBlocker(map, size, lp, rot * mlvDisk16[7], bias, depthSum);
+  float centreDepth = 0.0;
+  float centre = mlvBlocker(map, size, lp, vec2(0.0), bias, centreDepth);
+  float probes = blockers + centre;
+  int rest = probes == 0.0 || probes == 9.0 ? 0 : 8;
+  for (int k = 0; k < rest; ++k) { blockers += mlvBlocker(map, size, lp, rot * mlvDisk16[k + 8], bias, depthSum); }
+  float zb = nearZ + (depthSum / max(blockers, 1.0)) * (farZ - nearZ);
   float penumbra = clamp(lightTexels * (zr - zb) / zb, 1.0, mlvPcssMaxRadius);
-  return mlvFilter(map, size, lp, 3, penumbra, bias);
+  return blockers == 0.0 ? 1.0 : mlvPoisson(map, size, lp, penumbra, bias);
 }
 
 vec2 calcShadow(in vec4 vert, in sampler2D shadowMap, in mat4 shadowTransform, in float attenuation,
@@ -178,8 +232,12 @@ vec2 calcShadow(in vec4 vert, in sampler2D shadowMap, in mat4 shadowTransform, i
       float bias = mlvBiasConstant / (sFarZ - sNearZ) + mlvBiasSlope * length(lp.slope);
 #if MLV_PCSS
       vis = mlvPcssFilter(shadowMap, size, lp, bias, sNearZ, sFarZ);
+#elif MLV_KERNEL == 0
+      vis = mlvTap(shadowMap, size, lp, vec2(0.0), bias);
+#elif MLV_KERNEL == 3
+      vis = mlvPoisson(shadowMap, size, lp, mlvRadius, bias);
 #else
-      vis = mlvFilter(shadowMap, size, lp, MLV_KERNEL, mlvRadius, bias);
+      vis = mlvBox(shadowMap, size, lp, MLV_KERNEL, mlvRadius, bias);
 #endif
     }
   }
