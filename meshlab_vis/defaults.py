@@ -136,8 +136,10 @@ class ViewerDefaults:
     faces: int = 500
     res: int = 1024
     samples: int = 1
-    #: Results kept per pipeline stage (a 2048 px bake holds a few hundred MB).
+    #: Results kept per pipeline stage in memory (a 2048 px bake holds a few hundred MB),
+    #: and on disk per stage and for loaded meshes (between runs of the viewer).
     cache_per_stage: int = 3
+    disk_cache_per_stage: int = 4
     #: Render view size the benchmark and the frame-time goal use, pixels.
     view_width: int = 800
     view_height: int = 600

@@ -35,19 +35,26 @@ def needs_display():
         pytest.fail("QT_QPA_PLATFORM=offscreen gives Qt no OpenGL context: unset it and use Xvfb")
 
 
-@pytest.fixture
-def window(qtbot, tmp_path):
+def _window(qtbot, tmp_path, disk_cache=None):
+    """A shown window with its settings in ``tmp_path`` and the small pipeline options."""
     from PySide6.QtCore import QSettings
 
     from meshlab_vis.viewer.stages import LodOptions
     from meshlab_vis.viewer.window import MainWindow
 
-    win = MainWindow(settings=QSettings(str(tmp_path / "viewer.ini"), QSettings.IniFormat), quiet_errors=True)
+    win = MainWindow(settings=QSettings(str(tmp_path / "viewer.ini"), QSettings.IniFormat), quiet_errors=True,
+                     disk_cache=disk_cache)
     win.resize(1200, 520)
     win.pipeline.set_options(LodOptions(**SMALL))
     qtbot.addWidget(win)
     win.show()
     qtbot.waitExposed(win)
+    return win
+
+
+@pytest.fixture
+def window(qtbot, tmp_path):
+    win = _window(qtbot, tmp_path)
     yield win
     win.close()
 
@@ -86,7 +93,11 @@ def test_open_run_switch_every_technique_and_shadow_mode(qtbot, window):
     assert win.lod.low.n_faces <= SMALL["faces"] and win.cache.ran[-1] == "bake"
     assert f"{win.lod.low.n_faces:,} triangles" in win.row.views["mapped"].info.text()
     assert "ms" in win.row.views["low"].info.text()
+    # The maps are drawn when their tab is shown.
+    assert win.maps.labels["normal"].pixmap().isNull()
+    win.tabs.setCurrentWidget(win.maps)
     assert win.maps.labels["normal"].pixmap() is not None and not win.maps.labels["normal"].pixmap().isNull()
+    win.tabs.setCurrentIndex(0)
     imgs = _images(win)
     assert all(_not_blank(im) for im in imgs.values())
 
@@ -227,14 +238,14 @@ def test_linked_camera_redraws_lod_views_at_once_and_the_original_later(qtbot, w
     _run(qtbot, win)
     win.shadows.select("shadow_map")
     views = win.row.views
-    before = {k: len(v.frame_times) for k, v in views.items()}
+    before = {k: v.frames for k, v in views.items()}
     bakes = {k: v.live.technique.bakes for k, v in views.items()}
     for _ in range(3):  # a drag in the LOD view
         views["low"].renderer.GetActiveCamera().Azimuth(5.0)
         views["low"].render()
-    assert len(views["mapped"].frame_times) - before["mapped"] == 3
-    assert len(views["high"].frame_times) == before["high"]  # not while the camera moves
-    qtbot.waitUntil(lambda: len(views["high"].frame_times) > before["high"], timeout=VIEWER.linked_redraw_ms + 5000)
+    assert views["mapped"].frames - before["mapped"] == 3
+    assert views["high"].frames == before["high"]  # not while the camera moves
+    qtbot.waitUntil(lambda: views["high"].frames > before["high"], timeout=VIEWER.linked_redraw_ms + 5000)
     # Only the camera moved: every shadow map was baked once, on the first frame.
     assert {k: v.live.technique.bakes for k, v in views.items()} == bakes
     assert win.errors == []
@@ -262,4 +273,69 @@ def test_save_comparison_report(qtbot, window, tmp_path):
         assert set(metrics[key]) == {"low", "mapped"} and all(0.0 <= v <= 1.0 for v in metrics[key].values())
     assert metrics["low_faces"] == win.lod.low.n_faces and metrics["high_faces"] == 56172
     assert "render high" in metrics["timings_s"] and "compare" in metrics["timings_s"]
+    assert win.errors == []
+
+
+def test_disk_cache_round_trips_and_forgets_what_it_cannot_read(tmp_path):
+    from meshlab_vis.mesh import as_mesh
+    from meshlab_vis.viewer.disk_cache import DiskCache
+
+    cache = DiskCache(tmp_path / "cache", keep=2)
+    mesh = as_mesh(np.eye(3), np.array([[0, 1, 2]]), N=np.eye(3))
+    assert cache.get_mesh(("a", 1, 2)) is None
+    cache.put_mesh(("a", 1, 2), mesh)
+    back = cache.get_mesh(("a", 1, 2))
+    assert np.array_equal(back.V, mesh.V) and np.array_equal(back.F, mesh.F) and np.array_equal(back.N, mesh.N)
+    assert not back.V.flags.writeable  # memory-mapped, read only
+    assert cache.get_mesh(("a", 1, 3)) is None  # another file version
+
+    assert not cache.has("bake", ("k", 1)) and cache.get("bake", ("k", 1)) is None
+    cache.put("bake", ("k", 1), {"x": np.arange(4)})
+    assert cache.has("bake", ("k", 1)) and np.array_equal(cache.get("bake", ("k", 1))["x"], np.arange(4))
+    # A truncated entry is missing (and removed), not an error.
+    entry = next((tmp_path / "cache").glob("bake-*.pkl"))
+    entry.write_bytes(entry.read_bytes()[:10])
+    assert cache.get("bake", ("k", 1)) is None and not entry.exists()
+    # At most ``keep`` entries per kind, the least recently used go first.
+    for i in range(4):
+        cache.put("atlas", ("k", i), i)
+    assert len(list((tmp_path / "cache").glob("atlas-*.pkl"))) == 2
+    assert cache.get("atlas", ("k", 3)) == 3 and cache.get("atlas", ("k", 0)) is None
+
+
+def test_restart_draws_the_lod_from_the_disk_cache_without_running_a_stage(qtbot, tmp_path):
+    from meshlab_vis.viewer.disk_cache import DiskCache
+    from meshlab_vis.viewer.stages import STAGES
+
+    def start():
+        return _window(qtbot, tmp_path, DiskCache(tmp_path / "cache"))
+
+    first = start()
+    _open(qtbot, first, bunny_path())
+    _run(qtbot, first)
+    assert first.cache.ran == list(STAGES) and first.cache.loaded == []
+    before = _images(first, ("low", "mapped"))
+    first.close()
+
+    again = start()
+    with qtbot.waitSignal(again.lod_ready, timeout=60_000):  # no Run: every stage is on disk
+        assert again.open_path(bunny_path())
+    assert again.cache.ran == [] and again.cache.loaded == list(STAGES)
+    assert not again.high.V.flags.writeable  # the model came from the disk cache too
+    assert again.high.n_faces == 56172 and again.lod.low.n_faces == first.lod.low.n_faces
+    after = _images(again, ("low", "mapped"))
+    for key in ("low", "mapped"):
+        assert np.abs(after[key] - before[key]).mean() < CHANGED, key
+    assert again.errors == []
+
+
+def test_each_view_is_lit_by_its_technique_s_lights_only(qtbot, window):
+    win = window
+    _open(qtbot, win, bunny_path())
+    _run(qtbot, win)
+    win.shadows.forms["area_light"].set_values({"samples": 3, "resolution": 256})
+    for key, lights in (("none", 1), ("pcss", 1), ("area_light", 3), ("none", 1)):
+        win.shadows.select(key)
+        for view in win.row.views.values():
+            assert view.renderer.GetLights().GetNumberOfItems() == lights, (key, view.key)
     assert win.errors == []

@@ -63,12 +63,13 @@ def _size(text: str | None) -> tuple[int, int] | None:
     return w, h
 
 
-def make_window(args, *, settings=None, quiet_errors: bool = False):
+def make_window(args, *, settings=None, quiet_errors: bool = False, disk_cache=None):
     """A shown :class:`~meshlab_vis.viewer.window.MainWindow` with the options of ``args``,
     already loading ``args.path``."""
     from meshlab_vis.viewer.window import MainWindow
 
-    win = MainWindow(settings=settings, quiet_errors=quiet_errors, preload=True, path=args.path)
+    win = MainWindow(settings=settings, quiet_errors=quiet_errors, preload=True, path=args.path,
+                     disk_cache=disk_cache)
     o = win.pipeline.options()
     win.pipeline.set_options(type(o)(faces=args.faces or o.faces, method=o.method, res=args.res or o.res,
                                      samples=args.samples or o.samples, gutter=o.gutter))
@@ -92,14 +93,19 @@ def run(args) -> int:
     app = QApplication.instance() or QApplication(sys.argv[:1])
     app.setApplicationName("meshlab-vis")
     scripted = args.screenshot is not None
-    settings = None
+    settings = disk_cache = None
     if scripted:
-        # A scripted figure must not depend on (or change) the user's saved settings.
+        # A scripted figure must not depend on (or change) the user's saved settings or
+        # cached results.
         import tempfile
 
         scratch = tempfile.TemporaryDirectory(prefix="meshlab-vis-view-")
         settings = QSettings(str(Path(scratch.name) / "viewer.ini"), QSettings.IniFormat)
-    win = make_window(args, settings=settings, quiet_errors=scripted)
+    else:
+        from meshlab_vis.viewer.disk_cache import DiskCache, default_directory
+
+        disk_cache = DiskCache(default_directory())
+    win = make_window(args, settings=settings, quiet_errors=scripted, disk_cache=disk_cache)
     status = {"code": 0}
     if scripted:
         def fail(message):

@@ -22,10 +22,25 @@ RESOLUTIONS = (64, 128, 256, 512, 1024, 2048, 4096)
 SAMPLES = (1, 4, 9, 16)
 
 
-def _method_names() -> tuple[str, ...]:
-    from meshlab_vis.geometry.parametrize import UNFOLD_METHODS
+class MethodCombo(QComboBox):
+    """The parametrization methods, listed when the list first opens: the names come from
+    the unfolding module, whose import (scipy, libigl) would cost the viewer's start
+    about half a second."""
 
-    return ("auto",) + tuple(UNFOLD_METHODS)
+    def __init__(self, parent=None):
+        super().__init__(parent)
+        self.addItem("auto", "auto")
+        self._listed = False
+
+    def showPopup(self) -> None:
+        if not self._listed:
+            from meshlab_vis.geometry.parametrize import UNFOLD_METHODS
+
+            self._listed = True
+            for m in UNFOLD_METHODS:
+                if self.findData(m) < 0:
+                    self.addItem(m, m)
+        super().showPopup()
 
 
 class KnobSlider(QWidget):
@@ -125,9 +140,7 @@ class PipelinePanel(QGroupBox):
         self.faces.setRange(4, 1_000_000)
         self.faces.setSingleStep(100)
         self.faces.setValue(VIEWER.faces)
-        self.method = QComboBox()
-        for m in _method_names():
-            self.method.addItem(m, m)
+        self.method = MethodCombo()
         self.res = QComboBox()
         for r in RESOLUTIONS:
             self.res.addItem(f"{r} px", r)

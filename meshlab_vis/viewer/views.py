@@ -63,7 +63,10 @@ class RenderView(QWidget):
     Attributes
     ----------
     frame_times : list of float
-        Seconds of every frame drawn (render start to GPU finished), newest last.
+        Seconds of the last 50 frames drawn (render start to the frame on screen: the
+        buffer swap and the GPU finished), newest last.
+    frames : int
+        Frames drawn so far.
     """
 
     rendered = Signal(object)
@@ -74,6 +77,7 @@ class RenderView(QWidget):
         self.title = title
         self.triangles = 0
         self.frame_times: list[float] = []
+        self.frames = 0
         self.live = None  # LiveShadows on this view's renderer
         self.actors: dict = {}  # id(mesh) -> (mesh, actor), reused across rebuilds
         self.header = QLabel(title)
@@ -105,6 +109,7 @@ class RenderView(QWidget):
         # Wait for the GPU so the time is the frame's, not the time to queue it.
         self.window.WaitForCompletion()
         dt = time.perf_counter() - self._t0
+        self.frames += 1
         self.frame_times.append(dt)
         del self.frame_times[:-50]
         self._update_info()
@@ -209,6 +214,11 @@ class RenderView(QWidget):
         finally:
             self._update_info()
 
+    def adopt(self, mesh, actor) -> None:
+        """Use ``actor`` (already built for ``mesh``, e.g. on a loading thread) when
+        ``mesh`` is next shown."""
+        self.actors[id(mesh)] = (mesh, actor)
+
     def move_light(self, light) -> None:
         if self.live is not None:
             self.live.move_light(light)
@@ -280,10 +290,13 @@ class ViewRow(QWidget):
             self._pending_slow.clear()
             self._syncing = False
 
-    def render_all(self) -> None:
+    def render_all(self, only=None) -> None:
+        """Redraw every view (or those whose keys are in ``only``), LOD views first."""
         self._syncing = True
         try:
-            for view in self.views.values():
+            for view in sorted(self.views.values(), key=lambda v: v.triangles > CHEAP_TRIANGLES):
+                if only is not None and view.key not in only:
+                    continue
                 view.renderer.ResetCameraClippingRange()
                 view.render()
         finally:

@@ -10,6 +10,7 @@ dialog (``quiet_errors`` keeps dialogs away in scripted runs); the window stays 
 from __future__ import annotations
 
 import os
+import threading
 import time
 from pathlib import Path
 
@@ -30,6 +31,12 @@ from meshlab_vis.viewer.worker import Job
 
 VIEW_SPECS = (("high", "Original"), ("low", "LOD"), ("mapped", "LOD + maps"))
 MESH_FILTER = "Meshes (" + " ".join(f"*{s}" for s in SUPPORTED_SUFFIXES) + ")"
+
+
+def _file_key(path) -> tuple:
+    """What identifies a file's contents for the caches: resolved path, mtime, size."""
+    st = os.stat(path)
+    return (str(Path(path).resolve()), st.st_mtime_ns, st.st_size)
 
 
 def to_qimage(image: np.ndarray) -> QImage:
@@ -71,8 +78,23 @@ class MapsTab(QWidget):
         scroll.setWidgetResizable(True)
         lay = QVBoxLayout(self)
         lay.addWidget(scroll)
+        self._pending = None  # a LOD whose maps are still to be drawn
 
     def show_lod(self, lod) -> None:
+        """Show ``lod``'s maps, when the tab is on screen (building the pictures costs
+        the better part of a second, more than the LOD views' first frames)."""
+        self._pending = lod
+        if self.isVisible():
+            self._draw()
+
+    def showEvent(self, event) -> None:
+        super().showEvent(event)
+        self._draw()
+
+    def _draw(self) -> None:
+        lod, self._pending = self._pending, None
+        if lod is None:
+            return
         from meshlab_vis.map_images import (
             coverage_image, downsample, height_map_image, normal_map_image, uv_distortion_image,
         )
@@ -131,18 +153,23 @@ class MainWindow(QMainWindow):
     job_cancelled = Signal()
 
     def __init__(self, *, settings: QSettings | None = None, quiet_errors: bool = False,
-                 preload: bool = False, path: Path | None = None):
+                 preload: bool = False, path: Path | None = None, disk_cache=None):
         """``preload``: start loading ``path`` (None: the default model) at once, so the
-        file is read while the render views (and their imports) are being built."""
+        file is read while the render views (and their imports) are being built.
+        ``disk_cache``: a :class:`~meshlab_vis.viewer.disk_cache.DiskCache` for loaded
+        meshes and pipeline results between runs (None: memory only). When it holds every
+        stage for the pipeline options, the LOD views are drawn as soon as a model loads."""
         super().__init__()
         self.setWindowTitle("meshlab-vis viewer")
         self.setAcceptDrops(True)
         self.settings = settings or QSettings("meshlab_vis", "viewer")
         self.quiet_errors = quiet_errors
-        self.cache = StageCache()
+        self.disk_cache = disk_cache
+        self.cache = StageCache(disk=disk_cache)
         self.high = None
         self.high_path: Path | None = None
         self.high_key = None
+        self.high_bounds = None  # (2, 3): the model's bounding-box corners
         self.lod = None
         self.job: Job | None = None
         self.errors: list[str] = []
@@ -376,27 +403,51 @@ class MainWindow(QMainWindow):
             if not default_model_path().exists():
                 init_pymeshlab_on_main_thread()  # building the default model uses pymeshlab
 
+        disk = self.disk_cache
+
         def load(progress):
             from meshlab_vis.geometry.normals import vertex_normals
             from meshlab_vis.pipeline import load_input
+            from meshlab_vis.render.materials import PhongMaterial
+            from meshlab_vis.render.scene import make_actor
 
             with progress.stage("load", str(path) if path else "default model"):
-                mesh, real = load_input(path, progress)
-                if mesh.N is None:
-                    mesh = mesh.replace(N=vertex_normals(mesh.V, mesh.F))
-            st = os.stat(real)
-            return mesh, Path(real), (str(Path(real).resolve()), st.st_mtime_ns, st.st_size)
+                real = path
+                if real is None:
+                    from data_gen import default_model_path
+
+                    real = default_model_path()
+                key = _file_key(real) if os.path.exists(real) else None
+                mesh = disk.get_mesh(key) if disk is not None and key is not None else None
+                fresh = mesh is None
+                if fresh:
+                    mesh, real = load_input(path, progress)
+                    if mesh.N is None:
+                        mesh = mesh.replace(N=vertex_normals(mesh.V, mesh.F))
+                    key = _file_key(real)
+                # Built here, off the window's thread: the actor (its VTK copy of the
+                # arrays) and the bounds (all the views' framing and ground need).
+                actor = make_actor(mesh, PhongMaterial())
+                bounds = np.array([mesh.V.min(axis=0), mesh.V.max(axis=0)])
+            if fresh and disk is not None:
+                # Written meanwhile: the window shows the model without waiting for it.
+                threading.Thread(target=disk.put_mesh, args=(key, mesh), name="mesh cache").start()
+            return mesh, Path(real), key, actor, bounds
 
         return self.start_job("load", load, self._loaded)
 
     def _loaded(self, result) -> None:
-        mesh, path, key = result
-        self.high, self.high_path, self.high_key = mesh, path, key
+        mesh, path, key, actor, bounds = result
+        self.high, self.high_path, self.high_key, self.high_bounds = mesh, path, key, bounds
         self.lod = None
         self.setWindowTitle(f"meshlab-vis viewer: {path.name}")
         self._remember(path)
         for key_ in ("low", "mapped"):
             self.row.views[key_].clear()
+        self.row.views["high"].adopt(mesh, actor)
+        if self.disk_cache is not None and not self.cache.plan(key, self.pipeline.options()):
+            # Every stage is on disk: the LOD is read while the model's first frame draws.
+            self.run_pipeline()
         self.refresh_views(reset_camera=True)
         if self.startup_s is None:
             self.startup_s = time.perf_counter() - self._t_start
@@ -523,11 +574,13 @@ class MainWindow(QMainWindow):
         if self.high is None:
             self.error("open a mesh first (File > Open, or drop a file on the window)")
             return False
-        # Here, not at startup: pymeshlab's import and set-up cost a third of a second.
-        init_pymeshlab_on_main_thread()
         options = self.pipeline.options()
         high, key = self.high, self.high_key
         todo = self.cache.plan(key, options)
+        if todo:
+            # Here, not at startup: pymeshlab's import and set-up cost a third of a second
+            # (and stages read from a cache do not need it).
+            init_pymeshlab_on_main_thread()
 
         def work(progress):
             return self.cache.run(high, key, options, progress)
@@ -538,9 +591,12 @@ class MainWindow(QMainWindow):
     def _lod_done(self, lod) -> None:
         self.lod = lod
         ran = ", ".join(self.cache.ran) or "nothing (cached)"
+        if self.cache.loaded:
+            ran += "; read from disk: " + ", ".join(self.cache.loaded)
         self.pipeline.show_progress("done", 1.0, f"ran {ran}")
         self.maps.show_lod(lod)
-        self.refresh_views()
+        # The original's view is unchanged by a new LOD.
+        self.refresh_views(only=("low", "mapped"))
         self.statusBar().showMessage(f"LOD: {lod.low.n_faces:,} triangles, {lod.atlas.n_charts} charts; ran {ran}", 10_000)
         self.lod_ready.emit()
 
@@ -549,14 +605,17 @@ class MainWindow(QMainWindow):
         from meshlab_vis.render.scene import framing
 
         az, el = self.shadows.light_angles()
-        return framing(self.high.V, light_azimuth=az, light_elevation=el)
+        return framing(self.high_bounds, light_azimuth=az, light_elevation=el)
+
+    def _diagonal(self) -> float:
+        return float(np.linalg.norm(self.high_bounds[1] - self.high_bounds[0]))
 
     def _light(self):
         from meshlab_vis.render.live_shadows import spot_light
 
         entry = self.shadows.entry()
         camera, key = self._key_light()
-        return camera, spot_light(key, entry.light_radius(self.shadows.knobs(), self.high.bbox_diagonal()))
+        return camera, spot_light(key, entry.light_radius(self.shadows.knobs(), self._diagonal()))
 
     def _shading_changed(self) -> None:
         if self.lod is not None:
@@ -571,10 +630,10 @@ class MainWindow(QMainWindow):
         if self.high is None:
             return
         if not hasattr(self, "_ground") or self._ground[0] is not self.high:
-            self._ground = (self.high, ground_plane(self.high.V))
+            self._ground = (self.high, ground_plane(self.high_bounds))
         ground = self._ground[1]
         camera, light = self._light()
-        diagonal = self.high.bbox_diagonal()
+        diagonal = self._diagonal()
         shadow_entry, shadow_knobs = self.shadows.entry(), self.shadows.knobs()
         material_entry = self.shading.entry()
         own = shadow_entry.own_material
@@ -606,7 +665,7 @@ class MainWindow(QMainWindow):
             except Exception as exc:
                 self.error(f"{shadow_entry.label} on the {view.title} view: {exc}")
             reset_camera = False  # the camera is shared: set it once
-        self.row.render_all()
+        self.row.render_all(only)
         self._update_depth_inset()
 
     def move_light(self) -> None:
