@@ -156,11 +156,9 @@ float mlvBox(sampler2D map, ivec2 size, MlvLightPoint lp, int h, float radius, f
   return rest == 0 ? probe / 5.0 : sum / float(rest + 5);
 }
 
-// The 32 taps of the Poisson disk of the given radius, rotated per pixel (the centre is
-// a probe only).
-float mlvPoisson(sampler2D map, ivec2 size, MlvLightPoint lp, float radius, float bias)
+// The 32 taps of the Poisson disk, rotated and scaled by rot (the centre is a probe only).
+float mlvPoisson(sampler2D map, ivec2 size, MlvLightPoint lp, mat2 rot, float bias)
 {
-  mat2 rot = mlvRotation() * radius;
   float rim = mlvTap(map, size, lp, rot * mlvDisk32[0], bias) + mlvTap(map, size, lp, rot * mlvDisk32[1], bias)
             + mlvTap(map, size, lp, rot * mlvDisk32[2], bias) + mlvTap(map, size, lp, rot * mlvDisk32[3], bias);
   float probe = rim + mlvTap(map, size, lp, vec2(0.0), bias);
@@ -197,7 +195,8 @@ float mlvPcssFilter(sampler2D map, ivec2 size, MlvLightPoint lp, float bias, flo
   float zr = nearZ + lp.depth * (farZ - nearZ);
   float lightTexels = mlvLightRadius * lp.texelsPerWorld;  // light radius, texels at zr
   float search = min(lightTexels * (zr - nearZ) / nearZ, mlvPcssMaxRadius);
-  mat2 rot = mlvRotation() * search;
+  mat2 turn = mlvRotation();
+  mat2 rot = turn * search;
   float depthSum = 0.0;
   float blockers = mlvBlocker(map, size, lp, rot * mlvDisk16[0], bias, depthSum)
                  + mlvBlocker(map, size, lp, rot * mlvDisk16[1], bias, depthSum)
@@ -214,7 +213,7 @@ float mlvPcssFilter(sampler2D map, ivec2 size, MlvLightPoint lp, float bias, flo
   for (int k = 0; k < rest; ++k) { blockers += mlvBlocker(map, size, lp, rot * mlvDisk16[k + 8], bias, depthSum); }
   float zb = nearZ + (depthSum / max(blockers, 1.0)) * (farZ - nearZ);
   float penumbra = clamp(lightTexels * (zr - zb) / zb, 1.0, mlvPcssMaxRadius);
-  return blockers == 0.0 ? 1.0 : mlvPoisson(map, size, lp, penumbra, bias);
+  return blockers == 0.0 ? 1.0 : mlvPoisson(map, size, lp, turn * penumbra, bias);
 }
 
 vec2 calcShadow(in vec4 vert, in sampler2D shadowMap, in mat4 shadowTransform, in float attenuation,
@@ -235,7 +234,7 @@ vec2 calcShadow(in vec4 vert, in sampler2D shadowMap, in mat4 shadowTransform, i
 #elif MLV_KERNEL == 0
       vis = mlvTap(shadowMap, size, lp, vec2(0.0), bias);
 #elif MLV_KERNEL == 3
-      vis = mlvPoisson(shadowMap, size, lp, mlvRadius, bias);
+      vis = mlvPoisson(shadowMap, size, lp, mlvRotation() * mlvRadius, bias);
 #else
       vis = mlvBox(shadowMap, size, lp, MLV_KERNEL, mlvRadius, bias);
 #endif
