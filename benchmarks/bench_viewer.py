@@ -1,13 +1,18 @@
-"""Viewer frame times and startup, printed (run under a display, e.g. xvfb-run).
+"""Viewer frame rates during a drag, and startup, printed (run under a display, e.g. xvfb-run).
 
-* startup: process start to the first frame of the window, and to the first frame of the
-  full-resolution view, with the default model already cached (goal < 5 s);
-* redraw: median frame time of each view at exactly 800 x 600 pixels (checked, and
-  printed, from each render window's size) while the camera orbits, for each shadow
-  technique, on the default model's LOD (goal: LOD views >= 10 frames per second).
-  ``own`` is one view's frame; ``drag`` is what a drag in that LOD view costs, its frame
-  plus the linked redraw of the other LOD view (the full-resolution view redraws later,
-  once the camera rests).
+* drag: mouse events (press, moves, release) sent to each LOD view's render widget, as a
+  user's drag delivers them, with every view exactly 800 x 600 pixels (checked, and
+  printed, from each render window's size), for every shadow technique, on the default
+  model's LOD. A drag rotates the shared camera, so each event redraws both LOD views
+  (the full-resolution view redraws once the camera rests). Per event: the time from the
+  event to both LOD views' new frames being on screen (each view's frame ends with its
+  buffer swap), i.e. the frame rate a user sees. Goal: >= 10 frames per second. ``own``
+  is one view's median frame time; the full-resolution view's frame time is printed as
+  its redraw after the drag took.
+* startup: process start to the first frame of the window with every view drawn (the
+  original, the LOD and the LOD with maps), the default model and the pipeline's results
+  cached on disk, started as ``meshlab-vis view`` starts (goal < 5 s); also to the model's
+  first frame with nothing but the model file (a first start).
 
     xvfb-run -a -s "-screen 0 3000x1000x24" python benchmarks/bench_viewer.py [--res 1024]
 """
@@ -19,7 +24,12 @@ import time
 T0 = time.perf_counter()
 
 import argparse  # noqa: E402
+import json  # noqa: E402
+import os  # noqa: E402
+import subprocess  # noqa: E402
 import sys  # noqa: E402
+
+MODES = ("none", "shadow_map", "pcf:3x3", "pcf:5x5", "pcf:poisson", "pcss", "area_light", "shadow_volume")
 
 
 def wait_for(signal, timeout_s: float) -> bool:
@@ -45,18 +55,112 @@ def settle(app, condition, timeout_s: float) -> bool:
         app.processEvents()
         if condition():
             return True
-        time.sleep(0.02)
+        time.sleep(0.005)
     return condition()
+
+
+def select_mode(win, spec: str) -> None:
+    """Select a shadow technique, ``key`` or ``key:kernel``."""
+    key, _, kernel = spec.partition(":")
+    win.shadows.select(key)
+    if kernel:
+        _, combo = win.shadows.forms[key].widgets["kernel"]
+        combo.setCurrentIndex(combo.findData(kernel))
+
+
+def drag(app, win, key: str, events: int) -> list[float]:
+    """Seconds from each mouse-move event of a left-button drag in view ``key`` to both
+    LOD views' frames for it."""
+    from PySide6.QtCore import QEvent, QPointF, Qt
+    from PySide6.QtGui import QMouseEvent
+    from PySide6.QtWidgets import QApplication
+
+    canvas = win.row.views[key].canvas
+    lod_views = [win.row.views[k] for k in ("low", "mapped")]
+
+    def send(kind, x, y, button, buttons):
+        p = QPointF(x, y)
+        QApplication.sendEvent(canvas, QMouseEvent(kind, p, canvas.mapToGlobal(p), button, buttons, Qt.NoModifier))
+
+    x, y = canvas.width() // 2, canvas.height() // 2
+    send(QEvent.MouseButtonPress, x, y, Qt.LeftButton, Qt.LeftButton)
+    app.processEvents()
+    times = []
+    for _ in range(events):
+        before = [v.frames for v in lod_views]
+        t0 = time.perf_counter()
+        x += 6
+        send(QEvent.MouseMove, x, y, Qt.NoButton, Qt.LeftButton)
+        if not settle(app, lambda: all(v.frames > n for v, n in zip(lod_views, before)), 60):
+            raise RuntimeError(f"a drag event in the {key} view did not redraw both LOD views")
+        app.processEvents()
+        times.append(time.perf_counter() - t0)
+    send(QEvent.MouseButtonRelease, x, y, Qt.LeftButton, Qt.NoButton)
+    app.processEvents()
+    return times
+
+
+def startup_child(cache_dir: str, res: int) -> int:
+    """Start the viewer as ``meshlab-vis view`` does; print when each view first drew."""
+    from pathlib import Path
+
+    from PySide6.QtCore import QSettings, QTimer
+    from PySide6.QtWidgets import QApplication
+
+    from meshlab_vis.defaults import VIEWER
+    from meshlab_vis.viewer.command import add_arguments, make_window
+    from meshlab_vis.viewer.disk_cache import DiskCache
+
+    app = QApplication(sys.argv[:1])
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    args = parser.parse_args(["--faces", str(VIEWER.faces), "--res", str(res), "--samples", "1"])
+    settings = QSettings(str(Path(cache_dir) / "viewer.ini"), QSettings.IniFormat)
+    win = make_window(args, settings=settings, quiet_errors=True, disk_cache=DiskCache(Path(cache_dir)))
+    marks = {}
+
+    def drawn(view):
+        if view.triangles:
+            marks.setdefault(view.key, time.monotonic())
+        # Done when every view shows its model, or the original does and no LOD is coming
+        # (nothing cached: no pipeline job was started).
+        if all(k in marks for k in win.row.views) or ("high" in marks and win.lod is None and win.job is None):
+            QTimer.singleShot(0, app.quit)
+
+    for view in win.row.views.values():
+        view.rendered.connect(drawn)
+    QTimer.singleShot(120_000, app.quit)
+    app.exec()
+    print(json.dumps({"marks": marks, "loaded": win.cache.loaded, "ran": win.cache.ran, "errors": win.errors}))
+    win.close()
+    return 0
+
+
+def run_startup(cache_dir: str, res: int) -> dict:
+    env = dict(os.environ, MESHLAB_VIS_QUIET="1")
+    start = time.monotonic()
+    proc = subprocess.run([sys.executable, __file__, "--startup-child", cache_dir, "--res", str(res)],
+                          capture_output=True, text=True, env=env, timeout=300)
+    if proc.returncode != 0:
+        raise RuntimeError(proc.stderr[-2000:])
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    out["marks"] = {k: v - start for k, v in out["marks"].items()}
+    return out
 
 
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--res", type=int, default=1024, help="map resolution of the LOD (default 1024)")
-    p.add_argument("--frames", type=int, default=10, help="timed frames per view and technique")
-    p.add_argument("--shadows", nargs="*", default=["none", "shadow_map", "pcf", "pcss", "shadow_volume"])
+    p.add_argument("--events", type=int, default=12, help="mouse-move events per drag")
+    p.add_argument("--shadows", nargs="*", default=list(MODES), help="techniques, key or key:kernel")
+    p.add_argument("--startups", type=int, default=3, help="viewer starts timed")
+    p.add_argument("--startup-child", metavar="CACHE_DIR", help=argparse.SUPPRESS)
     args = p.parse_args()
+    if args.startup_child:
+        return startup_child(args.startup_child, args.res)
 
     import tempfile
+    from pathlib import Path
 
     import numpy as np
     from PySide6.QtCore import QSettings
@@ -64,41 +168,33 @@ def main() -> int:
 
     from meshlab_vis.defaults import VIEWER
     from meshlab_vis.viewer.command import check_display
+    from meshlab_vis.viewer.disk_cache import DiskCache
     from meshlab_vis.viewer.stages import LodOptions
     from meshlab_vis.viewer.window import MainWindow
 
     check_display()
+    print(f"load average {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f}")
     app = QApplication.instance() or QApplication(sys.argv[:1])
     scratch = tempfile.TemporaryDirectory()
-    # As ``meshlab-vis view`` starts: the model loads while the window is being built.
+    cache_dir = str(Path(scratch.name) / "cache")
     win = MainWindow(settings=QSettings(f"{scratch.name}/v.ini", QSettings.IniFormat), quiet_errors=True,
-                     preload=True)
-    marks = {}
-    win.first_frame.connect(lambda: marks.setdefault("window", time.perf_counter() - T0))
+                     preload=True, disk_cache=DiskCache(Path(cache_dir)))
     win.show()
-    win.loaded.connect(lambda: marks.setdefault("high", time.perf_counter() - T0))
     win.job_failed.connect(lambda m: print("error:", m))
     if not wait_for(win.loaded, 300):
         return 1
-    high_view = win.row.views["high"]
-    w, h = high_view.window.GetSize()
-    print(f"startup (cached default model, {win.high.n_faces:,} triangles, window "
-          f"{win.width()}x{win.height()}, views {w}x{h}):")
-    print(f"  to the window's first frame: {marks['window']:.2f} s")
-    print(f"  to the full-resolution view's first frame: {marks['high']:.2f} s "
-          f"(goal < 5 s: {'met' if marks['high'] < 5 else 'NOT met'}), that frame {high_view.frame_times[-1]:.2f} s")
-
     win.pipeline.set_options(LodOptions(faces=VIEWER.faces, res=args.res, samples=1))
     t = time.perf_counter()
     win.run_pipeline()
     if not wait_for(win.lod_ready, 600) or win.lod is None:
         return 1
-    print(f"pipeline on the default model: {time.perf_counter() - t:.1f} s, LOD {win.lod.low.n_faces} triangles")
+    print(f"pipeline on the default model ({win.high.n_faces:,} triangles): {time.perf_counter() - t:.1f} s, "
+          f"LOD {win.lod.low.n_faces} triangles, {args.res} px maps (written to the disk cache)")
 
     # Each view exactly 800 x 600: fix the render widgets' size and let the window fit them.
     size = (VIEWER.view_width, VIEWER.view_height)
     for view in win.row.views.values():
-        view.plotter.setFixedSize(*size)
+        view.canvas.setFixedSize(*size)
     # minimumSizeHint, not adjustSize: adjustSize caps a window at 2/3 of the screen.
     win.resize(win.minimumSizeHint())
     if not settle(app, lambda: all(v.window.GetSize() == size for v in win.row.views.values()), 60):
@@ -107,42 +203,61 @@ def main() -> int:
         print(f"error: the views did not reach {size[0]}x{size[1]} (got {got}; window {win.width()}x{win.height()}, "
               f"screen {screen.width()}x{screen.height()}: use a wider virtual screen)")
         return 1
-    print(f"window {win.width()}x{win.height()}; view sizes: "
+    print("view sizes: "
           + ", ".join(f"{k} {v.window.GetSize()[0]}x{v.window.GetSize()[1]}" for k, v in win.row.views.items()))
 
     win.shading.select("normal_map")
-    print(f"{'shadows':<14s} {'high own':>18s} {'low own':>18s} {'mapped own':>18s} {'drag in low':>18s}"
-          f" {'drag in mapped':>18s}  bakes")
-    for mode in args.shadows:
-        win.shadows.select(mode)
+    print("drag: ms from a mouse-move event to both LOD views' frames on screen (fps); own: one view's frame "
+          "(render + swap), median")
+    print(f"{'shadows':<14s} {'drag in LOD':>18s} {'drag in LOD+maps':>18s} {'own LOD':>9s} {'own +maps':>9s}"
+          f" {'original':>10s}  bakes")
+    worst = []
+    for spec in args.shadows:
+        select_mode(win, spec)
         app.processEvents()
-        own, drag = {}, {}
+        win.row.flush_pending()
         bakes0 = {k: getattr(v.live.technique, "bakes", 0) for k, v in win.row.views.items()}
-        for key, view in win.row.views.items():
-            cam = view.renderer.GetActiveCamera()
-            totals = []
-            frames = args.frames if key != "high" else 2
-            for _ in range(frames):
-                cam.Azimuth(3.0)
-                view.renderer.ResetCameraClippingRange()
-                t0 = time.perf_counter()
-                view.window.Render()  # the other LOD view redraws from this frame's end
-                totals.append(time.perf_counter() - t0)
-            # Only this loop draws this view (the linked redraws go to the others).
-            own[key] = float(np.median(view.frame_times[-frames:]))
-            drag[key] = float(np.median(totals))
-            # The full-resolution view was only queued: let it redraw before the next view.
-            win.row.flush_pending()
+        result = {}
+        own = {"low": [], "mapped": []}
+        for key in ("low", "mapped"):
+            times = drag(app, win, key, args.events)
+            result[key] = float(np.median(times[2:]))
+            for k in own:  # each event drew each LOD view once
+                own[k].extend(win.row.views[k].frame_times[-args.events:])
+            # The camera rests: the full-resolution view redraws (its frame time is shown).
+            high = win.row.views["high"]
+            n_high = high.frames
+            if not settle(app, lambda: high.frames > n_high, 60):
+                print("error: the original's view did not redraw after the drag")
+                return 1
         bakes = {k: getattr(v.live.technique, "bakes", 0) - bakes0[k] for k, v in win.row.views.items()}
-
-        def cell(s):
-            return f"{s * 1000:7.1f} ms {1 / s:5.1f} fps"
-
-        print(f"{mode:<14s} {cell(own['high']):>18s} {cell(own['low']):>18s} {cell(own['mapped']):>18s} "
-              f"{cell(drag['low']):>18s} {cell(drag['mapped']):>18s}  {bakes}")
-    print(f"goal: LOD views (low, mapped) >= 10 fps at {size[0]}x{size[1]}; bakes: shadow-map renders "
-          "while only the camera moved (the first frame after a switch bakes once)")
+        own = {k: float(np.median(v)) for k, v in own.items()}
+        worst.append((spec, max(result["low"], result["mapped"])))
+        print(f"{spec:<14s} {result['low'] * 1000:9.1f} ms {1 / result['low']:5.1f} "
+              f"{result['mapped'] * 1000:9.1f} ms {1 / result['mapped']:5.1f} {own['low'] * 1000:6.1f} ms "
+              f"{own['mapped'] * 1000:6.1f} ms {win.row.views['high'].frame_times[-1]:8.2f} s  {bakes}", flush=True)
+    slow = [s for s, t in worst if 1 / t < 10]
+    print(f"goal: a drag redraws the LOD views at >= 10 fps (800x600 each): "
+          f"{'met' if not slow else 'NOT met for ' + ', '.join(slow)}; bakes: shadow-map renders while only "
+          "the camera moved (0: the map is reused)")
     win.close()
+
+    print(f"startup, median of {args.startups} (process start to first frame; load average "
+          f"{os.getloadavg()[0]:.2f}):")
+    runs = [run_startup(cache_dir, args.res) for _ in range(args.startups)]
+    for r in runs:
+        if r["ran"] or r["errors"]:
+            print(f"error: a cached start computed {r['ran']} / reported {r['errors']}")
+            return 1
+    every = float(np.median([max(r["marks"].values()) for r in runs]))
+    model = float(np.median([r["marks"]["high"] for r in runs]))
+    lods = float(np.median([min(r["marks"]["low"], r["marks"]["mapped"]) for r in runs]))
+    print(f"  every view drawn (model and pipeline results cached): {every:.2f} s "
+          f"(goal < 5 s: {'met' if every < 5 else 'NOT met'}); the original's view {model:.2f} s, "
+          f"the LOD views {lods:.2f} s; runs: " + ", ".join(f"{max(r['marks'].values()):.2f}" for r in runs))
+    fresh = run_startup(str(Path(scratch.name) / "fresh"), args.res)
+    print(f"  first start (only the model file cached, nothing else): the original's view drawn after "
+          f"{fresh['marks']['high']:.2f} s")
     scratch.cleanup()
     return 0
 
