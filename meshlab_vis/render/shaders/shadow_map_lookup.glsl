@@ -156,16 +156,24 @@ float mlvBox(sampler2D map, ivec2 size, MlvLightPoint lp, int h, float radius, f
   return rest == 0 ? probe / 5.0 : sum / float(rest + 5);
 }
 
-// The 32 taps of the Poisson disk, rotated and scaled by rot (the centre is a probe only).
-float mlvPoisson(sampler2D map, ivec2 size, MlvLightPoint lp, mat2 rot, float bias)
+// Tap k of the 16- or the 32-tap Poisson disk (small: a constant at every call).
+vec2 mlvDisk(bool small, int k)
 {
-  float rim = mlvTap(map, size, lp, rot * mlvDisk32[0], bias) + mlvTap(map, size, lp, rot * mlvDisk32[1], bias)
-            + mlvTap(map, size, lp, rot * mlvDisk32[2], bias) + mlvTap(map, size, lp, rot * mlvDisk32[3], bias);
+  return small ? mlvDisk16[k] : mlvDisk32[k];
+}
+
+// The taps of a Poisson disk (16 or 32), rotated and scaled by rot; the centre is a probe
+// only.
+float mlvPoisson(sampler2D map, ivec2 size, MlvLightPoint lp, mat2 rot, float bias, bool small)
+{
+  float rim = mlvTap(map, size, lp, rot * mlvDisk(small, 0), bias) + mlvTap(map, size, lp, rot * mlvDisk(small, 1), bias)
+            + mlvTap(map, size, lp, rot * mlvDisk(small, 2), bias) + mlvTap(map, size, lp, rot * mlvDisk(small, 3), bias);
   float probe = rim + mlvTap(map, size, lp, vec2(0.0), bias);
-  int rest = probe == 0.0 || probe == 5.0 ? 0 : 28;
+  int taps = small ? 16 : 32;
+  int rest = probe == 0.0 || probe == 5.0 ? 0 : taps - 4;
   float sum = rim;
-  for (int k = 0; k < rest; ++k) { sum += mlvTap(map, size, lp, rot * mlvDisk32[k + 4], bias); }
-  return rest == 0 ? probe / 5.0 : sum / 32.0;
+  for (int k = 0; k < rest; ++k) { sum += mlvTap(map, size, lp, rot * mlvDisk(small, k + 4), bias); }
+  return rest == 0 ? probe / 5.0 : sum / float(taps);
 }
 
 // 1.0 if the texel at offset off (texels) holds a blocker: a surface nearer the light than
@@ -189,7 +197,10 @@ float mlvBlocker(sampler2D map, ivec2 size, MlvLightPoint lp, vec2 off, float bi
 // blocker the point counts as lit; where all do, their mean blocker depth stands for the
 // search's (the filter's own probes then find the umbra); elsewhere the other eight taps
 // complete the search. Five probes (rim and centre) were cheaper but missed the blockers
-// of the outer penumbra (MAE in the penumbra +17% against +6% with nine).
+// of the outer penumbra. The filter is the 16-tap disk, turned as the search's. Against
+// the Monte Carlo reference (sweep scene, 2048 map) the MAE is 0.00441 (full search and
+// 32-tap filter without early exits: 0.00454), in the penumbra 0.079 (0.073); the
+// 32-tap filter cost 10% more frame time for 0.00445 and 0.077.
 float mlvPcssFilter(sampler2D map, ivec2 size, MlvLightPoint lp, float bias, float nearZ, float farZ)
 {
   float zr = nearZ + lp.depth * (farZ - nearZ);
@@ -213,7 +224,7 @@ float mlvPcssFilter(sampler2D map, ivec2 size, MlvLightPoint lp, float bias, flo
   for (int k = 0; k < rest; ++k) { blockers += mlvBlocker(map, size, lp, rot * mlvDisk16[k + 8], bias, depthSum); }
   float zb = nearZ + (depthSum / max(blockers, 1.0)) * (farZ - nearZ);
   float penumbra = clamp(lightTexels * (zr - zb) / zb, 1.0, mlvPcssMaxRadius);
-  return blockers == 0.0 ? 1.0 : mlvPoisson(map, size, lp, turn * penumbra, bias);
+  return blockers == 0.0 ? 1.0 : mlvPoisson(map, size, lp, turn * penumbra, bias, true);
 }
 
 vec2 calcShadow(in vec4 vert, in sampler2D shadowMap, in mat4 shadowTransform, in float attenuation,
@@ -234,7 +245,7 @@ vec2 calcShadow(in vec4 vert, in sampler2D shadowMap, in mat4 shadowTransform, i
 #elif MLV_KERNEL == 0
       vis = mlvTap(shadowMap, size, lp, vec2(0.0), bias);
 #elif MLV_KERNEL == 3
-      vis = mlvPoisson(shadowMap, size, lp, mlvRotation() * mlvRadius, bias);
+      vis = mlvPoisson(shadowMap, size, lp, mlvRotation() * mlvRadius, bias, false);
 #else
       vis = mlvBox(shadowMap, size, lp, MLV_KERNEL, mlvRadius, bias);
 #endif
