@@ -64,12 +64,15 @@ class AtlasDefaults:
     resolution: int = 1024
     gutter: int = 4
     #: A chart whose own normalized L2 stretch exceeds this is split (method "auto").
-    max_chart_stretch: float = 1.01
+    max_chart_stretch: float = 1.015
     #: Weight of the normal deviation (1 - cos) against distance when growing charts:
     #: high values put seams on creases.
     crease_weight: float = 8.0
     #: Lloyd iterations that move chart seeds to chart centers.
     lloyd_iterations: int = 4
+    #: Rounds of border smoothing after segmenting and splitting (a face poking into
+    #: another chart joins it): straighter outlines pack tighter.
+    smoothing: int = 10
     #: Seeds of the segmentation for a surface whose normals cover the whole sphere (a
     #: closed one); fewer as the normals agree more (one for a flat patch). Charts that
     #: fail the checks are split afterwards, so this only sets the starting point.
@@ -78,12 +81,21 @@ class AtlasDefaults:
     max_splits: int = 100_000
     #: SLIM iterations (symmetric Dirichlet) after the start map.
     slim_iterations: int = 8
+    #: Method "auto" refines with SLIM only charts whose LSCM map stretches at most this
+    #: much (L2); others are split right away (SLIM seldom brings them under the bound).
+    slim_max_start: float = 1.5
     #: Inverse-iteration steps of the spectral (free-boundary) conformal map.
     spectral_iterations: int = 30
     #: Rotations tried per chart when packing (evenly spaced over 360 degrees).
     pack_rotations: int = 4
+    #: Cells per side of the grid on which packing searches positions (a cell is
+    #: ceil(resolution / pack_grid) texels); charts then slide texel by texel.
+    pack_grid: int = 256
+    #: Most charts split while packing because they fit nowhere (each split keeps the
+    #: unfolding, so stretch is unchanged; it adds a seam and a chart).
+    pack_splits: int = 64
     #: Relative precision of the search for the largest texel density that fits.
-    pack_precision: float = 0.005
+    pack_precision: float = 0.015
     #: A UV triangle with signed area below this fraction of the mean is a fold.
     fold_area_rel: float = 1e-12
     #: Regions MeshLab's Voronoi atlas starts from (method "pymeshlab-voronoi").

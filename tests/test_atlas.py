@@ -247,14 +247,16 @@ def test_the_gutter_check_catches_charts_too_close():
     mesh = as_mesh(np.concatenate([plane.V, plane.V + [3.0, 0, 0]]),
                    np.concatenate([plane.F, plane.F + plane.n_vertices]))
     atlas = build_atlas(mesh, resolution=128, gutter=4)
-    assert atlas.n_charts == 2
     assert_valid_atlas(atlas, mesh)
-    # Slide chart 1 to 2 texels right of chart 0: it must be refused.
-    uv = atlas.mesh.UV.copy()
-    ids0 = np.unique(atlas.mesh.FUV[atlas.chart == 0])
-    ids1 = np.unique(atlas.mesh.FUV[atlas.chart == 1])
-    uv[ids1] += [uv[ids0, 0].max() + 2.0 / 128 - uv[ids1, 0].min(), uv[ids0, 1].min() - uv[ids1, 1].min()]
-    uv[ids1] -= [max(uv[ids1, 0].max() - 1.0, 0.0), 0.0]
-    moved = dataclasses.replace(atlas, mesh=atlas.mesh.replace(UV=np.clip(uv, 0, 1)))
-    with pytest.raises(AssertionError, match="closer than 4 texels"):
-        assert_valid_atlas(moved, mesh)
+    # The two squares laid out by hand, 32 texels wide on texel borders, `gap` empty
+    # texel columns apart: 2 must be refused, 4 (the gutter) accepted.
+    square = (plane.V[:, :2] + 1.0) / 2.0 * 32 / 128
+    for gap, ok in ((2, False), (4, True)):
+        uv = np.concatenate([square + 8 / 128, square + [(40 + gap) / 128, 8 / 128]])
+        layout = dataclasses.replace(atlas, mesh=atlas.mesh.replace(UV=uv, FUV=mesh.F.copy()),
+                                     chart=np.repeat([0, 1], plane.n_faces), n_charts=2)
+        if ok:
+            assert_valid_atlas(layout, mesh)
+        else:
+            with pytest.raises(AssertionError, match="closer than 4 texels"):
+                assert_valid_atlas(layout, mesh)

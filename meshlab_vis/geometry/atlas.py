@@ -19,7 +19,7 @@ from meshlab_vis.defaults import ATLAS, DEGENERATE_AREA_REL, MAX_TEXTURE_RES, MI
 from meshlab_vis.errors import MeshError, OptionError
 from meshlab_vis.geometry import charts as charting
 from meshlab_vis.geometry.packing import pack
-from meshlab_vis.geometry.parametrize import UNFOLD_METHODS, boundary_loop, unfold
+from meshlab_vis.geometry.parametrize import UNFOLD_METHODS, boundary_loop, harmonic, lscm, slim, unfold
 from meshlab_vis.geometry.uv_metrics import l2_stretch, loop_self_intersects, signed_uv_areas
 from meshlab_vis.mesh import Mesh, face_areas
 from meshlab_vis.progress import Progress, silent
@@ -131,27 +131,53 @@ def _preset_chart(patch: charting.Patch, corner_uv: np.ndarray) -> _Chart | None
     return _Chart(patch, _to_scale(patch, uv), loop, "pymeshlab-voronoi")
 
 
+_SOLVE_ERRORS = (MeshError, RuntimeError, ValueError, np.linalg.LinAlgError, FloatingPointError)
+
+
 def _unfold_chart(patch: charting.Patch, method: str) -> _Chart | None:
     """Unfold one disk patch; None when no candidate is valid (or, for "auto", when all
-    stretch too much)."""
+    stretch too much).
+
+    ``"auto"`` (and charts of ``"pymeshlab-voronoi"`` that need a new unfolding) take LSCM
+    where it is valid and, for ``"auto"``, stretches at most ``ATLAS.max_chart_stretch``;
+    otherwise SLIM refines the LSCM map (or a uniform harmonic map where LSCM folds),
+    unless LSCM stretched more than ``ATLAS.slim_max_start``: SLIM seldom brings such a
+    chart under the bound, and splitting it is cheaper.
+    """
     if patch.F.shape[0] == 1:
         uv = np.zeros((patch.V.shape[0], 2))
         uv[patch.F[0]] = _single_triangle(patch.V[patch.F[0]])
         return _Chart(patch, uv, patch.F[0].copy(), "isometric")
     loop = boundary_loop(patch.F)
-    candidates = ["lscm", "slim"] if method in ("auto", "pymeshlab-voronoi") else [method]
-    for name in candidates:
-        try:
-            uv = unfold(patch.V, patch.F, name)
-        except (MeshError, RuntimeError, ValueError, np.linalg.LinAlgError, FloatingPointError):
-            continue  # a singular solve: try the next method or split the chart
-        if not _valid(patch, uv, loop):
-            continue
+    auto = method == "auto"
+
+    def accept(uv: np.ndarray | None, name: str) -> tuple[_Chart | None, float]:
+        if uv is None or not _valid(patch, uv, loop):
+            return None, np.inf
         uv = _to_scale(patch, uv)
-        if method == "auto" and l2_stretch(patch.V, patch.F, uv, patch.F) > ATLAS.max_chart_stretch:
-            continue
-        return _Chart(patch, uv, loop, name)
-    return None
+        stretch = l2_stretch(patch.V, patch.F, uv, patch.F) if auto else 1.0
+        ok = stretch <= ATLAS.max_chart_stretch
+        return (_Chart(patch, uv, loop, name) if ok else None), stretch
+
+    if not auto and method != "pymeshlab-voronoi":
+        return accept(_solve(lambda: unfold(patch.V, patch.F, method)), method)[0]
+    start = _solve(lambda: lscm(patch.V, patch.F))
+    chart, stretch = accept(start, "lscm")
+    if chart is not None or (np.isfinite(stretch) and stretch > ATLAS.slim_max_start):
+        return chart
+    if start is None or (signed_uv_areas(start, patch.F) <= 0).any():
+        start = _solve(lambda: harmonic(patch.V, patch.F, weights="uniform"))
+    if start is None:
+        return None
+    return accept(_solve(lambda: slim(patch.V, patch.F, start)), "slim")[0]
+
+
+def _solve(fn):
+    """``fn()``, or None where the solve is singular or the input unusable."""
+    try:
+        return fn()
+    except _SOLVE_ERRORS:
+        return None
 
 
 def _initial_charts(mesh: Mesh, usable: np.ndarray) -> int:
@@ -214,6 +240,7 @@ def build_atlas(mesh: Mesh, *, method: str = "auto", resolution: int = ATLAS.res
             "parametrized"
         )
     graph = charting.face_graph(V, F, usable, crease_weight=ATLAS.crease_weight)
+    neighbour = charting.neighbours(graph)
     progress.update(0.05, "segmenting")
     corner_uv = None
     if method == "pymeshlab-voronoi":
@@ -223,7 +250,7 @@ def build_atlas(mesh: Mesh, *, method: str = "auto", resolution: int = ATLAS.res
         seed_chart[~usable] = -1
     else:
         seed_chart = charting.segment(graph, usable, _initial_charts(mesh, usable),
-                                      iterations=ATLAS.lloyd_iterations)
+                                      iterations=ATLAS.lloyd_iterations, smoothing=ATLAS.smoothing)
     order = np.argsort(seed_chart, kind="stable")
     bounds = np.flatnonzero(np.diff(seed_chart[order])) + 1
     # Queue entries: (faces, whether to try the preset corner UVs first).
@@ -243,33 +270,45 @@ def build_atlas(mesh: Mesh, *, method: str = "auto", resolution: int = ATLAS.res
         if chart is None:
             if faces.size == 1 or splits >= ATLAS.max_splits:
                 raise MeshError(f"face {int(faces[0])} cannot be unfolded (is it degenerate?)")
-            queue.extend((part, False) for part in charting.bisect(graph, faces))
+            queue.extend((part, False) for part in charting.bisect(
+                graph, faces, smoothing=ATLAS.smoothing, neighbour=neighbour))
             splits += 1
             continue
         done.append(chart)
         progress.update(0.05 + 0.75 * sum(c.patch.faces.size for c in done) / total,
                         f"{len(done)} charts")
     progress.update(0.8, "packing")
-    placement = pack([c.uv[c.loop] for c in done],
-                     np.array([face_areas(c.patch.V, c.patch.F).sum() for c in done]),
-                     resolution=resolution, gutter=gutter, rotations=ATLAS.pack_rotations,
-                     precision=ATLAS.pack_precision)
+
+    def split(c: int, faces: np.ndarray) -> list[np.ndarray]:
+        own = done[c].patch.faces  # sorted global ids; ``faces`` index them
+        parts = charting.bisect(graph, own[faces], smoothing=ATLAS.smoothing, neighbour=neighbour)
+        return [np.searchsorted(own, part) for part in parts]
+
+    placement = pack([(c.uv, c.patch.F) for c in done], resolution=resolution, gutter=gutter,
+                     rotations=ATLAS.pack_rotations, precision=ATLAS.pack_precision,
+                     cell=max(1, -(-resolution // ATLAS.pack_grid)), split=split,
+                     max_splits=ATLAS.pack_splits)
     uv_parts, chart = [], np.full(m, -1, dtype=np.int64)
     FUV = np.full((m, 3), -1, dtype=np.int64)
     start = 0
-    for c, part in enumerate(done):
-        texel = placement.density * part.uv @ placement.rotation[c].T + placement.offset[c]
+    for c, piece in enumerate(placement.pieces):
+        part = done[piece.chart]
+        tris = part.patch.F[piece.faces]
+        used, local = np.unique(tris, return_inverse=True)
+        texel = placement.density * part.uv[used] @ piece.rotation.T + piece.offset
         uv_parts.append(texel / resolution)
-        FUV[part.patch.faces] = part.patch.F + start
-        chart[part.patch.faces] = c
-        start += part.uv.shape[0]
+        faces = part.patch.faces[piece.faces]
+        FUV[faces] = local.reshape(tris.shape) + start
+        chart[faces] = c
+        start += used.size
     UV = np.concatenate(uv_parts)
     if bad.size:
         _attach_degenerate(F, bad, chart, FUV)
-    progress.update(1.0, f"{len(done)} charts")
+    n_charts = len(placement.pieces)
+    progress.update(1.0, f"{n_charts} charts")
     out = mesh.replace(UV=np.clip(UV, 0.0, 1.0), FUV=FUV)
-    return Atlas(out, chart, len(done), resolution, gutter, method, placement.density,
-                 tuple(c.method for c in done))
+    return Atlas(out, chart, n_charts, resolution, gutter, method, placement.density,
+                 tuple(done[p.chart].method for p in placement.pieces))
 
 
 def _attach_degenerate(F: np.ndarray, bad: np.ndarray, chart: np.ndarray, FUV: np.ndarray) -> None:

@@ -230,7 +230,52 @@ def split_components(adjacency: sp.csr_matrix, label: np.ndarray) -> np.ndarray:
     return csgraph.connected_components(inside, directed=False)[1].astype(np.int64)
 
 
-def segment(graph: FaceGraph, usable: np.ndarray, n_charts: int, *, iterations: int) -> np.ndarray:
+def neighbours(graph: FaceGraph) -> np.ndarray:
+    """Face neighbours across graph edges, (m, 3) int64, -1 where an edge has none."""
+    m = graph.n_faces
+    f = np.concatenate([graph.pairs[:, 0], graph.pairs[:, 1]])
+    g = np.concatenate([graph.pairs[:, 1], graph.pairs[:, 0]])
+    order = np.argsort(f, kind="stable")
+    f, g = f[order], g[order]
+    degree = np.bincount(f, minlength=m)
+    slot = np.arange(f.size) - (np.cumsum(degree) - degree)[f]
+    out = np.full((m, 3), -1, dtype=np.int64)
+    out[f, slot] = g
+    return out
+
+
+def smooth(neighbour: np.ndarray, label: np.ndarray, rounds: int) -> np.ndarray:
+    """Straighten chart borders: a face that shares an edge with at most one face of its
+    own chart but with two of another joins that one (a one-face spike becomes part of
+    the chart it pokes into), ``rounds`` times or until nothing moves.
+
+    Parameters
+    ----------
+    neighbour : (m, 3) int
+        From :func:`neighbours`.
+    label : (m,) int
+        Chart per face; negative labels (faces outside the charts) never grow.
+
+    Returns
+    -------
+    (m,) int64 labels; a chart may come out disconnected (see :func:`split_components`).
+    """
+    label = np.asarray(label, dtype=np.int64).copy()
+    has = neighbour >= 0
+    for _ in range(rounds):
+        L = np.where(has, label[np.maximum(neighbour, 0)], -1)
+        own = (L == label[:, None]).sum(axis=1)
+        a, b, c = L[:, 0], L[:, 1], L[:, 2]
+        pair = np.where((a == b) | (a == c), a, np.where(b == c, b, -1))
+        move = (label >= 0) & (own <= 1) & (pair >= 0) & (pair != label)
+        if not move.any():
+            break
+        label[move] = pair[move]
+    return label
+
+
+def segment(graph: FaceGraph, usable: np.ndarray, n_charts: int, *, iterations: int,
+            smoothing: int = 0) -> np.ndarray:
     """Partition the usable faces into about ``n_charts`` compact connected charts.
 
     Every connected component of the face graph gets at least one chart.
@@ -246,17 +291,22 @@ def segment(graph: FaceGraph, usable: np.ndarray, n_charts: int, *, iterations: 
     n_comp, comp = csgraph.connected_components(A, directed=False)
     first = np.unique(comp, return_index=True)[1]
     seeds = farthest_seeds(A, max(n_charts, n_comp), first)
-    label = split_components(A, lloyd(A, seeds, iterations))
     chart = np.full(graph.n_faces, -1, dtype=np.int64)
-    chart[faces] = label
+    chart[faces] = lloyd(A, seeds, iterations)
+    if smoothing:
+        chart = smooth(neighbours(graph), chart, smoothing)
+    chart[faces] = split_components(A, chart[faces])
     return chart
 
 
-def bisect(graph: FaceGraph, faces: np.ndarray, *, iterations: int = 2) -> list[np.ndarray]:
+def bisect(graph: FaceGraph, faces: np.ndarray, *, iterations: int = 2, smoothing: int = 0,
+           neighbour: np.ndarray | None = None) -> list[np.ndarray]:
     """Split a chart (sorted global face ids) into two or more connected parts.
 
-    Seeds are two faces far apart (two farthest-point sweeps), relaxed by Lloyd steps.
-    Returns the parts as sorted global face ids (each non-empty, together ``faces``).
+    Seeds are two faces far apart (two farthest-point sweeps), relaxed by Lloyd steps;
+    ``smoothing`` rounds of :func:`smooth` (with ``neighbour`` from :func:`neighbours`)
+    straighten the cut. Returns the parts as sorted global face ids (each non-empty,
+    together ``faces``).
     """
     if faces.size < 2:
         return [faces]
@@ -269,5 +319,12 @@ def bisect(graph: FaceGraph, faces: np.ndarray, *, iterations: int = 2) -> list[
         b = int(np.argmax(csgraph.dijkstra(A, directed=False, indices=a)))
         if a == b:
             b = (a + 1) % faces.size
-        label = split_components(A, lloyd(A, np.array([a, b]), iterations))
+        label = lloyd(A, np.array([a, b]), iterations)
+        if smoothing and neighbour is not None:
+            local = np.full(graph.n_faces + 1, -1, dtype=np.int64)
+            local[faces] = np.arange(faces.size)
+            smoothed = smooth(local[neighbour[faces]], label, smoothing)
+            if np.unique(smoothed).size > 1:  # smoothing may swallow a small part
+                label = smoothed
+        label = split_components(A, label)
     return [faces[label == r] for r in np.unique(label)]

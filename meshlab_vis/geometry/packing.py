@@ -1,48 +1,77 @@
 """Packing charts into the unit square with a gutter given in texels.
 
 Charts are packed at one texel density (texels per model unit, the same for every chart
-so a texture has uniform detail), as column profiles: per texel column, the range of rows
-the chart touches at all, grown by half the gutter on every side, so two packed charts
-keep at least ``gutter`` empty texels between the texels they touch, and every chart
-keeps half a gutter from the atlas border. Profiles are dropped onto a skyline (the
-per-column height of what is packed so far) at the column offset and rotation that waste
-the least area under them. The density is the largest, found by
-bisection, at which everything fits in ``resolution x resolution``.
+so a texture has uniform detail) as texel masks: every texel a chart touches (its
+interior or its outline), grown by half the gutter (rounded up) in every direction, so
+two charts whose grown masks do not overlap keep at least ``gutter`` empty texels between
+the texels they touch, and every chart keeps half a gutter from the atlas border.
+
+Each chart goes to the lowest, then leftmost position where its mask overlaps nothing
+packed so far (bottom-left fill), in whichever of the tried rotations lands lowest; it
+may fill a hole under a chart packed earlier. Positions are searched on a grid of
+``cell`` texels: masks and occupancy are rounded up to whole cells and the overlap of
+every position at once is one FFT correlation per rotation; the chart then slides down
+and left texel by texel as far as the exact occupancy allows. A chart that fits nowhere
+is split into parts (a callback returns them; each keeps the chart's unfolding, so its
+stretch does not change) that are packed in its place, largest first, up to
+``max_splits`` splits. The density is the largest, bracketed and bisected, at which
+every chart fits.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
+import scipy.fft as sfft
 from numpy.lib.stride_tricks import sliding_window_view
 from scipy import ndimage
 
 from meshlab_vis.errors import OptionError
+from meshlab_vis.geometry.uv_raster import footprint
 
-#: Utilization the density search starts from (most chart sets pack to 0.55..0.75).
-_START_UTILIZATION = 0.62
-#: Distance of a chart from its profile's frame beyond the padding (texels): keeps a
-#: vertex off the texel boundary so rounding cannot push it into the padding.
+#: Utilization the density search starts from, and its steps (ratio of densities) until
+#: one attempt fits and one does not.
+_START_UTILIZATION = 0.77
+_BRACKET_STEP = 1.015
+#: Distance of a chart from its mask's frame beyond the padding (texels): keeps a vertex
+#: off the texel boundary so rounding cannot push it into the padding.
 _MARGIN = 1e-6
+#: Rounds of sliding down and left after the grid placement.
+_SLIDE_ROUNDS = 3
+
+
+@dataclass(frozen=True)
+class Piece:
+    """One packed piece: a whole chart, or a part of one after splits.
+
+    ``texel = density * uv[c] @ rotation.T + offset`` for the vertices of chart ``c``
+    that ``faces`` use.
+
+    Attributes
+    ----------
+    chart : int
+        Index of the chart (in the list given to :func:`pack`).
+    faces : (t,) int64
+        The chart's triangles (rows of its ``tris``) in this piece.
+    rotation : (2, 2) float
+        Proper rotation (det +1: the layout keeps its orientation).
+    offset : (2,) float
+        Translation in texels.
+    """
+
+    chart: int
+    faces: np.ndarray
+    rotation: np.ndarray
+    offset: np.ndarray
 
 
 @dataclass(frozen=True)
 class Placement:
-    """Where every chart lands: ``texel = density * points @ rotation[c].T + offset[c]``.
+    """Every piece and the common density (texels per model unit)."""
 
-    Attributes
-    ----------
-    rotation : (c, 2, 2) float
-        Rotation (proper, det +1: the layout keeps its orientation) per chart.
-    offset : (c, 2) float
-        Translation in texels per chart.
-    density : float
-        Texels per model unit.
-    """
-
-    rotation: np.ndarray
-    offset: np.ndarray
+    pieces: tuple[Piece, ...]
     density: float
 
 
@@ -74,220 +103,295 @@ def min_area_rotation(points: np.ndarray) -> np.ndarray:
     return R
 
 
-def column_profile(loop: np.ndarray, pad: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per texel column, the rows a closed polygon touches, grown by ``pad`` texels.
+def boundary_edges(tris: np.ndarray) -> np.ndarray:
+    """Directed edges used by exactly one triangle of ``tris`` (t, 3), (e, 2) int64: the
+    outline (outer loop and holes) of the region the triangles cover."""
+    e = np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]])
+    lo, hi = np.minimum(e[:, 0], e[:, 1]), np.maximum(e[:, 0], e[:, 1])
+    key = lo * (int(tris.max()) + 1) + hi
+    _, inverse, count = np.unique(key, return_inverse=True, return_counts=True)
+    return e[count[inverse] == 1]
 
-    The lowest and highest points of a polygon inside a column strip ``[c, c + 1]`` lie on
-    its outline, so clipping every outline edge to the strips it crosses gives the exact
-    touched range of every column without rasterizing the interior; growing the range by
-    ``pad`` rows and ``pad`` columns is the Chebyshev dilation of the touched texels.
+
+def chart_mask(points: np.ndarray, edges: np.ndarray, pad: int) -> tuple[np.ndarray, np.ndarray]:
+    """The texels a chart touches, grown by ``pad`` texels (Chebyshev), in its own frame.
 
     Parameters
     ----------
-    loop : (b, 2) float
-        Polygon in texel units.
+    points : (k, 2) float
+        The chart's vertices in texel units.
+    edges : (e, 2) int
+        Its outline (:func:`boundary_edges`).
     pad : int
 
     Returns
     -------
-    bottom, top : (w,) int64
-        First row and one past the last row per column, in the frame where the padded
-        profile starts at column 0 and row 0.
+    mask : (h, w) bool
+        Row = texel row (v), column = texel column (u).
     shift : (2,) float
-        Translation from ``loop`` to that frame.
+        Translation from ``points`` to the mask's frame.
     """
-    shift = pad + _MARGIN - loop.min(axis=0)
-    p = loop + shift
-    q = np.roll(p, -1, axis=0)
-    x0, x1 = np.minimum(p[:, 0], q[:, 0]), np.maximum(p[:, 0], q[:, 0])
-    c0 = np.floor(x0).astype(np.int64)
-    n = np.floor(x1).astype(np.int64) - c0 + 1
-    edge = np.repeat(np.arange(p.shape[0]), n)
-    col = c0[edge] + np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)
-    # The part of each edge inside its column strip, as an x range, and y at both ends.
-    a = np.maximum(col, x0[edge])
-    b = np.minimum(col + 1.0, x1[edge])
-    dx = q[edge, 0] - p[edge, 0]
-    slope = np.divide(q[edge, 1] - p[edge, 1], dx, out=np.zeros(edge.size), where=dx != 0)
-    ya = p[edge, 1] + slope * (a - p[edge, 0])
-    yb = p[edge, 1] + slope * (b - p[edge, 0])
-    vertical = dx == 0
-    ya = np.where(vertical, p[edge, 1], ya)
-    yb = np.where(vertical, q[edge, 1], yb)
-    width = int(col.max()) + 1 + pad
-    low = np.full(width, np.iinfo(np.int64).max)
-    high = np.full(width, -1)
-    np.minimum.at(low, col, np.floor(np.minimum(ya, yb)).astype(np.int64))
-    np.maximum.at(high, col, np.floor(np.maximum(ya, yb)).astype(np.int64))
+    shift = pad + _MARGIN - points.min(axis=0)
+    p = points + shift
+    size = np.ceil(p.max(axis=0) + pad).astype(np.int64) + 1
+    mask = footprint(p[edges[:, 0]], p[edges[:, 1]], (int(size[1]), int(size[0])))
     if pad > 0:
-        window = 2 * pad + 1
-        low = ndimage.minimum_filter1d(low, window, mode="constant", cval=np.iinfo(np.int64).max) - pad
-        high = ndimage.maximum_filter1d(high, window, mode="constant", cval=-1) + pad
-    return low.astype(np.int32), (high + 1).astype(np.int32), shift
+        mask = ndimage.maximum_filter(mask, size=2 * pad + 1, mode="constant", cval=False)
+    return mask, shift
 
 
-def _drop(sky: np.ndarray, bottom: np.ndarray, top: np.ndarray, height: int, rule: str):
-    """Best column for one profile on the skyline: (key, column, row, waste) or None.
-
-    ``rule="waste"`` minimizes the area left empty under the chart plus its top row;
-    ``rule="peak"`` the top row first, then the waste.
-    """
-    cols = bottom.size
-    if cols > sky.size or top.max() > height:
-        return None
-    windows = sliding_window_view(sky, cols)
-    y = np.maximum((windows - bottom[None, :]).max(axis=1), 0)
-    # Area left empty under the chart: the holes the skyline gives up.
-    waste = cols * y + bottom.sum() - windows.sum(axis=1)
-    peak = y + top.max()
-    fits = peak <= height
-    if not fits.any():
-        return None
-    key = waste + peak if rule == "waste" else peak.astype(np.int64) * (height * sky.size + 1) + waste
-    x = int(np.argmin(np.where(fits, key, np.iinfo(np.int64).max)))
-    return int(key[x]), x, int(y[x]), int(waste[x])
+def _cells(mask: np.ndarray, cell: int) -> np.ndarray:
+    """Cells of ``cell`` x ``cell`` texels that hold any texel of ``mask``."""
+    if cell == 1:
+        return mask
+    h, w = mask.shape
+    H, W = -(-h // cell), -(-w // cell)
+    full = np.zeros((H * cell, W * cell), bool)
+    full[:h, :w] = mask
+    return full.reshape(H, cell, W, cell).any(axis=(1, 3))
 
 
-def skyline_pack(profiles: list[list[tuple[np.ndarray, np.ndarray]]], width: int, height: int, *,
-                 rule: str = "waste", lookahead: int = 1) -> tuple[np.ndarray, np.ndarray] | None:
-    """Drop charts onto a skyline, each at its best column and variant.
+def _free_run(occ: np.ndarray, mask: np.ndarray, x: int, y: int, reach: int, axis: int) -> int:
+    """How many texels (up to ``reach``) ``mask`` at ``(x, y)`` can move toward lower
+    row (axis 0) or column (axis 1) indices, every step overlapping nothing in ``occ``."""
+    h, w = mask.shape
+    if axis == 0:
+        reach = min(reach, y)
+        window = occ[y - reach:y + h, x:x + w]
+        hits = (sliding_window_view(window, (h, w))[:, 0] & mask).any(axis=(1, 2))
+    else:
+        reach = min(reach, x)
+        window = occ[y:y + h, x - reach:x + w]
+        hits = (sliding_window_view(window, (h, w))[0] & mask).any(axis=(1, 2))
+    # hits[i] is the overlap after moving reach - i texels; count free steps from i = reach - 1.
+    steps = hits[:reach][::-1]
+    return int(reach if not steps.any() else np.argmax(steps))
 
-    Parameters
-    ----------
-    profiles : list over charts of lists over variants (rotations) of (bottom, top)
-        Column profiles from :func:`column_profile`, in packing order.
-    width, height : int
-        Size of the target in texels.
-    rule : {"waste", "peak"}
-        Placement rule of :func:`_drop`.
-    lookahead : int
-        The next this many charts compete for each placement; the one wasting the least
-        area per own area goes first (1: strictly in order).
 
-    Returns
-    -------
-    (variant, offset) : (c,) int64 and (c, 2) int64 (column, row) per chart, or None if
-    it does not fit.
-    """
-    sky = np.zeros(width, dtype=np.int32)  # int32 halves the memory traffic of _drop
-    n = len(profiles)
-    variant = np.zeros(n, dtype=np.int64)
-    offset = np.zeros((n, 2), dtype=np.int64)
-    left = list(range(n))
-    while left:
-        best = None
-        for c in left[:lookahead]:
-            for v, (bottom, top) in enumerate(profiles[c]):
-                drop = _drop(sky, bottom, top, height, rule)
-                if drop is None:
-                    continue
-                key = drop[0] if lookahead == 1 else drop[3] / float((top - bottom).sum())
-                if best is None or key < best[0]:
-                    best = (key, c, v, drop[1], drop[2])
-        if best is None:
+_QUARTER = np.array([[0.0, -1.0], [1.0, 0.0]])
+
+
+def _quarter_turns(mask: np.ndarray, shift: np.ndarray, R: np.ndarray) -> list[tuple]:
+    """A mask from :func:`chart_mask` turned by 0, 90, 180 and 270 degrees, exactly (the
+    texel grid maps onto itself): ``(mask, shift, rotation)`` each, with
+    ``texel = density * uv @ rotation.T + shift`` in the turned mask's frame."""
+    out = [(mask, shift, R)]
+    for _ in range(3):
+        # (x, y) -> (h - y, x): texel (row r, column c) goes to (row c, column h - 1 - r).
+        h = mask.shape[0]
+        mask, shift, R = mask.T[:, ::-1], _QUARTER @ shift + (h, 0.0), _QUARTER @ R
+        out.append((mask, shift, R))
+    return out
+
+
+class _Item:
+    """A chart or part of one waiting to be packed: its vertices (rows of the chart's
+    layout) and its outline as pairs of positions in ``verts``."""
+
+    __slots__ = ("chart", "faces", "verts", "edges", "area", "base")
+
+    def __init__(self, chart: int, faces: np.ndarray, uv: np.ndarray, tris: np.ndarray):
+        self.chart = chart
+        self.faces = faces
+        t = tris[faces]
+        self.verts, local = np.unique(t, return_inverse=True)
+        self.edges = boundary_edges(local.reshape(t.shape))
+        p = uv[t]
+        self.area = 0.5 * float(np.abs((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
+                                       - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0])).sum())
+        self.base = min_area_rotation(uv[self.verts[np.unique(self.edges)]])
+
+
+class _Canvas:
+    """Exact texel occupancy and its grid of cells (``resolution // cell`` per side; the
+    texels beyond the last whole cell stay empty)."""
+
+    def __init__(self, resolution: int, cell: int):
+        self.cell = cell
+        self.grid = resolution // cell
+        size = self.grid * cell
+        self.texels = np.zeros((size, size), bool)
+        self.cells = np.zeros((self.grid, self.grid), np.float32)
+        self.top = 0  # rows of cells at and above this one are empty
+
+    def first_fit(self, masks: list[np.ndarray]) -> tuple[int, int, int] | None:
+        """Lowest, then leftmost grid position over the cell masks: (which, column, row).
+
+        Every position at or above ``top`` is free, so only the rows a mask reaches from
+        below ``top`` are correlated (a circular correlation over that band wraps nothing).
+        """
+        G = self.grid
+        keep = [i for i, m in enumerate(masks) if m.shape[0] <= G and m.shape[1] <= G]
+        if not keep:
             return None
-        _, c, v, x, y0 = best
-        top = profiles[c][v][1]
-        sky[x:x + top.size] = np.maximum(sky[x:x + top.size], y0 + top)
-        variant[c], offset[c] = v, (x, y0)
-        left.remove(c)
-    return variant, offset
+        h_max = max(masks[i].shape[0] for i in keep)
+        band = min(G, sfft.next_fast_len(self.top + h_max, real=True))
+        stack = np.zeros((len(keep), band, G), np.float32)
+        for j, i in enumerate(keep):
+            h, w = masks[i].shape
+            stack[j, :h, :w] = masks[i]
+        spectrum = sfft.rfft2(self.cells[:band])
+        overlap = sfft.irfft2(spectrum * np.conj(sfft.rfft2(stack)), s=(band, G))
+        free = overlap < 0.5
+        for j, i in enumerate(keep):
+            h, w = masks[i].shape
+            free[j, min(G - h, self.top) + 1:, :] = False
+            free[j, :, G - w + 1:] = False
+        flat = free.reshape(len(keep), -1)
+        first = flat.argmax(axis=1)  # row-major: the lowest row, then the leftmost column
+        ok = flat[np.arange(len(keep)), first]
+        if not ok.any():
+            return None
+        j = int(np.argmin(np.where(ok, first, flat.shape[1])))
+        return keep[j], int(first[j] % G), int(first[j] // G)
+
+    def fits(self, mask: np.ndarray, x: int, y: int) -> bool:
+        h, w = mask.shape
+        return not (self.texels[y:y + h, x:x + w] & mask).any()
+
+    def slide(self, mask: np.ndarray, x: int, y: int) -> tuple[int, int]:
+        """Move down and left, texel by texel, while nothing is hit."""
+        reach = 2 * self.cell
+        for _ in range(_SLIDE_ROUNDS):
+            dy = _free_run(self.texels, mask, x, y, reach, axis=0)
+            y -= dy
+            dx = _free_run(self.texels, mask, x, y, reach, axis=1)
+            x -= dx
+            if dx == 0 and dy == 0:
+                break
+        return x, y
+
+    def place(self, mask: np.ndarray, x: int, y: int) -> None:
+        h, w = mask.shape
+        self.texels[y:y + h, x:x + w] |= mask
+        c = self.cell
+        r0, r1, c0, c1 = y // c, -(-(y + h) // c), x // c, -(-(x + w) // c)
+        block = self.texels[r0 * c:r1 * c, c0 * c:c1 * c]
+        self.cells[r0:r1, c0:c1] = block.reshape(r1 - r0, c, c1 - c0, c).any(axis=(1, 3))
+        self.top = max(self.top, r1)
 
 
-#: Skyline rules tried at every density (the first that fits wins): strictly in order by
-#: waste, and best-of-three by lowest top; neither dominates on every chart set.
-PACK_RULES = (("waste", 1), ("peak", 3))
+def _attempt(items: list[_Item], uvs: list[np.ndarray], density: float, resolution: int,
+             pad: int, cell: int, turns: list[np.ndarray], split, max_splits: int):
+    """Pack every item at one density; the placed pieces, or None if some does not fit.
+    ``split(item)`` returns the item's parts (or fewer than two when it cannot split)."""
+    canvas = _Canvas(resolution, cell)
+    queue = sorted(items, key=lambda it: -it.area)
+    pieces: list[Piece] = []
+    splits = 0
+    while queue:
+        item = queue.pop(0)
+        uv = uvs[item.chart]
+        points = uv[item.verts]
+        options = []
+        for turn in turns:
+            R = turn @ item.base
+            mask, shift = chart_mask(density * points @ R.T, item.edges, pad)
+            options.extend(_quarter_turns(mask, shift, R))
+        found = canvas.first_fit([_cells(m, cell) for m, _, _ in options])
+        if found is not None:
+            k, X, Y = found
+            mask, shift, R = options[k]
+            x, y = X * cell, Y * cell
+            if not canvas.fits(mask, x, y):  # rounding in the correlation: refuse
+                found = None
+        if found is None:
+            parts = split(item) if splits < max_splits else []
+            if len(parts) < 2:
+                return None
+            splits += 1
+            queue.extend(parts)
+            queue.sort(key=lambda it: -it.area)
+            continue
+        x, y = canvas.slide(mask, x, y)
+        canvas.place(mask, x, y)
+        pieces.append(Piece(item.chart, item.faces, R, shift + (x, y)))
+    return pieces
 
 
-def _attempt(loops, bases, density, resolution, pad, rotations):
-    profiles, shifts = [], []
-    for loop, base in zip(loops, bases):
-        options, chart_shifts = [], []
-        for R in rotations:
-            bottom, top, shift = column_profile(density * loop @ (R @ base).T, pad)
-            options.append((bottom, top))
-            chart_shifts.append(shift)
-        profiles.append(options)
-        shifts.append(chart_shifts)
-    for rule, lookahead in PACK_RULES:
-        packed = skyline_pack(profiles, resolution, resolution, rule=rule, lookahead=lookahead)
-        if packed is not None:
-            return packed, shifts
-    return None, shifts
 
-
-def pack(loops: list[np.ndarray], areas: np.ndarray, *, resolution: int, gutter: int,
-         rotations: int = 4, precision: float = 0.005) -> Placement:
-    """Pack chart outlines into a ``resolution``^2 texture at the largest common density.
+def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter: int,
+         rotations: int = 4, precision: float = 0.005, cell: int = 1,
+         split: Callable[[int, np.ndarray], list[np.ndarray]] | None = None,
+         max_splits: int = 0) -> Placement:
+    """Pack charts into a ``resolution``^2 texture at the largest common density.
 
     Parameters
     ----------
-    loops : list of (b_i, 2) float
-        Boundary polygon of each chart in model units (its UV layout at scale 1).
-    areas : (c,) float
-        UV area of each chart (model units squared).
+    charts : list of (uv (k, 2) float, tris (t, 3) int)
+        Each chart's layout at scale 1 (model units) and its triangles.
     resolution, gutter : int
         Texture size and the least number of empty texels between charts.
     rotations : int
         Rotations tried per chart, evenly spaced, after aligning its minimum-area
-        bounding rectangle.
+        bounding rectangle; a multiple of 4.
     precision : float
-        Relative precision of the density bisection.
+        Relative precision of the density search.
+    cell : int
+        Texels per side of a cell of the position grid.
+    split : callable, optional
+        ``split(chart, faces) -> parts``: splits the triangles ``faces`` of chart
+        ``chart`` into connected parts (arrays of the same triangle indices).
+    max_splits : int
+        Most splits per packing.
     """
     if gutter < 0:
         raise OptionError(f"the gutter must be >= 0 texels, got {gutter}")
     pad = (gutter + 1) // 2
-    bases = [min_area_rotation(loop) for loop in loops]
-    turns = [_rotation(2 * np.pi * k / rotations) for k in range(rotations)]
-    order = np.argsort(-np.asarray(areas), kind="stable")
-    loops = [loops[i] for i in order]
-    bases = [bases[i] for i in order]
-    total = float(np.sum(areas))
+    uvs = [np.asarray(uv, dtype=np.float64) for uv, _ in charts]
+    tris = [np.asarray(t, dtype=np.int64) for _, t in charts]
+    items = [_Item(c, np.arange(t.shape[0]), uvs[c], t) for c, t in enumerate(tris)]
+    if rotations < 4 or rotations % 4:
+        raise OptionError(f"rotations must be a positive multiple of 4, got {rotations}")
+    # Each chart is rasterized at rotations / 4 angles and turned by quarter turns.
+    turns = [_rotation(2 * np.pi * k / rotations) for k in range(rotations // 4)]
+    total = float(sum(it.area for it in items))
     if not total > 0:
         raise OptionError("the charts have no area to pack")
-    # Bracket the density from a typical utilization: a failed attempt costs a whole
-    # packing, so start where most chart sets land and walk out by 10% steps.
     full = resolution / np.sqrt(total)
+
+    parts: dict[tuple[int, bytes], list[_Item]] = {}
+
+    def split_item(item: _Item) -> list[_Item]:
+        # Parts depend on the faces alone: split each face set once for all attempts.
+        key = (item.chart, item.faces.tobytes())
+        if key not in parts:
+            found = split(item.chart, item.faces) if split is not None and item.faces.size > 1 else []
+            parts[key] = [_Item(item.chart, p, uvs[item.chart], tris[item.chart]) for p in found if p.size]
+        return parts[key]
+
+    def attempt(d):
+        return _attempt(items, uvs, d, resolution, pad, cell, turns, split_item, max_splits)
+
+    # Bracket from a typical utilization, then bisect.
     d = full * np.sqrt(_START_UTILIZATION)
+    lo = hi = None
     result = None
-    packed = _attempt(loops, bases, d, resolution, pad, turns)
-    if packed[0] is not None:
-        lo, result, hi = d, (d, packed), None
-        while hi is None and lo < full:
-            up = min(lo * 1.1, full)
-            packed = _attempt(loops, bases, up, resolution, pad, turns)
-            if packed[0] is None:
-                hi = up
-            else:
-                lo, result = up, (up, packed)
-        hi = hi or lo
-    else:
-        hi = d
-        for _ in range(80):
-            lo = hi * 0.9
-            packed = _attempt(loops, bases, lo, resolution, pad, turns)
-            if packed[0] is not None:
-                result = (lo, packed)
+    for _ in range(200):
+        pieces = attempt(d)
+        if pieces is not None:
+            lo, result = d, pieces
+            if hi is not None:
                 break
-            hi = lo
+            if d >= full:
+                hi = d
+                break
+            d = min(d * _BRACKET_STEP, full)
+        else:
+            hi = d
+            if lo is not None:
+                break
+            d = d / _BRACKET_STEP
     if result is None:
         raise OptionError(
-            f"{len(loops)} charts do not fit in {resolution}x{resolution} texels with a "
+            f"{len(charts)} charts do not fit in {resolution}x{resolution} texels with a "
             f"{gutter}-texel gutter; raise the resolution or lower the gutter"
         )
     while hi / lo > 1.0 + precision:
         mid = np.sqrt(lo * hi)
-        packed = _attempt(loops, bases, mid, resolution, pad, turns)
-        if packed[0] is not None:
-            lo, result = mid, (mid, packed)
+        pieces = attempt(mid)
+        if pieces is not None:
+            lo, result = mid, pieces
         else:
             hi = mid
-    density, ((variant, offset), shifts) = result
-    n = len(loops)
-    rotation = np.empty((n, 2, 2))
-    translation = np.empty((n, 2))
-    for k in range(n):
-        c = order[k]
-        rotation[c] = turns[variant[k]] @ bases[k]
-        translation[c] = shifts[k][variant[k]] + offset[k]
-    return Placement(rotation, translation, float(density))
+    return Placement(tuple(result), float(lo))

@@ -6,8 +6,9 @@ coordinates (``uv * resolution``) with its center at ``(i + 0.5, j + 0.5)``.
 - :func:`coverage` counts, per texel center, the triangles that cover it, with a
   top-left fill rule evaluated so that the two triangles of a shared edge agree bit for
   bit: a center on a shared edge counts once, a center covered twice is a true overlap.
-- :func:`footprint` is conservative: every texel that a polygon touches at all (its
-  interior or its outline), what a bake writes and a bilinear filter reads.
+- :func:`footprint` is conservative: every texel that a region (given by its boundary
+  segments) touches at all, its interior or its outline: what a bake writes and a
+  bilinear filter reads.
 """
 
 from __future__ import annotations
@@ -85,16 +86,17 @@ def _accumulate(P: np.ndarray, rows: int, cols: int, count: np.ndarray) -> None:
     count += np.bincount(iy[inside] * cols + ix[inside], minlength=count.size).astype(np.int32)
 
 
-def polygon_fill(loop: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
-    """Texels whose center lies inside a closed polygon (even-odd rule), (rows, cols) bool.
+def segments_fill(p: np.ndarray, q: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """Texels whose center lies inside a region bounded by closed polylines (even-odd
+    rule), (rows, cols) bool.
 
     Parameters
     ----------
-    loop : (b, 2) float
-        Polygon vertices in order, texel units.
+    p, q : (e, 2) float
+        The region's boundary as segments ``p -> q`` (texel units), in any order and
+        direction; together they must form closed loops (outer outlines and holes alike).
     """
     rows, cols = shape
-    p, q = loop, np.roll(loop, -1, axis=0)
     y0, y1 = np.minimum(p[:, 1], q[:, 1]), np.maximum(p[:, 1], q[:, 1])
     # Rows whose center y + 0.5 lies in [y0, y1): half-open, so a vertex is crossed once.
     r0 = np.clip(np.ceil(y0 - 0.5), 0, rows).astype(np.int64)
@@ -117,31 +119,38 @@ def polygon_fill(loop: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     return np.cumsum(diff, axis=1)[:, :cols] > 0
 
 
-def outline(loop: np.ndarray, shape: tuple[int, int], step: float = 0.25) -> np.ndarray:
-    """Every texel a closed polyline touches, conservatively, (rows, cols) bool.
+def segments_outline(p: np.ndarray, q: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """Every texel the segments ``p -> q`` ((e, 2) float, texel units) touch, (rows,
+    cols) bool.
 
-    Samples every ``step`` texels along each edge mark the texels within ``step / 2`` of
-    the sample in each axis: any point of the edge is that close to a sample, so no
-    touched texel is missed (texels closer than ``step / 2`` may be marked in addition).
+    Each segment is clipped to every texel column strip ``[c, c + 1]`` it crosses; the
+    rows between the lowest and the highest point of the clipped piece are the texels it
+    touches in that column (a point on a texel border touches both texels).
     """
     rows, cols = shape
-    p, q = loop, np.roll(loop, -1, axis=0)
-    length = np.abs(q - p).max(axis=1)
-    n = np.ceil(length / step).astype(np.int64) + 1
-    edge = np.repeat(np.arange(p.shape[0]), n)
-    k = np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)
-    t = k / np.maximum(n[edge] - 1, 1)
-    s = p[edge] + t[:, None] * (q[edge] - p[edge])
+    x0, x1 = np.minimum(p[:, 0], q[:, 0]), np.maximum(p[:, 0], q[:, 0])
+    c0 = np.floor(x0).astype(np.int64)
+    n = np.floor(x1).astype(np.int64) - c0 + 1
+    seg = np.repeat(np.arange(p.shape[0]), n)
+    col = c0[seg] + np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)
+    a = np.maximum(col, x0[seg])
+    b = np.minimum(col + 1.0, x1[seg])
+    dx = q[seg, 0] - p[seg, 0]
+    slope = np.divide(q[seg, 1] - p[seg, 1], dx, out=np.zeros(seg.size), where=dx != 0)
+    ya = np.where(dx != 0, p[seg, 1] + slope * (a - p[seg, 0]), p[seg, 1])
+    yb = np.where(dx != 0, p[seg, 1] + slope * (b - p[seg, 0]), q[seg, 1])
+    r0 = np.floor(np.minimum(ya, yb)).astype(np.int64)
+    m = np.floor(np.maximum(ya, yb)).astype(np.int64) - r0 + 1
+    piece = np.repeat(np.arange(col.size), m)
+    row = r0[piece] + np.arange(m.sum()) - np.repeat(np.cumsum(m) - m, m)
+    col = col[piece]
     mask = np.zeros((rows, cols), bool)
-    h = 0.5 * step
-    for dx in (-h, h):
-        for dy in (-h, h):
-            ix = np.clip(np.floor(s[:, 0] + dx), 0, cols - 1).astype(np.int64)
-            iy = np.clip(np.floor(s[:, 1] + dy), 0, rows - 1).astype(np.int64)
-            mask[iy, ix] = True
+    ok = (row >= 0) & (row < rows) & (col >= 0) & (col < cols)
+    mask[row[ok], col[ok]] = True
     return mask
 
 
-def footprint(loop: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
-    """Texels a simple polygon touches (interior and outline), (rows, cols) bool."""
-    return polygon_fill(loop, shape) | outline(loop, shape)
+def footprint(p: np.ndarray, q: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """Texels a region touches (interior and outline), (rows, cols) bool, from its
+    boundary segments ``p -> q`` (see :func:`segments_fill`)."""
+    return segments_fill(p, q, shape) | segments_outline(p, q, shape)
