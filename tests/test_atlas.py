@@ -1,4 +1,4 @@
-"""Disk unfoldings and atlases: analytic truth, validity on the bunny, bad input."""
+"""Disk unfoldings and atlases: analytic truth, validity on the bunny, packing, bad input."""
 
 from __future__ import annotations
 
@@ -7,14 +7,16 @@ import dataclasses
 import numpy as np
 import pytest
 from scipy import ndimage
+from scipy.spatial import Delaunay
 
 from data_gen import bunny_path, flat_plane
 from data_gen.uv_shapes import closed_cylinder, cut_cylinder, hemisphere
 from meshlab_vis.errors import MeshError, OptionError
+from meshlab_vis.geometry import packing as pk
 from meshlab_vis.geometry import parametrize as pz
 from meshlab_vis.geometry import uv_metrics as um
 from meshlab_vis.geometry.atlas import ATLAS_METHODS, build_atlas
-from meshlab_vis.geometry.uv_raster import coverage
+from meshlab_vis.geometry.uv_raster import coverage, segments_fill, segments_outline
 from meshlab_vis.mesh import as_mesh, load_mesh
 
 #: Supersampling of the independent gutter check (texel touched = any subsample covered).
@@ -157,7 +159,7 @@ def test_lod_atlas_is_valid_and_low_stretch(lod):
     assert_valid_atlas(atlas, lod)
     out = atlas.mesh
     assert um.l2_stretch(out.V, out.F, out.UV, out.FUV) <= 1.02
-    assert um.utilization(out.UV, out.FUV) >= 0.6
+    assert um.utilization(out.UV, out.FUV) >= 0.75
 
 
 @pytest.mark.parametrize("method", [m for m in ATLAS_METHODS if m != "auto"])
@@ -170,6 +172,7 @@ def test_full_bunny_atlas_is_valid(bunny):
     assert_valid_atlas(atlas, bunny)
     out = atlas.mesh
     assert um.l2_stretch(out.V, out.F, out.UV, out.FUV) <= 1.02
+    assert um.utilization(out.UV, out.FUV) >= 0.75
 
 
 def test_flat_square_atlas_is_one_isometric_chart():
@@ -188,6 +191,81 @@ def test_closed_cylinder_is_cut_into_disks():
     assert_valid_atlas(atlas, mesh)
     out = atlas.mesh
     assert um.l2_stretch(out.V, out.F, out.UV, out.FUV) == pytest.approx(1.0, abs=1e-3)
+
+
+# --------------------------------------------------------------------------- packing
+
+
+def _dense_touched(p: np.ndarray, q: np.ndarray, shape, samples: int = 4001) -> np.ndarray:
+    t = np.linspace(0.0, 1.0, samples)[:, None, None]
+    s = (p + t * (q - p)).reshape(-1, 2)
+    out = np.zeros(shape, bool)
+    out[np.floor(s[:, 1]).astype(int), np.floor(s[:, 0]).astype(int)] = True
+    return out
+
+
+def _random_chart(seed: int, n: int = 14):
+    """A Delaunay triangulation of random points, counter-clockwise, (uv, tris)."""
+    rng = np.random.default_rng(seed)
+    uv = rng.uniform(0.0, 1.0, (n, 2)) * [3.0, 1.7]
+    tris = Delaunay(uv).simplices.astype(np.int64)
+    flip = um.signed_uv_areas(uv, tris) < 0
+    tris[flip] = tris[flip][:, ::-1]
+    return uv, tris
+
+
+def test_segment_outline_is_exactly_the_texels_a_segment_crosses():
+    rng = np.random.default_rng(7)
+    p, q = rng.uniform(0.0, 30.0, (40, 2)), rng.uniform(0.0, 30.0, (40, 2))
+    # Dense samples find every crossed texel (and only those) up to a vanishing margin.
+    dense = _dense_touched(p, q, (32, 32), samples=20001)
+    np.testing.assert_array_equal(segments_outline(p, q, (32, 32)), dense)
+
+
+def test_fill_matches_triangle_coverage_inside_the_outline():
+    uv, tris = _random_chart(3)
+    pts = uv * 37.0 + 2.3
+    e = pk.boundary_edges(tris)
+    fill = segments_fill(pts[e[:, 0]], pts[e[:, 1]], (70, 120))
+    np.testing.assert_array_equal(fill, coverage(pts, tris, (70, 120)) > 0)
+
+
+@pytest.mark.parametrize("pad", [0, 2])
+def test_quarter_turns_equal_a_fresh_raster(pad):
+    uv, tris = _random_chart(5)
+    edges = pk.boundary_edges(tris)
+    mask, shift = pk.chart_mask(21.7 * uv, edges, pad)
+    for turned, turned_shift, R in pk._quarter_turns(mask, shift, np.eye(2)):
+        points = 21.7 * uv @ R.T + turned_shift
+        assert points.min() >= pad  # the turned frame keeps the padding
+        fresh = segments_fill(points[edges[:, 0]], points[edges[:, 1]], turned.shape)
+        fresh |= segments_outline(points[edges[:, 0]], points[edges[:, 1]], turned.shape)
+        if pad:
+            fresh = ndimage.maximum_filter(fresh, size=2 * pad + 1, mode="constant", cval=False)
+        np.testing.assert_array_equal(turned, fresh)
+        assert abs(np.linalg.det(R) - 1.0) < 1e-12
+
+
+def test_a_long_strip_is_split_to_fill_the_square():
+    plane = flat_plane(n=16)
+    strip = as_mesh(plane.V * [8.0, 0.5, 1.0], plane.F)  # 16 x 1
+    # Packed whole, a 16:1 strip covers at most 1/16 of a square.
+    uv = strip.V[:, :2] - strip.V[:, :2].min(axis=0)
+    whole = pk.pack([(uv, strip.F)], resolution=256, gutter=2, max_splits=0)
+    assert whole.density**2 * 16.0 / 256**2 < 1.0 / 16
+    atlas = build_atlas(strip, resolution=256, gutter=2)
+    assert atlas.n_charts > 4
+    assert_valid_atlas(atlas, strip)
+    out = atlas.mesh
+    assert um.utilization(out.UV, out.FUV) > 0.6
+    # Parts keep the strip's own (isometric) unfolding.
+    assert um.l2_stretch(out.V, out.F, out.UV, out.FUV) == pytest.approx(1.0, abs=1e-9)
+
+
+def test_rotations_must_be_quarter_turns():
+    uv, tris = _random_chart(1)
+    with pytest.raises(OptionError, match="multiple of 4"):
+        pk.pack([(uv, tris)], resolution=128, gutter=2, rotations=6)
 
 
 # --------------------------------------------------------------------------- bad input

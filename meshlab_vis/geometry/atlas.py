@@ -1,12 +1,14 @@
 """Texture atlases for any triangle mesh: charts, unfolding, packing.
 
 :func:`build_atlas` segments the mesh into compact disk-like charts (seams on creases,
-see :mod:`meshlab_vis.geometry.charts`), unfolds every chart
+borders smoothed, see :mod:`meshlab_vis.geometry.charts`), unfolds every chart
 (:mod:`meshlab_vis.geometry.parametrize`), bisects any chart that is not a disk, folds,
 overlaps itself or (method ``"auto"``) stretches more than ``ATLAS.max_chart_stretch``,
 and packs the charts at one texel density with a gutter in texels
-(:mod:`meshlab_vis.geometry.packing`). The result is valid by construction: every face in
-a chart, every UV triangle counter-clockwise, no two charts closer than the gutter.
+(:mod:`meshlab_vis.geometry.packing`); a chart that fits nowhere in the layout is bisected
+there and its parts packed with the chart's own unfolding (stretch unchanged, one more
+seam). The result is valid by construction: every face in a chart, every UV triangle
+counter-clockwise, no two charts closer than the gutter.
 """
 
 from __future__ import annotations
@@ -41,7 +43,8 @@ class Atlas:
         The input mesh (same positions, faces and face order) with ``UV (k, 2)`` in
         [0, 1] and ``FUV (m, 3)``.
     chart : (m,) int64
-        Chart id of every face, 0..n_charts-1.
+        Chart id of every face, 0..n_charts-1 (the packed pieces: a chart split while
+        packing counts as its parts).
     n_charts : int
     resolution : int
         Texture resolution (texels per side) the layout was packed for.
