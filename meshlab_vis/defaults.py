@@ -80,13 +80,14 @@ class AtlasDefaults:
     #: Most splits of failing charts before giving up (each split adds one chart).
     max_splits: int = 100_000
     #: SLIM iterations (symmetric Dirichlet) after the start map.
-    slim_iterations: int = 8
+    slim_iterations: int = 4
     #: Method "auto" refines with SLIM only charts whose LSCM map stretches at most this
     #: much (L2); others are split right away (SLIM seldom brings them under the bound).
     slim_max_start: float = 1.5
     #: Inverse-iteration steps of the spectral (free-boundary) conformal map.
     spectral_iterations: int = 30
-    #: Rotations tried per chart when packing (evenly spaced over 360 degrees).
+    #: Rotations tried per chart when packing (evenly spaced over 360 degrees after
+    #: aligning its minimum-area rectangle; a multiple of 4: quarter turns are exact).
     pack_rotations: int = 4
     #: Cells per side of the grid on which packing searches positions (a cell is
     #: ceil(resolution / pack_grid) texels); charts then slide texel by texel.
@@ -95,7 +96,7 @@ class AtlasDefaults:
     #: unfolding, so stretch is unchanged; it adds a seam and a chart).
     pack_splits: int = 64
     #: Relative precision of the search for the largest texel density that fits.
-    pack_precision: float = 0.015
+    pack_precision: float = 0.008
     #: A UV triangle with signed area below this fraction of the mean is a fold.
     fold_area_rel: float = 1e-12
     #: Regions MeshLab's Voronoi atlas starts from (method "pymeshlab-voronoi").

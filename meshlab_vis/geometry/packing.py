@@ -271,30 +271,39 @@ class _Canvas:
         self.top = max(self.top, r1)
 
 
+def _find(canvas: _Canvas, item: _Item, points: np.ndarray, density: float, pad: int,
+          turns: list[np.ndarray]):
+    """Where ``item`` goes (bottom-left over ``turns`` and their quarter turns):
+    ``(mask, shift, rotation, x, y)`` with ``(x, y)`` its mask's texel offset, or None."""
+    options = []
+    for turn in turns:
+        R = turn @ item.base
+        mask, shift = chart_mask(density * points @ R.T, item.edges, pad)
+        options.extend(_quarter_turns(mask, shift, R))
+    found = canvas.first_fit([_cells(m, canvas.cell) for m, _, _ in options])
+    if found is None:
+        return None
+    k, X, Y = found
+    mask, shift, R = options[k]
+    x, y = X * canvas.cell, Y * canvas.cell
+    if not canvas.fits(mask, x, y):  # rounding in the correlation: refuse
+        return None
+    return mask, shift, R, x, y
+
+
 def _attempt(items: list[_Item], uvs: list[np.ndarray], density: float, resolution: int,
              pad: int, cell: int, turns: list[np.ndarray], split, max_splits: int):
     """Pack every item at one density; the placed pieces, or None if some does not fit.
-    ``split(item)`` returns the item's parts (or fewer than two when it cannot split)."""
+    An item that fits nowhere is split: ``split(item)`` returns its parts (fewer than two
+    when it cannot split)."""
     canvas = _Canvas(resolution, cell)
     queue = sorted(items, key=lambda it: -it.area)
     pieces: list[Piece] = []
     splits = 0
     while queue:
         item = queue.pop(0)
-        uv = uvs[item.chart]
-        points = uv[item.verts]
-        options = []
-        for turn in turns:
-            R = turn @ item.base
-            mask, shift = chart_mask(density * points @ R.T, item.edges, pad)
-            options.extend(_quarter_turns(mask, shift, R))
-        found = canvas.first_fit([_cells(m, cell) for m, _, _ in options])
-        if found is not None:
-            k, X, Y = found
-            mask, shift, R = options[k]
-            x, y = X * cell, Y * cell
-            if not canvas.fits(mask, x, y):  # rounding in the correlation: refuse
-                found = None
+        points = uvs[item.chart][item.verts]
+        found = _find(canvas, item, points, density, pad, turns)
         if found is None:
             parts = split(item) if splits < max_splits else []
             if len(parts) < 2:
@@ -303,11 +312,11 @@ def _attempt(items: list[_Item], uvs: list[np.ndarray], density: float, resoluti
             queue.extend(parts)
             queue.sort(key=lambda it: -it.area)
             continue
+        mask, shift, R, x, y = found
         x, y = canvas.slide(mask, x, y)
         canvas.place(mask, x, y)
         pieces.append(Piece(item.chart, item.faces, R, shift + (x, y)))
     return pieces
-
 
 
 def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter: int,
