@@ -96,7 +96,7 @@ class AtlasDefaults:
     #: unfolding, so stretch is unchanged; it adds a seam and a chart).
     pack_splits: int = 64
     #: Relative precision of the search for the largest texel density that fits.
-    pack_precision: float = 0.008
+    pack_precision: float = 0.015
     #: A UV triangle with signed area below this fraction of the mean is a fold.
     fold_area_rel: float = 1e-12
     #: Regions MeshLab's Voronoi atlas starts from (method "pymeshlab-voronoi").

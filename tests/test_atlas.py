@@ -230,12 +230,13 @@ def test_fill_matches_triangle_coverage_inside_the_outline():
     np.testing.assert_array_equal(fill, coverage(pts, tris, (70, 120)) > 0)
 
 
-@pytest.mark.parametrize("pad", [0, 2])
-def test_quarter_turns_equal_a_fresh_raster(pad):
+@pytest.mark.parametrize("pad, cell", [(0, 1), (2, 4)])
+def test_quarter_turns_equal_a_fresh_raster(pad, cell):
     uv, tris = _random_chart(5)
     edges = pk.boundary_edges(tris)
-    mask, shift = pk.chart_mask(21.7 * uv, edges, pad)
-    for turned, turned_shift, R in pk._quarter_turns(mask, shift, np.eye(2)):
+    mask, shift = pk.chart_mask(21.7 * uv, edges, pad, cell)
+    assert mask.shape[0] % cell == 0 and mask.shape[1] % cell == 0
+    for turned, turned_shift, R, cells in pk._quarter_turns(mask, shift, np.eye(2), pk._cells(mask, cell)):
         points = 21.7 * uv @ R.T + turned_shift
         assert points.min() >= pad  # the turned frame keeps the padding
         fresh = segments_fill(points[edges[:, 0]], points[edges[:, 1]], turned.shape)
@@ -243,6 +244,7 @@ def test_quarter_turns_equal_a_fresh_raster(pad):
         if pad:
             fresh = ndimage.maximum_filter(fresh, size=2 * pad + 1, mode="constant", cval=False)
         np.testing.assert_array_equal(turned, fresh)
+        np.testing.assert_array_equal(cells, pk._cells(np.ascontiguousarray(turned), cell))
         assert abs(np.linalg.det(R) - 1.0) < 1e-12
 
 

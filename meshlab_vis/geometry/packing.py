@@ -31,10 +31,11 @@ from scipy import ndimage
 from meshlab_vis.errors import OptionError
 from meshlab_vis.geometry.uv_raster import footprint
 
-#: Utilization the density search starts from, and its steps (ratio of densities) until
-#: one attempt fits and one does not.
+#: Utilization the density search starts from, and its steps (ratios of densities) up
+#: after an attempt that fits and down after one that does not, until one of each.
 _START_UTILIZATION = 0.77
-_BRACKET_STEP = 1.015
+_STEP_UP = 1.015
+_STEP_DOWN = 1.007
 #: Distance of a chart from its mask's frame beyond the padding (texels): keeps a vertex
 #: off the texel boundary so rounding cannot push it into the padding.
 _MARGIN = 1e-6
@@ -113,7 +114,7 @@ def boundary_edges(tris: np.ndarray) -> np.ndarray:
     return e[count[inverse] == 1]
 
 
-def chart_mask(points: np.ndarray, edges: np.ndarray, pad: int) -> tuple[np.ndarray, np.ndarray]:
+def chart_mask(points: np.ndarray, edges: np.ndarray, pad: int, multiple: int = 1) -> tuple[np.ndarray, np.ndarray]:
     """The texels a chart touches, grown by ``pad`` texels (Chebyshev), in its own frame.
 
     Parameters
@@ -123,6 +124,9 @@ def chart_mask(points: np.ndarray, edges: np.ndarray, pad: int) -> tuple[np.ndar
     edges : (e, 2) int
         Its outline (:func:`boundary_edges`).
     pad : int
+    multiple : int
+        The mask's sides are rounded up to a multiple of this (empty texels added at
+        the high ends).
 
     Returns
     -------
@@ -134,6 +138,7 @@ def chart_mask(points: np.ndarray, edges: np.ndarray, pad: int) -> tuple[np.ndar
     shift = pad + _MARGIN - points.min(axis=0)
     p = points + shift
     size = np.ceil(p.max(axis=0) + pad).astype(np.int64) + 1
+    size = -(-size // multiple) * multiple
     mask = footprint(p[edges[:, 0]], p[edges[:, 1]], (int(size[1]), int(size[0])))
     if pad > 0:
         mask = ndimage.maximum_filter(mask, size=2 * pad + 1, mode="constant", cval=False)
@@ -141,14 +146,12 @@ def chart_mask(points: np.ndarray, edges: np.ndarray, pad: int) -> tuple[np.ndar
 
 
 def _cells(mask: np.ndarray, cell: int) -> np.ndarray:
-    """Cells of ``cell`` x ``cell`` texels that hold any texel of ``mask``."""
+    """Cells of ``cell`` x ``cell`` texels that hold any texel of ``mask`` (its sides a
+    multiple of ``cell``)."""
     if cell == 1:
         return mask
     h, w = mask.shape
-    H, W = -(-h // cell), -(-w // cell)
-    full = np.zeros((H * cell, W * cell), bool)
-    full[:h, :w] = mask
-    return full.reshape(H, cell, W, cell).any(axis=(1, 3))
+    return mask.reshape(h // cell, cell, w // cell, cell).any(axis=(1, 3))
 
 
 def _free_run(occ: np.ndarray, mask: np.ndarray, x: int, y: int, reach: int, axis: int) -> int:
@@ -171,16 +174,18 @@ def _free_run(occ: np.ndarray, mask: np.ndarray, x: int, y: int, reach: int, axi
 _QUARTER = np.array([[0.0, -1.0], [1.0, 0.0]])
 
 
-def _quarter_turns(mask: np.ndarray, shift: np.ndarray, R: np.ndarray) -> list[tuple]:
-    """A mask from :func:`chart_mask` turned by 0, 90, 180 and 270 degrees, exactly (the
-    texel grid maps onto itself): ``(mask, shift, rotation)`` each, with
+def _quarter_turns(mask: np.ndarray, shift: np.ndarray, R: np.ndarray, cells: np.ndarray) -> list[tuple]:
+    """A mask from :func:`chart_mask` and its cells (:func:`_cells`, the mask's sides a
+    multiple of the cell) turned by 0, 90, 180 and 270 degrees, exactly (the texel and
+    cell grids map onto themselves): ``(mask, shift, rotation, cells)`` each, with
     ``texel = density * uv @ rotation.T + shift`` in the turned mask's frame."""
-    out = [(mask, shift, R)]
+    out = [(mask, shift, R, cells)]
     for _ in range(3):
         # (x, y) -> (h - y, x): texel (row r, column c) goes to (row c, column h - 1 - r).
         h = mask.shape[0]
         mask, shift, R = mask.T[:, ::-1], _QUARTER @ shift + (h, 0.0), _QUARTER @ R
-        out.append((mask, shift, R))
+        cells = cells.T[:, ::-1]
+        out.append((mask, shift, R, cells))
     return out
 
 
@@ -278,13 +283,13 @@ def _find(canvas: _Canvas, item: _Item, points: np.ndarray, density: float, pad:
     options = []
     for turn in turns:
         R = turn @ item.base
-        mask, shift = chart_mask(density * points @ R.T, item.edges, pad)
-        options.extend(_quarter_turns(mask, shift, R))
-    found = canvas.first_fit([_cells(m, canvas.cell) for m, _, _ in options])
+        mask, shift = chart_mask(density * points @ R.T, item.edges, pad, canvas.cell)
+        options.extend(_quarter_turns(mask, shift, R, _cells(mask, canvas.cell)))
+    found = canvas.first_fit([option[3] for option in options])
     if found is None:
         return None
     k, X, Y = found
-    mask, shift, R = options[k]
+    mask, shift, R, _ = options[k]
     x, y = X * canvas.cell, Y * canvas.cell
     if not canvas.fits(mask, x, y):  # rounding in the correlation: refuse
         return None
@@ -385,12 +390,12 @@ def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter
             if d >= full:
                 hi = d
                 break
-            d = min(d * _BRACKET_STEP, full)
+            d = min(d * _STEP_UP, full)
         else:
             hi = d
             if lo is not None:
                 break
-            d = d / _BRACKET_STEP
+            d = d / _STEP_DOWN
     if result is None:
         raise OptionError(
             f"{len(charts)} charts do not fit in {resolution}x{resolution} texels with a "
