@@ -222,33 +222,45 @@ class _Canvas:
     def first_fit(self, masks: list[np.ndarray]) -> tuple[int, int, int] | None:
         """Lowest, then leftmost grid position over the cell masks: (which, column, row).
 
-        Every position at or above ``top`` is free, so only the rows a mask reaches from
-        below ``top`` are correlated (a circular correlation over that band wraps nothing).
+        ``masks`` holds quarter turns in fours (0, 90, 180, 270 degrees, as from
+        :func:`_quarter_turns`). Overlaps are correlations of the occupancy with each
+        mask; a mask turned by 180 degrees is the first one reversed, whose correlation
+        is the convolution with the first one, so one spectrum serves both. Every
+        position at or above ``top`` is free, so only the rows a mask reaches from below
+        ``top`` are transformed (a circular correlation over that band wraps nothing).
         """
         G = self.grid
-        keep = [i for i, m in enumerate(masks) if m.shape[0] <= G and m.shape[1] <= G]
-        if not keep:
+        base = [i for i in range(len(masks)) if i % 4 < 2
+                and masks[i].shape[0] <= G and masks[i].shape[1] <= G]
+        if not base:
             return None
-        h_max = max(masks[i].shape[0] for i in keep)
+        h_max = max(masks[i].shape[0] for i in base)
         band = min(G, sfft.next_fast_len(self.top + h_max, real=True))
-        stack = np.zeros((len(keep), band, G), np.float32)
-        for j, i in enumerate(keep):
+        stack = np.zeros((len(base), band, G), np.float32)
+        for j, i in enumerate(base):
             h, w = masks[i].shape
             stack[j, :h, :w] = masks[i]
-        spectrum = sfft.rfft2(self.cells[:band])
-        overlap = sfft.irfft2(spectrum * np.conj(sfft.rfft2(stack)), s=(band, G))
-        free = overlap < 0.5
-        for j, i in enumerate(keep):
+        occupancy = sfft.rfft2(self.cells[:band])
+        spectra = sfft.rfft2(stack)
+        maps = sfft.irfft2(np.concatenate([occupancy * np.conj(spectra), occupancy * spectra]),
+                           s=(band, G))
+        best = None
+        for j, i in enumerate(base):
             h, w = masks[i].shape
-            free[j, min(G - h, self.top) + 1:, :] = False
-            free[j, :, G - w + 1:] = False
-        flat = free.reshape(len(keep), -1)
-        first = flat.argmax(axis=1)  # row-major: the lowest row, then the leftmost column
-        ok = flat[np.arange(len(keep)), first]
-        if not ok.any():
+            rows, cols = min(G - h, self.top) + 1, G - w + 1
+            # overlap(y, x) of the mask, and of it turned by 180 degrees: convolution
+            # value at (y + h - 1, x + w - 1).
+            for which, window in ((i, maps[j, :rows, :cols]),
+                                  (i + 2, maps[len(base) + j, h - 1:h - 1 + rows, w - 1:])):
+                free = (window < 0.5).ravel()
+                k = int(free.argmax())  # row-major: the lowest row, then the leftmost column
+                if free[k]:
+                    key = (k // cols) * G + k % cols
+                    if best is None or key < best[0]:
+                        best = (key, which)
+        if best is None:
             return None
-        j = int(np.argmin(np.where(ok, first, flat.shape[1])))
-        return keep[j], int(first[j] % G), int(first[j] // G)
+        return best[1], best[0] % G, best[0] // G
 
     def fits(self, mask: np.ndarray, x: int, y: int) -> bool:
         h, w = mask.shape
