@@ -72,7 +72,6 @@ class Atlas:
 class _Chart:
     patch: charting.Patch
     uv: np.ndarray  # (k, 2) model units, area equal to the 3D area
-    loop: np.ndarray  # (b,) local boundary loop
     method: str
 
 
@@ -131,7 +130,7 @@ def _preset_chart(patch: charting.Patch, corner_uv: np.ndarray) -> _Chart | None
     loop = patch.F[0].copy() if patch.F.shape[0] == 1 else boundary_loop(patch.F)
     if not _valid(patch, uv, loop):
         return None
-    return _Chart(patch, _to_scale(patch, uv), loop, "pymeshlab-voronoi")
+    return _Chart(patch, _to_scale(patch, uv), "pymeshlab-voronoi")
 
 
 _SOLVE_ERRORS = (MeshError, RuntimeError, ValueError, np.linalg.LinAlgError, FloatingPointError)
@@ -150,7 +149,7 @@ def _unfold_chart(patch: charting.Patch, method: str) -> _Chart | None:
     if patch.F.shape[0] == 1:
         uv = np.zeros((patch.V.shape[0], 2))
         uv[patch.F[0]] = _single_triangle(patch.V[patch.F[0]])
-        return _Chart(patch, uv, patch.F[0].copy(), "isometric")
+        return _Chart(patch, uv, "isometric")
     loop = boundary_loop(patch.F)
     auto = method == "auto"
 
@@ -160,7 +159,7 @@ def _unfold_chart(patch: charting.Patch, method: str) -> _Chart | None:
         uv = _to_scale(patch, uv)
         stretch = l2_stretch(patch.V, patch.F, uv, patch.F) if auto else 1.0
         ok = stretch <= ATLAS.max_chart_stretch
-        return (_Chart(patch, uv, loop, name) if ok else None), stretch
+        return (_Chart(patch, uv, name) if ok else None), stretch
 
     if not auto and method != "pymeshlab-voronoi":
         return accept(_solve(lambda: unfold(patch.V, patch.F, method)), method)[0]

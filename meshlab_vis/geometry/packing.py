@@ -6,16 +6,17 @@ interior or its outline), grown by half the gutter (rounded up) in every directi
 two charts whose grown masks do not overlap keep at least ``gutter`` empty texels between
 the texels they touch, and every chart keeps half a gutter from the atlas border.
 
-Each chart goes to the lowest, then leftmost position where its mask overlaps nothing
-packed so far (bottom-left fill), in whichever of the tried rotations lands lowest; it
-may fill a hole under a chart packed earlier. Positions are searched on a grid of
-``cell`` texels: masks and occupancy are rounded up to whole cells and the overlap of
-every position at once is one FFT correlation per rotation; the chart then slides down
+Charts go largest first, each to the lowest, then leftmost position where its mask
+overlaps nothing packed so far (bottom-left fill), in whichever of the tried rotations
+lands lowest; it may fill a hole under a chart packed earlier. Positions are searched on
+a grid of ``cell`` texels: masks and occupancy are rounded up to whole cells and the
+overlap of every position at once comes from FFT correlations (a chart is rasterized once
+per angle; its quarter turns are exact turns of that raster); the chart then slides down
 and left texel by texel as far as the exact occupancy allows. A chart that fits nowhere
 is split into parts (a callback returns them; each keeps the chart's unfolding, so its
-stretch does not change) that are packed in its place, largest first, up to
-``max_splits`` splits. The density is the largest, bracketed and bisected, at which
-every chart fits.
+stretch does not change) that are packed in its place, up to ``max_splits`` splits. The
+density is the largest found, by steps from a typical utilization and then bisection,
+at which every chart fits.
 """
 
 from __future__ import annotations
