@@ -40,8 +40,6 @@ _STEP_DOWN = 1.007
 #: Distance of a chart from its mask's frame beyond the padding (texels): keeps a vertex
 #: off the texel boundary so rounding cannot push it into the padding.
 _MARGIN = 1e-6
-#: Rounds of sliding down and left after the grid placement.
-_SLIDE_ROUNDS = 3
 
 
 @dataclass(frozen=True)
@@ -268,15 +266,10 @@ class _Canvas:
         return not (self.texels[y:y + h, x:x + w] & mask).any()
 
     def slide(self, mask: np.ndarray, x: int, y: int) -> tuple[int, int]:
-        """Move down and left, texel by texel, while nothing is hit."""
+        """Move down, then left, texel by texel (up to two cells), while nothing is hit."""
         reach = 2 * self.cell
-        for _ in range(_SLIDE_ROUNDS):
-            dy = _free_run(self.texels, mask, x, y, reach, axis=0)
-            y -= dy
-            dx = _free_run(self.texels, mask, x, y, reach, axis=1)
-            x -= dx
-            if dx == 0 and dy == 0:
-                break
+        y -= _free_run(self.texels, mask, x, y, reach, axis=0)
+        x -= _free_run(self.texels, mask, x, y, reach, axis=1)
         return x, y
 
     def place(self, mask: np.ndarray, x: int, y: int) -> None:
