@@ -2,8 +2,9 @@
 
 Inputs: the Stanford bunny (56,172 faces) and its 500-face LOD (the pipeline's
 simplification). Both tools are timed in this run on the same input, without import or
-file I/O; utilization is UV area over atlas area and L2 stretch is Sander's normalized
-stretch, computed by the same functions for both. xatlas runs twice: with its default
+file I/O (ours also split into charting and packing); utilization is UV area over atlas
+area and L2 stretch is Sander's normalized stretch, computed by the same functions for
+both. xatlas runs twice: with its default
 options (as the issue quotes it) and at 1024 px with a 4-texel padding.
 
 Run: ``.venv/bin/python benchmarks/bench_atlas.py [--repeats 3]`` after
@@ -25,6 +26,7 @@ from meshlab_vis.geometry.simplify import simplify
 from meshlab_vis.geometry.uv_metrics import (clockwise_faces, folded_faces, l2_stretch, overlap_area,
                                              utilization)
 from meshlab_vis.mesh import load_mesh
+from meshlab_vis.progress import Progress
 
 RES = 1024
 GUTTER = 4
@@ -51,9 +53,23 @@ def measure(V, F, UV, FUV) -> dict:
 
 
 def run_ours(mesh, repeats: int) -> dict:
-    t, atlas = best_time(lambda: build_atlas(mesh, resolution=RES, gutter=GUTTER), repeats)
-    m = atlas.mesh
-    return {"time": t, "charts": atlas.n_charts, **measure(m.V, m.F, m.UV, m.FUV)}
+    """Our atlas, timed, with the share of packing (from the stage's progress message)."""
+    best = {"time": float("inf")}
+    for _ in range(repeats):
+        marks = {}
+
+        def note(stage, fraction, message):
+            if message == "packing":
+                marks.setdefault("packing", time.perf_counter())
+
+        start = time.perf_counter()
+        atlas = build_atlas(mesh, resolution=RES, gutter=GUTTER, progress=Progress(note, stream=None))
+        end = time.perf_counter()
+        if end - start < best["time"]:
+            best = {"time": end - start, "packing": end - marks["packing"], "atlas": atlas}
+    m = best["atlas"].mesh
+    return {"time": best["time"], "packing": best["packing"], "charts": best["atlas"].n_charts,
+            **measure(m.V, m.F, m.UV, m.FUV)}
 
 
 def run_xatlas(mesh, repeats: int, *, sized: bool) -> dict:
@@ -90,6 +106,8 @@ def print_rows(name: str, rows: dict) -> None:
           f"{'overlap':>8s}")
     for label, r in rows.items():
         extra = f"  ({r['size']})" if "size" in r else ""
+        if "packing" in r:
+            extra = f"  (charts {r['time'] - r['packing']:.3f} s, packing {r['packing']:.3f} s)"
         print(f"  {label:22s} {r['time']:8.3f} {r['charts']:6d} {r['utilization']:6.3f} {r['l2']:7.4f} "
               f"{r['folds']:5d} {r['clockwise']:6d} {r['overlap']:8.2g}{extra}")
     ours = rows["meshlab_vis"]

@@ -32,11 +32,14 @@ from scipy import ndimage
 from meshlab_vis.errors import OptionError
 from meshlab_vis.geometry.uv_raster import footprint
 
-#: Utilization the density search starts from, and its steps (ratios of densities) up
-#: after an attempt that fits and down after one that does not, until one of each.
+#: Utilization the density search starts from, and its first steps (ratios of densities)
+#: up after an attempt that fits and down after one that does not; each next step in the
+#: same direction is twice as large, until one attempt of each kind brackets the density.
 _START_UTILIZATION = 0.77
 _STEP_UP = 1.015
 _STEP_DOWN = 1.007
+#: Lowest density tried, as a fraction of the density at utilization 1.
+_SMALLEST = 1e-3
 #: Distance of a chart from its mask's frame beyond the padding (texels): keeps a vertex
 #: off the texel boundary so rounding cannot push it into the padding.
 _MARGIN = 1e-6
@@ -383,31 +386,30 @@ def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter
     def attempt(d):
         return _attempt(items, uvs, d, resolution, pad, cell, turns, split_item, max_splits)
 
-    # Bracket from a typical utilization, then bisect.
+    # Bracket from a typical utilization with steps that double each time, then bisect.
     d = full * np.sqrt(_START_UTILIZATION)
+    up, down = _STEP_UP, _STEP_DOWN
     lo = hi = None
     result = None
-    for _ in range(200):
+    while d > full * _SMALLEST:
         pieces = attempt(d)
         if pieces is not None:
             lo, result = d, pieces
-            if hi is not None:
+            if hi is not None or d >= full:
+                hi = hi or d
                 break
-            if d >= full:
-                hi = d
-                break
-            d = min(d * _STEP_UP, full)
+            d, up = min(d * up, full), up * up
         else:
             hi = d
             if lo is not None:
                 break
-            d = d / _STEP_DOWN
+            d, down = d / down, down * down
     if result is None:
         raise OptionError(
             f"{len(charts)} charts do not fit in {resolution}x{resolution} texels with a "
             f"{gutter}-texel gutter; raise the resolution or lower the gutter"
         )
-    while hi / lo > 1.0 + precision:
+    while hi / lo > (1.0 + precision) * (1.0 + 1e-9):
         mid = np.sqrt(lo * hi)
         pieces = attempt(mid)
         if pieces is not None:
