@@ -8,7 +8,8 @@
   event to both LOD views' new frames being on screen (each view's frame ends with its
   buffer swap), i.e. the frame rate a user sees. Goal: >= 10 frames per second. ``own``
   is one view's median frame time; the full-resolution view's frame time is printed as
-  its redraw after the drag took.
+  its redraw after the drag took. The modes are measured in ``--rounds`` rounds; each
+  figure is the median over the rounds (the machine may be busy with other work).
 * startup: process start to the first frame of the window with every view drawn (the
   original, the LOD and the LOD with maps), the default model and the pipeline's results
   cached on disk, started as ``meshlab-vis view`` starts (goal < 5 s); also to the model's
@@ -68,9 +69,10 @@ def select_mode(win, spec: str) -> None:
         combo.setCurrentIndex(combo.findData(kernel))
 
 
-def drag(app, win, key: str, events: int) -> list[float]:
+def drag(app, win, key: str, events: int) -> tuple[list[float], list[float]]:
     """Seconds from each mouse-move event of a left-button drag in view ``key`` to both
-    LOD views' frames for it."""
+    LOD views' frames for it, and the CPU seconds (all the process's threads) the
+    process spent on it."""
     from PySide6.QtCore import QEvent, QPointF, Qt
     from PySide6.QtGui import QMouseEvent
     from PySide6.QtWidgets import QApplication
@@ -85,19 +87,49 @@ def drag(app, win, key: str, events: int) -> list[float]:
     x, y = canvas.width() // 2, canvas.height() // 2
     send(QEvent.MouseButtonPress, x, y, Qt.LeftButton, Qt.LeftButton)
     app.processEvents()
-    times = []
+    times, cpu = [], []
     for _ in range(events):
         before = [v.frames for v in lod_views]
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         x += 6
         send(QEvent.MouseMove, x, y, Qt.NoButton, Qt.LeftButton)
         if not settle(app, lambda: all(v.frames > n for v, n in zip(lod_views, before)), 60):
             raise RuntimeError(f"a drag event in the {key} view did not redraw both LOD views")
         app.processEvents()
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
     send(QEvent.MouseButtonRelease, x, y, Qt.LeftButton, Qt.NoButton)
     app.processEvents()
-    return times
+    return times, cpu
+
+
+def measure_mode(app, win, spec: str, events: int) -> dict | None:
+    """One drag in each LOD view with one shadow technique: median seconds per event,
+    median own frame of each LOD view, the original's frame after the drags, bakes."""
+    import numpy as np
+
+    select_mode(win, spec)
+    app.processEvents()
+    win.row.flush_pending()
+    bakes0 = {k: getattr(v.live.technique, "bakes", 0) for k, v in win.row.views.items()}
+    row = {}
+    own = {"low": [], "mapped": []}
+    for key in ("low", "mapped"):
+        times, cpu = drag(app, win, key, events)
+        row[key] = float(np.median(times[2:]))
+        row[f"cpu {key}"] = float(np.median(cpu[2:]))
+        for k in own:  # each event drew each LOD view once
+            own[k].extend(win.row.views[k].frame_times[-events:])
+        # The camera rests: the full-resolution view redraws (its frame time is shown).
+        high = win.row.views["high"]
+        n_high = high.frames
+        if not settle(app, lambda: high.frames > n_high, 60):
+            print("error: the original's view did not redraw after the drag")
+            return None
+    row.update({f"own {k}": float(np.median(v)) for k, v in own.items()})
+    row["high"] = win.row.views["high"].frame_times[-1]
+    row["bakes"] = {k: getattr(v.live.technique, "bakes", 0) - bakes0[k] for k, v in win.row.views.items()}
+    return row
 
 
 def startup_child(cache_dir: str, res: int) -> int:
@@ -152,6 +184,7 @@ def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--res", type=int, default=1024, help="map resolution of the LOD (default 1024)")
     p.add_argument("--events", type=int, default=12, help="mouse-move events per drag")
+    p.add_argument("--rounds", type=int, default=3, help="rounds over the modes (figures: median over rounds)")
     p.add_argument("--shadows", nargs="*", default=list(MODES), help="techniques, key or key:kernel")
     p.add_argument("--startups", type=int, default=3, help="viewer starts timed")
     p.add_argument("--startup-child", metavar="CACHE_DIR", help=argparse.SUPPRESS)
@@ -208,34 +241,29 @@ def main() -> int:
 
     win.shading.select("normal_map")
     print("drag: ms from a mouse-move event to both LOD views' frames on screen (fps); own: one view's frame "
-          "(render + swap), median")
+          "(render + swap), median; CPU/event: CPU time of all the viewer's threads per event (drag in LOD / "
+          "in LOD+maps), which other work on the machine does not lengthen")
     print(f"{'shadows':<14s} {'drag in LOD':>18s} {'drag in LOD+maps':>18s} {'own LOD':>9s} {'own +maps':>9s}"
-          f" {'original':>10s}  bakes")
-    worst = []
-    for spec in args.shadows:
-        select_mode(win, spec)
-        app.processEvents()
-        win.row.flush_pending()
-        bakes0 = {k: getattr(v.live.technique, "bakes", 0) for k, v in win.row.views.items()}
-        result = {}
-        own = {"low": [], "mapped": []}
-        for key in ("low", "mapped"):
-            times = drag(app, win, key, args.events)
-            result[key] = float(np.median(times[2:]))
-            for k in own:  # each event drew each LOD view once
-                own[k].extend(win.row.views[k].frame_times[-args.events:])
-            # The camera rests: the full-resolution view redraws (its frame time is shown).
-            high = win.row.views["high"]
-            n_high = high.frames
-            if not settle(app, lambda: high.frames > n_high, 60):
-                print("error: the original's view did not redraw after the drag")
+          f" {'original':>10s} {'CPU/event':>10s}  bakes  (fps in each round)")
+    # Rounds over all the modes: a burst of other work on the machine then spoils one
+    # round of a mode, not its figure (the median over rounds).
+    rows = {spec: [] for spec in args.shadows}
+    for _ in range(args.rounds):
+        for spec in args.shadows:
+            row = measure_mode(app, win, spec, args.events)
+            if row is None:
                 return 1
-        bakes = {k: getattr(v.live.technique, "bakes", 0) - bakes0[k] for k, v in win.row.views.items()}
-        own = {k: float(np.median(v)) for k, v in own.items()}
-        worst.append((spec, max(result["low"], result["mapped"])))
-        print(f"{spec:<14s} {result['low'] * 1000:9.1f} ms {1 / result['low']:5.1f} "
-              f"{result['mapped'] * 1000:9.1f} ms {1 / result['mapped']:5.1f} {own['low'] * 1000:6.1f} ms "
-              f"{own['mapped'] * 1000:6.1f} ms {win.row.views['high'].frame_times[-1]:8.2f} s  {bakes}", flush=True)
+            rows[spec].append(row)
+    worst = []
+    for spec, runs in rows.items():
+        m = {k: float(np.median([r[k] for r in runs])) for k in runs[0] if k != "bakes"}
+        bakes = {k: sum(r["bakes"][k] for r in runs) for k in runs[0]["bakes"]}
+        worst.append((spec, max(m["low"], m["mapped"])))
+        print(f"{spec:<14s} {m['low'] * 1000:9.1f} ms {1 / m['low']:5.1f} "
+              f"{m['mapped'] * 1000:9.1f} ms {1 / m['mapped']:5.1f} {m['own low'] * 1000:6.1f} ms "
+              f"{m['own mapped'] * 1000:6.1f} ms {m['high']:8.2f} s {m['cpu low'] * 1000:6.0f}/{m['cpu mapped'] * 1000:.0f} ms"
+              f"  {bakes}  rounds: "
+              + " ".join(f"{1 / r['low']:.1f}/{1 / r['mapped']:.1f}" for r in runs), flush=True)
     slow = [s for s, t in worst if 1 / t < 10]
     print(f"goal: a drag redraws the LOD views at >= 10 fps (800x600 each): "
           f"{'met' if not slow else 'NOT met for ' + ', '.join(slow)}; bakes: shadow-map renders while only "

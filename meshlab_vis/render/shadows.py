@@ -292,7 +292,9 @@ class PCSS(ShadowMap):
 
     A blocker search (16 rotated Poisson taps over the region through which the light can
     be occluded) gives the mean blocker depth, similar triangles the penumbra width, and a
-    Poisson PCF of that radius the visibility. Needs a spot light with ``radius > 0``.
+    16-tap Poisson PCF of that radius the visibility. Both start with probe taps and stop
+    there where the probes agree (see ``shaders/shadow_map_lookup.glsl``). Needs a spot
+    light with ``radius > 0``.
     """
 
     def __init__(self, resolution: int = SHADOWS.resolution, **kw):
