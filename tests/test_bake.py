@@ -201,6 +201,31 @@ def test_dilation_grows_rings_with_neighbour_means():
     assert grown2[3, 5] and not grown2[3, 6]
 
 
+def test_gutter_fill_on_row_bands_equals_one_band():
+    """Dilation and pull-push on all cores (row bands) give exactly the single-band
+    result, on an image tall enough to be split."""
+    from meshlab_vis.bake.images import image_pool
+
+    rng = np.random.default_rng(7)
+    h, w = 203, 150
+    values = rng.random((h, w, 4)).astype(np.float32)
+    yy, xx = np.mgrid[:h, :w]
+    known = ((xx - 70) ** 2 + (yy - 90) ** 2 < 50**2) | (rng.random((h, w)) < 0.01)
+    with image_pool() as pool:
+        banded = fill_gutter(values, known, 3, pool=pool)
+    from meshlab_vis.bake import images
+
+    one = images.PARALLEL_ROWS
+    try:
+        images.PARALLEL_ROWS = 10**9
+        serial = fill_gutter(values, known, 3)
+    finally:
+        images.PARALLEL_ROWS = one
+    np.testing.assert_array_equal(banded, serial)
+    np.testing.assert_array_equal(serial[known], values[known])
+    assert np.isfinite(serial).all()
+
+
 def test_baked_sphere_normals_match_analytic_normals():
     """Displaced sphere onto its 600-face LOD with an atlas: object-space normals
     against the exact ones at every covered texel (the issue's bar: mean < 1 deg,
@@ -387,7 +412,7 @@ def test_kernels_match_their_numpy_forms():
     np.testing.assert_allclose(ts, np.stack([(ref * T).sum(1), (ref * B).sum(1), (ref * N).sum(1)], 1), atol=1e-5)
     texel = rng.integers(0, 50, k)
     means, counts = np.zeros((60, 3), np.float32), np.zeros(60, np.float32)
-    kernels.texel_means(texel, nh, means, counts)
+    kernels.texel_means(texel, nh, np.array([0]), np.array([k]), 0, 60, means, counts)
     np.testing.assert_array_equal(counts, np.bincount(texel, minlength=60))
     for c in range(3):
         want_c = np.bincount(texel, nh[:, c], minlength=60) / np.maximum(counts, 1)

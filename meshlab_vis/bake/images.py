@@ -8,11 +8,41 @@ flips them back.
 from __future__ import annotations
 
 import os
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
 from meshlab_vis.bake import kernels
+
+
+#: Rows below which image kernels run on the calling thread alone.
+PARALLEL_ROWS = 64
+
+
+def by_rows(kernel, h: int, *args, pool: ThreadPoolExecutor | None = None) -> list:
+    """``kernel(*args, y0, y1)`` over bands of the rows [0, h), one band per core when
+    a thread ``pool`` is given and h is large (the kernels release the GIL); returns
+    each band's result."""
+    if pool is None or h < PARALLEL_ROWS:
+        return [kernel(*args, 0, h)]
+    bands = np.linspace(0, h, pool._max_workers + 1).astype(np.int64)
+    return list(pool.map(lambda ab: kernel(*args, ab[0], ab[1]), zip(bands[:-1], bands[1:])))
+
+
+def image_pool() -> ThreadPoolExecutor:
+    """A thread pool with one thread per core for ``by_rows``."""
+    return ThreadPoolExecutor(max(1, os.cpu_count() or 1))
+
+
+def _dilate(out: np.ndarray, state: np.ndarray, texels: int, pool) -> None:
+    """Dilate float32 ``out`` (h, w, c) in place by ``texels`` rings; ``state`` (h, w)
+    uint8 1 where filled, updated."""
+    h = out.shape[0]
+    for _ in range(texels):
+        if sum(by_rows(kernels.dilate_ring, h, out, state, pool=pool)) == 0:
+            break
+        by_rows(kernels.commit_ring, h, state, pool=pool)
 
 
 def dilate(values: np.ndarray, filled: np.ndarray, texels: int) -> tuple[np.ndarray, np.ndarray]:
@@ -24,8 +54,25 @@ def dilate(values: np.ndarray, filled: np.ndarray, texels: int) -> tuple[np.ndar
     """
     out = np.array(values, dtype=np.float32, order="C")
     state = filled.astype(np.uint8)
-    kernels.dilate_rings(out, state, texels)
+    with image_pool() as pool:
+        _dilate(out, state, texels, pool)
     return out, state.astype(bool)
+
+
+def _pull_push(values: np.ndarray, weight: np.ndarray, pool) -> np.ndarray:
+    """:func:`pull_push` on float32 C-contiguous ``values``, which it overwrites."""
+    levels = [(values, np.clip(weight, 0.0, 1.0).astype(np.float32))]
+    while max(levels[-1][1].shape) > 1:
+        vals, w = levels[-1]
+        shape = ((w.shape[0] + 1) // 2, (w.shape[1] + 1) // 2)
+        coarse, coarse_w = np.empty(shape + vals.shape[2:], np.float32), np.empty(shape, np.float32)
+        by_rows(kernels.pull, shape[0], vals, w, coarse, coarse_w, pool=pool)
+        levels.append((coarse, coarse_w))
+    filled = levels[-1][0]
+    for vals, w in reversed(levels[:-1]):
+        by_rows(kernels.push, vals.shape[0], vals, w, filled, vals, pool=pool)
+        filled = vals
+    return filled
 
 
 def pull_push(values: np.ndarray, weight: np.ndarray) -> np.ndarray:
@@ -36,30 +83,24 @@ def pull_push(values: np.ndarray, weight: np.ndarray) -> np.ndarray:
     values : (h, w, c) float, weight : (h, w) float in [0, 1]. Returns (h, w, c)
     float32. Texels of weight 1 are returned unchanged.
     """
-    levels = [(np.ascontiguousarray(values, np.float32), np.clip(weight, 0.0, 1.0).astype(np.float32))]
-    while max(levels[-1][1].shape) > 1:
-        vals, w = levels[-1]
-        shape = ((w.shape[0] + 1) // 2, (w.shape[1] + 1) // 2)
-        coarse, coarse_w = np.empty(shape + vals.shape[2:], np.float32), np.empty(shape, np.float32)
-        kernels.pull(vals, w, coarse, coarse_w)
-        levels.append((coarse, coarse_w))
-    filled = levels[-1][0]
-    for vals, w in reversed(levels[:-1]):
-        out = np.empty_like(vals)
-        kernels.push(vals, w, filled, out)
-        filled = out
-    return filled
+    with image_pool() as pool:
+        return _pull_push(np.array(values, dtype=np.float32, order="C"), weight, pool)
 
 
-def fill_gutter(values: np.ndarray, filled: np.ndarray, dilate_texels: int = 2) -> np.ndarray:
+def fill_gutter(values: np.ndarray, filled: np.ndarray, dilate_texels: int = 2, *,
+                pool: ThreadPoolExecutor | None = None, overwrite: bool = False) -> np.ndarray:
     """Dilation by ``dilate_texels`` rings, then pull-push for all remaining empty texels
-    (float32)."""
-    values, filled = dilate(values, filled, dilate_texels)
-    if filled.all():
-        return values
-    if not filled.any():
-        return values
-    return pull_push(values, filled)
+    (float32, on all cores, or on ``pool``'s threads). With ``overwrite`` a float32
+    C-contiguous ``values`` is filled in place (and returned); otherwise it is copied."""
+    if pool is None:
+        with image_pool() as own:
+            return fill_gutter(values, filled, dilate_texels, pool=own, overwrite=overwrite)
+    out = (np.asarray if overwrite else np.array)(values, dtype=np.float32, order="C")
+    state = filled.astype(np.uint8)
+    _dilate(out, state, dilate_texels, pool)
+    if state.all() or not state.any():
+        return out
+    return _pull_push(out, state, pool)
 
 
 def encode_normals(n: np.ndarray, *, green: str = "opengl") -> np.ndarray:

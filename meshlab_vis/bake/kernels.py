@@ -86,15 +86,18 @@ def fragment_frames(n, t4, T, B, N):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def texel_means(texel, values, means, counts):  # pragma: no cover - compiled
-    """Per-texel mean of sample values: texel (k,) int, values (k, c) float32; adds
-    into means (t, c) and counts (t,) float32 (zero-initialized), then divides."""
-    for i in range(texel.shape[0]):
-        t = texel[i]
-        counts[t] += 1.0
-        for c in range(values.shape[1]):
-            means[t, c] += values[i, c]
-    for t in range(means.shape[0]):
+def texel_means(texel, values, starts, stops, t0, t1, means, counts):  # pragma: no cover - compiled
+    """Per-texel mean of sample values for the texels in [t0, t1): texel (k,) int,
+    values (k, c) float32; the samples of those texels are the index ranges
+    [starts[r], stops[r]). Adds into means (t, c) and counts (t,) float32
+    (zero-initialized), then divides. Calls on disjoint texel ranges may run at once."""
+    for r in range(starts.shape[0]):
+        for i in range(starts[r], stops[r]):
+            t = texel[i]
+            counts[t] += 1.0
+            for c in range(values.shape[1]):
+                means[t, c] += values[i, c]
+    for t in range(t0, t1):
         if counts[t] > 0.0:
             inv = np.float32(1.0) / counts[t]
             for c in range(means.shape[1]):
@@ -132,50 +135,55 @@ def settle_through_hits(t, face, u, v, side, reach, out_face, out_u, out_v, out_
 
 
 @njit(cache=True, nogil=True)
-def dilate_rings(values, filled, rings):  # pragma: no cover - compiled
-    """Grow the filled region of values (h, w, c) float32 by ``rings`` rings in place,
-    each empty texel with filled 8-neighbours taking their mean (all texels of a ring
-    from the state before it); filled (h, w) uint8 is updated (1 = filled)."""
+def dilate_ring(values, filled, y0, y1):  # pragma: no cover - compiled
+    """One ring of dilation on rows [y0, y1): each empty texel with filled
+    8-neighbours takes their mean and is marked 2 in filled (h, w) uint8 (1 = filled
+    before this ring, read only); values (h, w, c) float32. Returns how many grew.
+    Texels marked 2 are never read, so calls on disjoint row ranges may run at once;
+    ``commit_ring`` then turns the 2s into 1s."""
     h, w, nc = values.shape
-    for _ in range(rings):
-        grew = False
-        for y in range(h):
-            for x in range(w):
-                if filled[y, x] != 0:
-                    continue
-                for yy in range(max(y - 1, 0), min(y + 2, h)):
-                    for xx in range(max(x - 1, 0), min(x + 2, w)):
-                        if filled[yy, xx] == 1:
-                            filled[y, x] = 2
-                if filled[y, x] != 2:
-                    continue
-                grew = True
-                count = 0
-                for c in range(nc):
-                    values[y, x, c] = 0.0
-                for yy in range(max(y - 1, 0), min(y + 2, h)):
-                    for xx in range(max(x - 1, 0), min(x + 2, w)):
-                        if filled[yy, xx] == 1:
-                            count += 1
-                            for c in range(nc):
-                                values[y, x, c] += values[yy, xx, c]
-                for c in range(nc):
-                    values[y, x, c] /= count
-        if not grew:
-            break
-        for y in range(h):
-            for x in range(w):
-                if filled[y, x] == 2:
-                    filled[y, x] = 1
+    grew = 0
+    for y in range(y0, y1):
+        for x in range(w):
+            if filled[y, x] != 0:
+                continue
+            count = 0
+            for yy in range(max(y - 1, 0), min(y + 2, h)):
+                for xx in range(max(x - 1, 0), min(x + 2, w)):
+                    if filled[yy, xx] == 1:
+                        count += 1
+            if count == 0:
+                continue
+            grew += 1
+            for c in range(nc):
+                values[y, x, c] = 0.0
+            for yy in range(max(y - 1, 0), min(y + 2, h)):
+                for xx in range(max(x - 1, 0), min(x + 2, w)):
+                    if filled[yy, xx] == 1:
+                        for c in range(nc):
+                            values[y, x, c] += values[yy, xx, c]
+            for c in range(nc):
+                values[y, x, c] /= count
+            filled[y, x] = 2
+    return grew
 
 
 @njit(cache=True, nogil=True)
-def pull(values, weight, coarse, coarse_weight):  # pragma: no cover - compiled
-    """One pull step: the weight-averaged 2x2 reduction of values (h, w, c) with weights
-    (h, w) into coarse (ceil(h/2), ceil(w/2), c) and coarse_weight (clipped to 1);
-    texels past an odd edge count with weight 0."""
+def commit_ring(filled, y0, y1):  # pragma: no cover - compiled
+    """Texels marked 2 by ``dilate_ring`` become filled (1), rows [y0, y1)."""
+    for y in range(y0, y1):
+        for x in range(filled.shape[1]):
+            if filled[y, x] == 2:
+                filled[y, x] = 1
+
+
+@njit(cache=True, nogil=True)
+def pull(values, weight, coarse, coarse_weight, y0, y1):  # pragma: no cover - compiled
+    """One pull step for coarse rows [y0, y1): the weight-averaged 2x2 reduction of
+    values (h, w, c) with weights (h, w) into coarse (ceil(h/2), ceil(w/2), c) and
+    coarse_weight (clipped to 1); texels past an odd edge count with weight 0."""
     h, w, nc = values.shape
-    for y in range(coarse.shape[0]):
+    for y in range(y0, y1):
         for x in range(coarse.shape[1]):
             total = 0.0
             for c in range(nc):
@@ -194,15 +202,36 @@ def pull(values, weight, coarse, coarse_weight):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def push(values, weight, coarse, out):  # pragma: no cover - compiled
-    """One push step: out = values w + up(coarse) (1 - w), up = nearest-neighbour 2x
-    upsampling; values, out (h, w, c), weight (h, w)."""
-    h, w, nc = values.shape
-    for y in range(h):
-        for x in range(w):
+def push(values, weight, coarse, out, y0, y1):  # pragma: no cover - compiled
+    """One push step for rows [y0, y1): out = values w + up(coarse) (1 - w), up =
+    nearest-neighbour 2x upsampling; values, out (h, w, c), weight (h, w). ``out`` may
+    be ``values`` (texels of weight 1 are then left as they are)."""
+    w_ = values.shape[1]
+    nc = values.shape[2]
+    for y in range(y0, y1):
+        for x in range(w_):
             wt = weight[y, x]
+            if wt >= 1.0:
+                for c in range(nc):
+                    out[y, x, c] = values[y, x, c]
+                continue
             for c in range(nc):
                 out[y, x, c] = values[y, x, c] * wt + coarse[y // 2, x // 2, c] * (1.0 - wt)
+
+
+@njit(cache=True, nogil=True)
+def unit_rows(v, out, y0, y1):  # pragma: no cover - compiled
+    """Unit vectors along v (h, w, 3) float32 into out (h, w, 3), rows [y0, y1); +z
+    where v is zero."""
+    for y in range(y0, y1):
+        for x in range(v.shape[1]):
+            a, b, c = v[y, x, 0], v[y, x, 1], v[y, x, 2]
+            length = np.sqrt(a * a + b * b + c * c)
+            if length > 1e-12:
+                inv = np.float32(1.0) / length
+                out[y, x, 0], out[y, x, 1], out[y, x, 2] = a * inv, b * inv, c * inv
+            else:
+                out[y, x, 0], out[y, x, 1], out[y, x, 2] = 0.0, 0.0, 1.0
 
 
 def warm_up() -> None:
@@ -218,11 +247,15 @@ def warm_up() -> None:
     out = np.zeros((k, 4), f4)
     one = np.zeros(k, f4)
     shade_normals(np.zeros((1, 3, 3), f4), face64, one, one, v3[0], v3[1], v3[2], v3[3], out[:, 0:3])
-    texel_means(face32, out, np.zeros((k, 4), f4), np.zeros(k, f4))
+    span = np.zeros(1, np.int64)
+    texel_means(face32, out, span, span + k, 0, 1, np.zeros((k, 4), f4), np.zeros(k, f4))
     through_rays(v3[0], v3[1], np.ones(k, f4), f4(1.0), v3[4], v3[5])
     settle_through_hits(one, face64, one, one, np.ones(k, f4), f4(1.0), face64.copy(), one.copy(), one.copy(),
                         one.copy(), np.zeros(k, np.int64))
     img, weight = np.zeros((2, 2, 4), f4), np.ones((2, 2), f4)
-    dilate_rings(img, np.ones((2, 2), np.uint8), 2)
-    pull(img, weight, np.zeros((1, 1, 4), f4), np.zeros((1, 1), f4))
-    push(img, weight, np.zeros((1, 1, 4), f4), np.zeros((2, 2, 4), f4))
+    state = np.ones((2, 2), np.uint8)
+    dilate_ring(img, state, 0, 2)
+    commit_ring(state, 0, 2)
+    pull(img, weight, np.zeros((1, 1, 4), f4), np.zeros((1, 1), f4), 0, 1)
+    push(img, weight, np.zeros((1, 1, 4), f4), np.zeros((2, 2, 4), f4), 0, 2)
+    unit_rows(img[..., 0:3], np.zeros((2, 2, 3), f4), 0, 2)

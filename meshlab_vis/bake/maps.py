@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from meshlab_vis.bake import kernels
-from meshlab_vis.bake.images import fill_gutter
+from meshlab_vis.bake.images import by_rows, fill_gutter, image_pool
 from meshlab_vis.bake.raster import UVSamples, rasterize_uv
 from meshlab_vis.bake.rays import RayScene, n_threads
 from meshlab_vis.defaults import BAKE, MAX_TEXTURE_RES, MIN_TEXTURE_RES
@@ -563,11 +563,14 @@ def bake_maps(
 
     t0 = time.perf_counter()
     progress.update(0.85, "filling gutters")
-    means, counts = _texel_mean(uvs, channels, res)
-    coverage = counts / samples
-    covered = counts > 0
-    # One gutter fill for all maps at once.
-    stacked = fill_gutter(means, covered, BAKE.dilate_texels)
+    with image_pool() as pool:
+        means, counts = _texel_mean(uvs, channels, res, pool)
+        coverage = counts / samples
+        covered = counts > 0
+        # One gutter fill for all maps at once.
+        stacked = fill_gutter(means, covered, BAKE.dilate_texels, pool=pool, overwrite=True)
+        normal_ts = _unit(stacked[..., 0:3], pool)
+        normal_os = _unit(stacked[..., 4:7], pool) if object_space else None
     miss = np.zeros(res * res, bool)
     miss[uvs.texel[~hit]] = True
     stats["fill_s"] = time.perf_counter() - t0
@@ -584,8 +587,8 @@ def bake_maps(
         time_s=time.perf_counter() - t_start,
     )
     return BakeResult(
-        normal_ts=_unit(stacked[..., 0:3], fallback=(0.0, 0.0, 1.0)),
-        normal_os=_unit(stacked[..., 4:7], fallback=(0.0, 0.0, 1.0)) if object_space else None,
+        normal_ts=normal_ts,
+        normal_os=normal_os,
         height=stacked[..., 3].astype(np.float32),
         coverage=coverage,
         miss=miss.reshape(res, res),
@@ -600,20 +603,27 @@ def _pieces(index: np.ndarray) -> list[np.ndarray]:
     return [index[a:a + SAMPLE_CHUNK] for a in range(0, index.size, SAMPLE_CHUNK)]
 
 
-def _texel_mean(uvs: UVSamples, values: np.ndarray, res: int) -> tuple[np.ndarray, np.ndarray]:
+def _texel_mean(uvs: UVSamples, values: np.ndarray, res: int, pool=None) -> tuple[np.ndarray, np.ndarray]:
     """Mean of sample values per texel, (res, res, c) float32 (zero where uncovered),
-    and the samples per texel (res, res) float32."""
+    and the samples per texel (res, res) float32; bands of texel rows run on ``pool``'s
+    threads (each sample offset lists its samples in texel order, so a band's samples
+    are one index range per offset)."""
     means = np.zeros((res * res, values.shape[1]), np.float32)
     counts = np.zeros(res * res, np.float32)
-    kernels.texel_means(uvs.texel, values, means, counts)
+    bounds = uvs.offset_start
+
+    def band(y0, y1):
+        t0, t1 = y0 * res, y1 * res
+        at = [bounds[s] + np.searchsorted(uvs.texel[bounds[s]:bounds[s + 1]], [t0, t1]) for s in range(uvs.samples)]
+        starts, stops = np.array([a[0] for a in at], np.int64), np.array([a[1] for a in at], np.int64)
+        kernels.texel_means(uvs.texel, values, starts, stops, t0, t1, means, counts)
+
+    by_rows(band, res, pool=pool)
     return means.reshape(res, res, values.shape[1]), counts.reshape(res, res)
 
 
-def _unit(v: np.ndarray, fallback) -> np.ndarray:
-    """Unit vectors along v (..., 3) float32; ``fallback`` where v is zero."""
-    v = v.astype(np.float32)
-    length = np.sqrt(np.einsum("...i,...i->...", v, v))
-    ok = length > 1e-12
-    v /= np.where(ok, length, 1.0)[..., None]
-    v[~ok] = fallback
-    return v
+def _unit(v: np.ndarray, pool=None) -> np.ndarray:
+    """Unit vectors along v (h, w, 3) float32, (h, w, 3) float32; +z where v is zero."""
+    out = np.empty(v.shape, np.float32)
+    by_rows(kernels.unit_rows, v.shape[0], v, out, pool=pool)
+    return out
