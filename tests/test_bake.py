@@ -274,13 +274,18 @@ def _sheets():
     return as_mesh(V, F)
 
 
-def test_one_ray_first_equals_nearest_of_both_directions():
+@pytest.mark.parametrize("compiled", [True, False])
+def test_one_ray_first_equals_nearest_of_both_directions(compiled):
     """nearest_one_ray_first (either guess) finds what two rays from p find: the same
-    face and signed distance, in all three of its cases (one ray, two, four)."""
+    face and signed distance, in all three of its cases (one ray, two, four); both as
+    the compiled per-sample kernel tracing Embree's scene and through embreex's run."""
     from meshlab_vis.bake.maps import nearest_one_ray_first, nearest_two_rays
 
     mesh = _sheets()
     scene = RayScene(mesh.V, mesh.F)
+    assert scene.handle is not None
+    if not compiled:
+        scene.handle = None
     rng = np.random.default_rng(6)
     k = 20000
     p = np.column_stack([rng.uniform(-0.9, 0.9, (k, 2)), rng.uniform(-0.03, 0.13, k)]).astype(np.float32)

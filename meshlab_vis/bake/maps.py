@@ -251,6 +251,13 @@ def nearest_one_ray_first(scene: RayScene, p: np.ndarray, n: np.ndarray, reach: 
     """
     k = p.shape[0]
     side = np.ascontiguousarray(side, np.float32)
+    if scene.handle is not None:  # the same steps per sample, compiled
+        result = _Nearest.empty(k)
+        scene.wait()
+        scene.count(kernels.nearest_along(scene.handle, np.ascontiguousarray(p, np.float32),
+                                          np.ascontiguousarray(n, np.float32), side, np.float32(reach),
+                                          result.face, result.u, result.v, result.dist))
+        return result
     o, sn = np.empty_like(p), np.empty_like(p)
     kernels.through_rays(p, n, side, np.float32(reach), o, sn)
     first = scene.intersect_serial(o, sn, 2.0 * reach)
@@ -453,7 +460,7 @@ def bake_maps(
     if uvs.face.size == 0:
         raise BakeError("the low-poly mesh's UV layout covers no texel; check its UVs")
     corner = _CornerData(low, high, high_n)
-    kernels.warm_up()  # while the BVH builds
+    kernels.warm_up(embree=scene.handle is not None)  # while the BVH builds
 
     t0 = time.perf_counter()
     progress.update(0.3, "building the ray-tracing structure")

@@ -7,8 +7,8 @@ image files, whose first row is the top (v = 1).
 
 Everything is vectorized over the row spans of all faces at once (one pass per sample
 offset): span ends are computed exactly per (face, row), so the work follows the
-covered samples, not the faces' bounding boxes; no Python loop runs per triangle or
-per texel.
+covered samples, not the faces' bounding boxes, and a compiled loop expands the spans
+into samples; no Python loop runs per triangle or per texel.
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from meshlab_vis.bake import kernels
 from meshlab_vis.errors import OptionError
 
 
@@ -79,19 +80,16 @@ def rasterize_uv(UV: np.ndarray, FUV: np.ndarray, res: int, samples: int = 1, se
     """
     offsets = sample_offsets(samples, seed)
     tri = _texel_space(UV, FUV, res)
-    parts = [_span_samples(*_spans(tri, ox, oy, res, -1e-6, unique=True), res)
-             for ox, oy in offsets]
-    bary = np.empty((sum(p[0].size for p in parts), 3), np.float32)
+    spans = [_spans(tri, ox, oy, res, -1e-6, unique=True) for ox, oy in offsets]
+    sizes = [int(span[3].sum()) for span in spans]
+    k = sum(sizes)
+    texel, face, bary = np.empty(k, np.int32), np.empty(k, np.int32), np.empty((k, 3), np.float32)
     at = 0
-    for _, _, b1, b2 in parts:
-        bary[at:at + b1.size, 1] = b1
-        bary[at:at + b1.size, 2] = b2
-        at += b1.size
-    bary[:, 0] = 1.0 - bary[:, 1] - bary[:, 2]
-    return UVSamples(
-        texel=np.concatenate([p[0] for p in parts]), face=np.concatenate([p[1] for p in parts]),
-        bary=bary, res=res, samples=samples, offset_start=np.cumsum([0] + [p[0].size for p in parts]),
-    )
+    for span, size in zip(spans, sizes):
+        _span_samples(span, res, (texel[at:at + size], face[at:at + size], bary[at:at + size]))
+        at += size
+    return UVSamples(texel=texel, face=face, bary=bary, res=res, samples=samples,
+                     offset_start=np.cumsum([0] + sizes))
 
 
 def overlapping_faces(UV: np.ndarray, FUV: np.ndarray, res: int = 512) -> np.ndarray:
@@ -99,8 +97,7 @@ def overlapping_faces(UV: np.ndarray, FUV: np.ndarray, res: int = 512) -> np.nda
 
     Shared edges do not count: a texel centre must lie strictly inside both triangles.
     """
-    tri = _texel_space(UV, FUV, res)
-    texel, face, _, _ = _span_samples(*_spans(tri, 0.5, 0.5, res, 1e-4, unique=False), res)
+    texel, face, _ = _span_samples(_spans(_texel_space(UV, FUV, res), 0.5, 0.5, res, 1e-4, unique=False), res)
     count = np.bincount(texel, minlength=res * res)
     return np.unique(face[count[texel] > 1]).astype(np.int64)
 
@@ -168,15 +165,14 @@ def _spans(tri: np.ndarray, ox: float, oy: float, res: int, eps: float, *, uniqu
     return face.astype(np.int32), j, first, length, at0, A[:, 1:]
 
 
-def _span_samples(face, j, first, length, at0, step, res):
-    """Expand spans into their samples: texel (k,) int32, face (k,) int32, b1, b2 (k,)
-    float32. Barycentrics are exact (float64) at each span's first sample and stepped in
-    float32 along it (at most a span's length of steps: rounding stays near float32's
+def _span_samples(spans, res, out=None):
+    """Expand spans (``_spans``' result) into their samples: texel (k,) int32, face
+    (k,) int32, bary (k, 3) float32, written into ``out`` (three such arrays) if given.
+    Barycentrics are exact (float64) at each span's first sample and stepped in float32
+    along it (at most a span's length of steps: rounding stays near float32's
     epsilon)."""
-    starts = np.cumsum(length) - length
-    local = np.arange(int(length.sum()), dtype=np.int32) - np.repeat(starts.astype(np.int32), length)
-    texel = np.repeat((j * res + first).astype(np.int32), length) + local
-    k = local.astype(np.float32)
-    b1 = np.repeat(at0[:, 0].astype(np.float32), length) + np.repeat(step[:, 0].astype(np.float32), length) * k
-    b2 = np.repeat(at0[:, 1].astype(np.float32), length) + np.repeat(step[:, 1].astype(np.float32), length) * k
-    return texel, np.repeat(face, length), b1, b2
+    if out is None:
+        k = int(spans[3].sum())
+        out = np.empty(k, np.int32), np.empty(k, np.int32), np.empty((k, 3), np.float32)
+    kernels.expand_spans(*spans, res, *out)
+    return out

@@ -80,6 +80,10 @@ class RayScene:
         native = _native_handles(self._scene, device)
         #: Whether Embree reads the arrays in place (else embreex copied them).
         self.shared = native is not None
+        #: Embree's scene handle, which the compiled kernels trace directly (no
+        #: per-call arrays, one pass per batch); None where embreex's object layout is
+        #: not the one checked for (then rays go through embreex's ``run``).
+        self.handle = native.scene if native is not None else None
         if native is None:
             self._keep = _attach_copied(self._scene, V, F)
             self._build = None
@@ -140,6 +144,13 @@ class RayScene:
         return Hits(*self._trace(o, d, dist))
 
     def _trace(self, o, d, dist):
+        if self.handle is not None:
+            from meshlab_vis.bake import kernels
+
+            k = o.shape[0]
+            t, face, u, v = np.empty(k, np.float32), np.empty(k, np.int64), np.empty(k, np.float32), np.empty(k, np.float32)
+            kernels.trace_rays(self.handle, o, d, dist, t, face, u, v)
+            return t, face, u, v
         r = self._scene.run(o, d, dists=dist.copy(), output=1)
         prim, t = r["primID"], r["tfar"]
         t[prim < 0] = np.inf
@@ -165,6 +176,10 @@ class RayScene:
         self.wait()
         self._count(o.shape[0])
         return self._scene.run(o, d, dists=dist.copy(), query="OCCLUDED") >= 0
+
+    def count(self, k: int) -> None:
+        """Add ``k`` to ``rays_cast`` (for kernels that trace ``handle`` themselves)."""
+        self._count(k)
 
     def _count(self, k: int) -> None:
         with self._count_lock:  # worker threads count concurrently
@@ -231,6 +246,11 @@ def _embree_library() -> ctypes.CDLL | None:
         lib.rtcCommitScene.argtypes = [vp]
         lib.rtcGetSceneFlags.argtypes = [vp]
         lib.rtcGetSceneFlags.restype = ctypes.c_int
+        # The compiled kernels call Embree by symbol name: make the library's symbols
+        # visible to numba's JIT linker.
+        import llvmlite.binding
+
+        llvmlite.binding.load_library_permanently(path)
         _LIB = lib
         break
     return _LIB
