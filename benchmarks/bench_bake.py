@@ -125,9 +125,14 @@ def default_model_bake(res: int) -> None:
         st = result.stats
         plain, plain_cpu = coherent_throughput(scene, high.V)
         per_cpu = st["trace_rays"] / st["trace_cpu_s"]
-        print(f"  {run} run: total {total:.2f} s, BVH included (build {st['build_s']:.2f} s of which "
-              f"{st['build_wait_s']:.2f} s not overlapped, raster {st['raster_s']:.2f} s, "
-              f"trace+shade {st['trace_s']:.2f} s, retries {st['retry_s']:.2f} s, fill {st['fill_s']:.2f} s)")
+        print(f"  {run} run: total {total:.2f} s, time_s {st['time_s']:.2f} s, BVH included")
+        print(f"    stages (wall): BVH build {st['build_s']:.2f} s on Embree's threads, beside it raster "
+              f"{st['raster_s']:.2f} s and kernel loading {st['prepare_s']:.2f} s, then waiting for the BVH "
+              f"{st['build_wait_s']:.2f} s; trace+shade {st['trace_s']:.2f} s on all cores; retries "
+              f"{st['retry_s']:.2f} s; fill {st['fill_s']:.2f} s on all cores")
+        print(f"    trace+shade CPU {st['trace_cpu_s']:.2f} s: frames {st['frames_cpu_s']:.2f}, rays "
+              f"{st['rays_cpu_s']:.2f}, shading {st['shade_cpu_s']:.2f} (worker threads; the rest is the "
+              f"main thread and bookkeeping)")
         print(f"    rays {st['rays']:,} ({st['rays'] / st['samples_total']:.2f} per sample) at "
               f"{st['rays_per_s'] / 1e6:.2f} M/s; plain coherent rays {plain / 1e6:.2f} M/s; "
               f"fraction {st['rays_per_s'] / plain:.2f}; samples {st['samples_total'] / st['trace_s'] / 1e6:.2f} M/s")

@@ -341,18 +341,21 @@ def nearest_surface(scene: RayScene, p: np.ndarray, n: np.ndarray, reach: float,
 
 
 def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage, extras: _Extras, chunk_id: int = 0,
-                   side: np.ndarray | None = None, closest: bool = False):
+                   side: np.ndarray | None = None, closest: bool = False, clock: list | None = None):
     """Trace and shade one chunk of samples (runs on a worker thread).
 
     By default the nearest hit along +N or -N within ``cage`` wins
     (:func:`nearest_surface`, ``side`` its guess); with ``closest`` the nearest hit of
     rays in all directions (:func:`nearest_any_direction`: the closest-point fallback).
+    ``clock`` gets this thread's CPU seconds for (frames, rays, shading) appended.
 
     Returns per-sample channels (k, c) float32 — tangent-space normal (3), signed
     distance along N (1), then object-space normal (3), AO (1) and light (1) if asked —
     and hit flags (k,) bool.
     """
+    c0 = time.thread_time()
     p, T, B, N = corner.sample(face, bary)
+    c1 = time.thread_time()
     if not closest:
         near = nearest_surface(scene, p, N, cage, side)
         hface, u, v, dist = near.face, near.u, near.v, near.dist
@@ -362,6 +365,7 @@ def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage, extra
         hface, u, v = hits.face, hits.u, hits.v
         dist = np.einsum("ki,ki->k", q - p, N).astype(np.float32)
     hit = hface >= 0
+    c2 = time.thread_time()
     n_out = 4 + 3 * extras.object_space + bool(extras.ao_rays) + (extras.light is not None)
     out = np.empty((p.shape[0], n_out), np.float32)
     nh = corner.shade(hface, u, v, T, B, N, out[:, 0:3])
@@ -377,6 +381,8 @@ def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage, extra
             col += 1
         if extras.light is not None:
             out[:, col] = _direct_light(scene, q, nh, extras.light, extras.eps, rng)
+    if clock is not None:
+        clock.append((c1 - c0, c2 - c1, time.thread_time() - c2))
     return out, hit
 
 
@@ -459,8 +465,10 @@ def bake_maps(
     stats["raster_s"] = time.perf_counter() - t0
     if uvs.face.size == 0:
         raise BakeError("the low-poly mesh's UV layout covers no texel; check its UVs")
+    t0 = time.perf_counter()
     corner = _CornerData(low, high, high_n)
     kernels.warm_up(embree=scene.handle is not None)  # while the BVH builds
+    stats["prepare_s"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
     progress.update(0.3, "building the ray-tracing structure")
@@ -486,13 +494,13 @@ def bake_maps(
               [slice(a, min(a + SAMPLE_CHUNK, n_samples)) for a in range(first, n_samples, SAMPLE_CHUNK)]]
     n_items = sum(len(items) for items in phases)
     guess = np.ones(res * res, np.float32)
-    done = [0]
+    done, clock = [0], []
 
     def work(item):
         index, (phase, at) = item
         side = guess[uvs.texel[at]] if phase else None
         channels[at], hit[at] = _shade_samples(corner, scene, uvs.face[at], uvs.bary[at], cage, extras, index,
-                                               side=side)
+                                               side=side, clock=clock)
         done[0] += 1
         progress.update(0.35 + 0.45 * done[0] / n_items, "tracing")
 
@@ -511,6 +519,9 @@ def bake_maps(
     stats["trace_s"] = time.perf_counter() - t0
     stats["trace_cpu_s"] = time.process_time() - cpu0  # all threads: robust to other load
     stats["trace_rays"] = int(scene.rays_cast - rays_before)
+    # CPU seconds of all worker threads: interpolation and frames, ray casting (the
+    # nearest-surface search), shading (hit normals, tangent space, AO and light rays).
+    stats["frames_cpu_s"], stats["rays_cpu_s"], stats["shade_cpu_s"] = (float(x) for x in np.sum(clock, axis=0))
 
     miss_fraction = 1.0 - hit.mean()
     if miss_fraction > BAKE.max_miss_fraction:
