@@ -365,7 +365,14 @@ def test_raster_spans_match_a_per_sample_test():
     assert s.offset_start[-1] == s.face.size and len(s.offset_start) == S + 1
     for k in range(S):
         a, b = s.offset_start[k], s.offset_start[k + 1]
-        assert (np.diff(s.texel[a:b]) > 0).all()  # scanline order, each texel once
+        # Tile order (8 x 8 tiles band by band, scanline inside a tile), each texel once.
+        tx, ty = s.texel[a:b] % res, s.texel[a:b] // res
+        key = ((ty // 8) * 8 + tx // 8) * res * res + s.texel[a:b]
+        assert (np.diff(key) > 0).all()
+        bands = s.band_start[k]
+        assert bands[0] == a and bands[-1] == b
+        for band in range(len(bands) - 1):
+            assert (ty[bands[band] - a:bands[band + 1] - a] // 8 == band).all()
         x, y = np.meshgrid(np.arange(res) + off[k, 0], np.arange(res) + off[k, 1], indexing="xy")
         pts = np.column_stack([x.ravel(), y.ravel()])
         tri = UV[F] * res

@@ -245,28 +245,51 @@ def unit_rows(v, out, y0, y1):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def expand_spans(face, j, first, length, at0, step, res, texel_out, face_out, bary_out):  # pragma: no cover
-    """The samples of UV row spans (``raster._spans``) in one pass: span r covers
-    texels (j, first .. first + length - 1) of face r, its barycentrics (b1, b2) start
-    at at0[r] (float64, exact) and step by step[r] per column, in float32. Writes
-    texel_out, face_out (k,) int32 and bary_out (k, 3) float32 = (1 - b1 - b2, b1,
-    b2)."""
-    i = 0
+def expand_spans(face, j, first, length, at0, step, res, tile, texel_out, face_out, bary_out,
+                 band_start):  # pragma: no cover - compiled
+    """The samples of UV row spans (``raster._spans``, sorted by row and first column)
+    in texel-tile order, in one pass: span r covers texels (j, first .. first + length
+    - 1) of face r, its barycentrics (b1, b2) start at at0[r] (float64, exact) and step
+    by step[r] per column, in float32.
+
+    Samples are grouped by ``tile`` x ``tile`` texel tiles: bands of ``tile`` rows
+    bottom to top, tiles left to right within a band, scanline order within a tile.
+    Writes texel_out, face_out (k,) int32, bary_out (k, 3) float32 = (1 - b1 - b2,
+    b1, b2) and band_start (bands + 1,) int64, the first sample of each band.
+    """
+    across = (res + tile - 1) // tile
+    bands = (res + tile - 1) // tile
+    start = np.zeros(bands * across + 1, np.int64)
     for r in range(face.shape[0]):
-        row = j[r] * res + first[r]
+        if length[r] <= 0:
+            continue
+        base = (j[r] // tile) * across
+        c0, c1 = first[r], first[r] + length[r] - 1
+        for tc in range(c0 // tile, c1 // tile + 1):
+            start[base + tc + 1] += min(c1, tc * tile + tile - 1) - max(c0, tc * tile) + 1
+    for key in range(1, start.shape[0]):
+        start[key] += start[key - 1]
+    for b in range(bands + 1):
+        band_start[b] = start[b * across]
+    for r in range(face.shape[0]):
+        row = j[r] * res
+        base = (j[r] // tile) * across
         a1, a2 = np.float32(at0[r, 0]), np.float32(at0[r, 1])
         s1, s2 = np.float32(step[r, 0]), np.float32(step[r, 1])
         f = face[r]
         for c in range(length[r]):
+            x = first[r] + c
+            key = base + x // tile
+            i = start[key]
+            start[key] = i + 1
             kc = np.float32(c)
             b1 = a1 + s1 * kc
             b2 = a2 + s2 * kc
-            texel_out[i] = row + c
+            texel_out[i] = row + x
             face_out[i] = f
             bary_out[i, 0] = np.float32(1.0) - b1 - b2
             bary_out[i, 1] = b1
             bary_out[i, 2] = b2
-            i += 1
 
 
 @njit(cache=True, nogil=True, inline="always")

@@ -25,7 +25,7 @@ import numpy as np
 
 from meshlab_vis.bake import kernels
 from meshlab_vis.bake.images import by_rows, fill_gutter, image_pool
-from meshlab_vis.bake.raster import UVSamples, rasterize_uv
+from meshlab_vis.bake.raster import TILE, UVSamples, rasterize_uv
 from meshlab_vis.bake.rays import RayScene, n_threads
 from meshlab_vis.defaults import BAKE, MAX_TEXTURE_RES, MIN_TEXTURE_RES
 from meshlab_vis.errors import BakeError, MeshError, OptionError
@@ -624,19 +624,16 @@ def _pieces(index: np.ndarray) -> list[np.ndarray]:
 def _texel_mean(uvs: UVSamples, values: np.ndarray, res: int, pool=None) -> tuple[np.ndarray, np.ndarray]:
     """Mean of sample values per texel, (res, res, c) float32 (zero where uncovered),
     and the samples per texel (res, res) float32; bands of texel rows run on ``pool``'s
-    threads (each sample offset lists its samples in texel order, so a band's samples
-    are one index range per offset)."""
+    threads (the samples of a band of tile rows are one index range per offset)."""
     means = np.zeros((res * res, values.shape[1]), np.float32)
     counts = np.zeros(res * res, np.float32)
-    bounds = uvs.offset_start
 
-    def band(y0, y1):
-        t0, t1 = y0 * res, y1 * res
-        at = [bounds[s] + np.searchsorted(uvs.texel[bounds[s]:bounds[s + 1]], [t0, t1]) for s in range(uvs.samples)]
-        starts, stops = np.array([a[0] for a in at], np.int64), np.array([a[1] for a in at], np.int64)
+    def bands(b0, b1):
+        t0, t1 = min(b0 * TILE, res) * res, min(b1 * TILE, res) * res
+        starts, stops = (np.ascontiguousarray(uvs.band_start[:, b]) for b in (b0, b1))
         kernels.texel_means(uvs.texel, values, starts, stops, t0, t1, means, counts)
 
-    by_rows(band, res, pool=pool)
+    by_rows(bands, uvs.band_start.shape[1] - 1, pool=pool)
     return means.reshape(res, res, values.shape[1]), counts.reshape(res, res)
 
 

@@ -8,7 +8,7 @@ image files, whose first row is the top (v = 1).
 Everything is vectorized over the row spans of all faces at once (one pass per sample
 offset): span ends are computed exactly per (face, row), so the work follows the
 covered samples, not the faces' bounding boxes, and a compiled loop expands the spans
-into samples; no Python loop runs per triangle or per texel.
+into samples, listed tile by tile; no Python loop runs per triangle or per texel.
 """
 
 from __future__ import annotations
@@ -38,12 +38,19 @@ def sample_offsets(samples: int, seed: int = 0) -> np.ndarray:
     return (cells + rng.uniform(0.1, 0.9, size=cells.shape)) / k
 
 
+#: Side of the texel tiles whose samples are listed together (rays of one tile, traced
+#: one after another, reuse the BVH nodes in cache: about a tenth faster than rows).
+TILE = 8
+
+
 @dataclass(frozen=True)
 class UVSamples:
-    """Covered texel samples in scanline order: all samples of the first sample offset
-    row by row (texel order), then those of the next offset, and so on. Consecutive
-    samples are neighbouring texels (coherent order for ray tracing); each (texel,
-    offset) appears at most once.
+    """Covered texel samples in texel-tile order: all samples of the first sample
+    offset, then those of the next offset, and so on; within an offset, ``TILE`` x
+    ``TILE`` texel tiles band by band (a band is ``TILE`` texel rows, from v = 0 up),
+    tiles left to right, scanline order inside a tile. Consecutive samples are
+    neighbouring texels (coherent order for ray tracing); each (texel, offset) appears
+    at most once.
 
     texel : (k,) int32 flat texel index y * res + x
     face : (k,) int32 covering face
@@ -52,6 +59,8 @@ class UVSamples:
     res : int, samples : int (per texel)
     offset_start : (samples + 1,) int64; the samples of offset s are
         ``[offset_start[s], offset_start[s + 1])``
+    band_start : (samples, bands + 1) int64; the samples of offset s in texel rows
+        ``[b TILE, (b + 1) TILE)`` are ``[band_start[s, b], band_start[s, b + 1])``
     """
 
     texel: np.ndarray
@@ -60,6 +69,7 @@ class UVSamples:
     res: int
     samples: int
     offset_start: np.ndarray
+    band_start: np.ndarray
 
     def coverage(self) -> np.ndarray:
         """Fraction of each texel's samples covered by some face, (res, res) float."""
@@ -84,12 +94,14 @@ def rasterize_uv(UV: np.ndarray, FUV: np.ndarray, res: int, samples: int = 1, se
     sizes = [int(span[3].sum()) for span in spans]
     k = sum(sizes)
     texel, face, bary = np.empty(k, np.int32), np.empty(k, np.int32), np.empty((k, 3), np.float32)
+    band_start = np.empty((samples, (res + TILE - 1) // TILE + 1), np.int64)
     at = 0
-    for span, size in zip(spans, sizes):
-        _span_samples(span, res, (texel[at:at + size], face[at:at + size], bary[at:at + size]))
+    for s, (span, size) in enumerate(zip(spans, sizes)):
+        _span_samples(span, res, (texel[at:at + size], face[at:at + size], bary[at:at + size], band_start[s]))
+        band_start[s] += at
         at += size
     return UVSamples(texel=texel, face=face, bary=bary, res=res, samples=samples,
-                     offset_start=np.cumsum([0] + sizes))
+                     offset_start=np.cumsum([0] + sizes), band_start=band_start)
 
 
 def overlapping_faces(UV: np.ndarray, FUV: np.ndarray, res: int = 512) -> np.ndarray:
@@ -97,7 +109,7 @@ def overlapping_faces(UV: np.ndarray, FUV: np.ndarray, res: int = 512) -> np.nda
 
     Shared edges do not count: a texel centre must lie strictly inside both triangles.
     """
-    texel, face, _ = _span_samples(_spans(_texel_space(UV, FUV, res), 0.5, 0.5, res, 1e-4, unique=False), res)
+    texel, face, _, _ = _span_samples(_spans(_texel_space(UV, FUV, res), 0.5, 0.5, res, 1e-4, unique=False), res)
     count = np.bincount(texel, minlength=res * res)
     return np.unique(face[count[texel] > 1]).astype(np.int64)
 
@@ -166,13 +178,15 @@ def _spans(tri: np.ndarray, ox: float, oy: float, res: int, eps: float, *, uniqu
 
 
 def _span_samples(spans, res, out=None):
-    """Expand spans (``_spans``' result) into their samples: texel (k,) int32, face
-    (k,) int32, bary (k, 3) float32, written into ``out`` (three such arrays) if given.
-    Barycentrics are exact (float64) at each span's first sample and stepped in float32
-    along it (at most a span's length of steps: rounding stays near float32's
-    epsilon)."""
+    """Expand spans (``_spans``' result) into their samples in texel-tile order (see
+    ``UVSamples``): texel (k,) int32, face (k,) int32, bary (k, 3) float32 and the
+    first sample of each band of ``TILE`` rows (bands + 1,) int64, written into ``out``
+    (four such arrays) if given. Barycentrics are exact (float64) at each span's first
+    sample and stepped in float32 along it (at most a span's length of steps: rounding
+    stays near float32's epsilon)."""
     if out is None:
         k = int(spans[3].sum())
-        out = np.empty(k, np.int32), np.empty(k, np.int32), np.empty((k, 3), np.float32)
-    kernels.expand_spans(*spans, res, *out)
+        out = (np.empty(k, np.int32), np.empty(k, np.int32), np.empty((k, 3), np.float32),
+               np.empty((res + TILE - 1) // TILE + 1, np.int64))
+    kernels.expand_spans(*spans, res, TILE, *out)
     return out
