@@ -10,7 +10,10 @@ of a numpy expression kept beside it in the tests.
 from __future__ import annotations
 
 import numpy as np
+from llvmlite import ir
 from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 # Embree's single-ray query, called from compiled code by symbol name (``rays`` makes
 # the library's symbols visible to the JIT linker before any of these kernels loads):
@@ -40,6 +43,31 @@ def interpolate(W, face, bary, p, n, t4):  # pragma: no cover - compiled
             t4[i, c] = b0 * W[f, 0, 6 + c] + b1 * W[f, 1, 6 + c] + b2 * W[f, 2, 6 + c]
 
 
+#: Samples ahead whose high-mesh face data ``shade_normals`` prefetches (the faces hit
+#: by neighbouring rays lie far apart in memory: each one is a cache miss otherwise).
+PREFETCH_AHEAD = 16
+
+
+@intrinsic
+def _prefetch(typingctx, arr, index):
+    """Hint the CPU to load ``arr[index]`` (first axis) into cache (llvm.prefetch: read,
+    high locality); no effect on results."""
+
+    def codegen(context, builder, signature, args):
+        aryty = signature.args[0]
+        ary = context.make_array(aryty)(context, builder, args[0])
+        at = [context.cast(builder, args[1], signature.args[1], types.intp)]
+        at += [context.get_constant(types.intp, 0)] * (aryty.ndim - 1)
+        ptr = builder.bitcast(cgutils.get_item_pointer(context, builder, aryty, ary, at), ir.IntType(8).as_pointer())
+        i32 = ir.IntType(32)
+        fnty = ir.FunctionType(ir.VoidType(), [ptr.type, i32, i32, i32])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0")
+        builder.call(fn, [ptr, i32(0), i32(3), i32(1)])
+        return context.get_dummy_value()
+
+    return types.void(arr, index), codegen
+
+
 @njit(cache=True, nogil=True)
 def shade_normals(corner_n, face, u, v, T, B, N, nh, ts):  # pragma: no cover - compiled
     """The high mesh's unit interpolated normal at each hit and its tangent-space form.
@@ -48,7 +76,10 @@ def shade_normals(corner_n, face, u, v, T, B, N, nh, ts):  # pragma: no cover - 
     hit, face 0 is used), u, v (k,) float32 barycentrics of the hit; T, B, N (k, 3)
     float32 frames. Writes nh (k, 3) and ts (k, 3) = (nh . T, nh . B, nh . N).
     """
-    for i in range(face.shape[0]):
+    k = face.shape[0]
+    for i in range(k):
+        if i + PREFETCH_AHEAD < k:
+            _prefetch(corner_n, max(face[i + PREFETCH_AHEAD], 0))
         f = max(face[i], 0)
         w1, w2 = u[i], v[i]
         w0 = 1.0 - w1 - w2

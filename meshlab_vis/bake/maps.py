@@ -491,7 +491,7 @@ def bake_maps(
     first = int(uvs.offset_start[1])
     seed = (uvs.texel[:first] // res) % GUESS_ROWS == 0
     phases = [_pieces(np.flatnonzero(seed)), _pieces(np.flatnonzero(~seed)),
-              [slice(a, min(a + SAMPLE_CHUNK, n_samples)) for a in range(first, n_samples, SAMPLE_CHUNK)]]
+              [slice(first + a, first + b) for a, b in _spans_of(n_samples - first)]]
     n_items = sum(len(items) for items in phases)
     guess = np.ones(res * res, np.float32)
     done, clock = [0], []
@@ -616,9 +616,18 @@ def bake_maps(
     )
 
 
+def _spans_of(k: int) -> list[tuple[int, int]]:
+    """[0, k) in work items of at most SAMPLE_CHUNK, as many as a multiple of the
+    thread count and of equal size (no thread waits long at the end of a pass)."""
+    threads = n_threads()
+    items = -(-k // (SAMPLE_CHUNK * threads)) * threads
+    bounds = np.linspace(0, k, items + 1).astype(np.int64)
+    return [(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
+
+
 def _pieces(index: np.ndarray) -> list[np.ndarray]:
-    """Sample indices in work items of SAMPLE_CHUNK."""
-    return [index[a:a + SAMPLE_CHUNK] for a in range(0, index.size, SAMPLE_CHUNK)]
+    """Sample indices in work items (``_spans_of``)."""
+    return [index[a:b] for a, b in _spans_of(index.size)]
 
 
 def _texel_mean(uvs: UVSamples, values: np.ndarray, res: int, pool=None) -> tuple[np.ndarray, np.ndarray]:
