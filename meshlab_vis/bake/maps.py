@@ -341,13 +341,15 @@ def nearest_surface(scene: RayScene, p: np.ndarray, n: np.ndarray, reach: float,
 
 
 def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage, extras: _Extras, chunk_id: int = 0,
-                   side: np.ndarray | None = None, closest: bool = False, clock: list | None = None):
+                   side: np.ndarray | None = None, closest: bool = False, clock: list | None = None,
+                   out: np.ndarray | None = None, hit_out: np.ndarray | None = None):
     """Trace and shade one chunk of samples (runs on a worker thread).
 
     By default the nearest hit along +N or -N within ``cage`` wins
     (:func:`nearest_surface`, ``side`` its guess); with ``closest`` the nearest hit of
     rays in all directions (:func:`nearest_any_direction`: the closest-point fallback).
     ``clock`` gets this thread's CPU seconds for (frames, rays, shading) appended.
+    ``out`` and ``hit_out`` (views of the caller's arrays) receive the results if given.
 
     Returns per-sample channels (k, c) float32 — tangent-space normal (3), signed
     distance along N (1), then object-space normal (3), AO (1) and light (1) if asked —
@@ -364,10 +366,10 @@ def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage, extra
         hits, q = nearest_any_direction(scene, p)
         hface, u, v = hits.face, hits.u, hits.v
         dist = np.einsum("ki,ki->k", q - p, N).astype(np.float32)
-    hit = hface >= 0
+    hit = np.greater_equal(hface, 0, out=hit_out)
     c2 = time.thread_time()
     n_out = 4 + 3 * extras.object_space + bool(extras.ao_rays) + (extras.light is not None)
-    out = np.empty((p.shape[0], n_out), np.float32)
+    out = np.empty((p.shape[0], n_out), np.float32) if out is None else out
     nh = corner.shade(hface, u, v, T, B, N, out[:, 0:3])
     out[:, 3] = dist
     col = 4
@@ -499,8 +501,11 @@ def bake_maps(
     def work(item):
         index, (phase, at) = item
         side = guess[uvs.texel[at]] if phase else None
-        channels[at], hit[at] = _shade_samples(corner, scene, uvs.face[at], uvs.bary[at], cage, extras, index,
-                                               side=side, clock=clock)
+        args = corner, scene, uvs.face[at], uvs.bary[at], cage, extras, index
+        if isinstance(at, slice):  # written in place
+            _shade_samples(*args, side=side, clock=clock, out=channels[at], hit_out=hit[at])
+        else:
+            channels[at], hit[at] = _shade_samples(*args, side=side, clock=clock)
         done[0] += 1
         progress.update(0.35 + 0.45 * done[0] / n_items, "tracing")
 
