@@ -1,9 +1,12 @@
 """Batched ray casting against a triangle mesh (Embree through ``embreex``).
 
 Embree builds a BVH over millions of triangles in seconds and traces coherent rays at
-millions per second per core. ``embreex`` releases the GIL inside ``run``, so rays are
-split into chunks traced on a thread pool (all cores). Keep rays in a coherent order
-(texel order, pixel order): it is worth several times the throughput.
+millions per second per core. Where the scene's Embree handle is known (``handle``),
+compiled kernels (``kernels.trace_rays``, ``kernels.nearest_along``) call Embree's
+rtcIntersect1 directly, without per-call arrays and with the GIL released; otherwise
+``embreex``'s ``run`` traces (it releases the GIL too). Rays are split into chunks
+traced on a thread pool (all cores). Keep rays in a coherent order (texel tiles, pixel
+order): it is worth several times the throughput.
 """
 
 from __future__ import annotations
