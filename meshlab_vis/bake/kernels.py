@@ -4,7 +4,8 @@ The baker handles about ten million texel samples at 2048^2 x 4; every numpy pas
 them costs milliseconds, and the per-sample work between two ray casts is a dozen
 passes. These loops do that work in one pass each, without temporaries, and release the
 GIL, so the baker's worker threads run them on all cores. Each kernel is the loop form
-of a numpy expression kept beside it in the tests.
+of a numpy expression kept beside it in the tests; the ray kernels call Embree's
+rtcIntersect1 per ray and are checked against embreex's own tracing.
 """
 
 from __future__ import annotations
