@@ -253,7 +253,10 @@ def _embree_library() -> ctypes.CDLL | None:
         # visible to numba's JIT linker.
         import llvmlite.binding
 
-        llvmlite.binding.load_library_permanently(path)
+        try:
+            llvmlite.binding.load_library_permanently(path)
+        except Exception:  # noqa: BLE001 - then rays go through embreex
+            continue
         _LIB = lib
         break
     return _LIB
