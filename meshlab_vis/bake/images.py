@@ -74,7 +74,7 @@ def _pull_push(values: np.ndarray, weight: np.ndarray, pool) -> np.ndarray:
         levels.append((coarse, coarse_w))
     filled = levels[-1][0]
     for vals, w in reversed(levels[:-1]):
-        by_rows(kernels.push, vals.shape[0], vals, w, filled, vals, pool=pool)
+        by_rows(kernels.push, vals.shape[0], vals, w, filled, pool=pool)
         filled = vals
     return filled
 

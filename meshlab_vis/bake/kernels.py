@@ -244,21 +244,19 @@ def pull(values, weight, coarse, coarse_weight, y0, y1):  # pragma: no cover - c
 
 
 @njit(cache=True, nogil=True)
-def push(values, weight, coarse, out, y0, y1):  # pragma: no cover - compiled
-    """One push step for rows [y0, y1): out = values w + up(coarse) (1 - w), up =
-    nearest-neighbour 2x upsampling; values, out (h, w, c), weight (h, w). ``out`` may
-    be ``values`` (texels of weight 1 are then left as they are)."""
+def push(values, weight, coarse, y0, y1):  # pragma: no cover - compiled
+    """One push step for rows [y0, y1), in place: values = values w + up(coarse) (1 -
+    w), up = nearest-neighbour 2x upsampling; values (h, w, c), weight (h, w). Texels of
+    weight 1 are not touched."""
     w_ = values.shape[1]
     nc = values.shape[2]
     for y in range(y0, y1):
         for x in range(w_):
             wt = weight[y, x]
             if wt >= 1.0:
-                for c in range(nc):
-                    out[y, x, c] = values[y, x, c]
                 continue
             for c in range(nc):
-                out[y, x, c] = values[y, x, c] * wt + coarse[y // 2, x // 2, c] * (1.0 - wt)
+                values[y, x, c] = values[y, x, c] * wt + coarse[y // 2, x // 2, c] * (1.0 - wt)
 
 
 @njit(cache=True, nogil=True)
@@ -438,5 +436,5 @@ def warm_up(embree: bool = False) -> None:
     dilate_ring(img, state, 0, 2)
     commit_ring(state, 0, 2)
     pull(img, weight, np.zeros((1, 1, 4), f4), np.zeros((1, 1), f4), 0, 1)
-    push(img, weight, np.zeros((1, 1, 4), f4), np.zeros((2, 2, 4), f4), 0, 2)
+    push(img, weight, np.zeros((1, 1, 4), f4), 0, 2)
     unit_rows(img[..., 0:3], np.zeros((2, 2, 3), f4), 0, 2)
