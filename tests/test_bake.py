@@ -201,6 +201,31 @@ def test_dilation_grows_rings_with_neighbour_means():
     assert grown2[3, 5] and not grown2[3, 6]
 
 
+def test_gutter_fill_on_row_bands_equals_one_band():
+    """Dilation and pull-push on all cores (row bands) give exactly the single-band
+    result, on an image tall enough to be split."""
+    from meshlab_vis.bake.images import image_pool
+
+    rng = np.random.default_rng(7)
+    h, w = 203, 150
+    values = rng.random((h, w, 4)).astype(np.float32)
+    yy, xx = np.mgrid[:h, :w]
+    known = ((xx - 70) ** 2 + (yy - 90) ** 2 < 50**2) | (rng.random((h, w)) < 0.01)
+    with image_pool() as pool:
+        banded = fill_gutter(values, known, 3, pool=pool)
+    from meshlab_vis.bake import images
+
+    one = images.PARALLEL_ROWS
+    try:
+        images.PARALLEL_ROWS = 10**9
+        serial = fill_gutter(values, known, 3)
+    finally:
+        images.PARALLEL_ROWS = one
+    np.testing.assert_array_equal(banded, serial)
+    np.testing.assert_array_equal(serial[known], values[known])
+    assert np.isfinite(serial).all()
+
+
 def test_baked_sphere_normals_match_analytic_normals():
     """Displaced sphere onto its 600-face LOD with an atlas: object-space normals
     against the exact ones at every covered texel (the issue's bar: mean < 1 deg,
@@ -249,13 +274,18 @@ def _sheets():
     return as_mesh(V, F)
 
 
-def test_one_ray_first_equals_nearest_of_both_directions():
+@pytest.mark.parametrize("compiled", [True, False])
+def test_one_ray_first_equals_nearest_of_both_directions(compiled):
     """nearest_one_ray_first (either guess) finds what two rays from p find: the same
-    face and signed distance, in all three of its cases (one ray, two, four)."""
+    face and signed distance, in all three of its cases (one ray, two, four); both as
+    the compiled per-sample kernel tracing Embree's scene and through embreex's run."""
     from meshlab_vis.bake.maps import nearest_one_ray_first, nearest_two_rays
 
     mesh = _sheets()
     scene = RayScene(mesh.V, mesh.F)
+    assert scene.handle is not None
+    if not compiled:
+        scene.handle = None
     rng = np.random.default_rng(6)
     k = 20000
     p = np.column_stack([rng.uniform(-0.9, 0.9, (k, 2)), rng.uniform(-0.03, 0.13, k)]).astype(np.float32)
@@ -335,7 +365,14 @@ def test_raster_spans_match_a_per_sample_test():
     assert s.offset_start[-1] == s.face.size and len(s.offset_start) == S + 1
     for k in range(S):
         a, b = s.offset_start[k], s.offset_start[k + 1]
-        assert (np.diff(s.texel[a:b]) > 0).all()  # scanline order, each texel once
+        # Tile order (8 x 8 tiles band by band, scanline inside a tile), each texel once.
+        tx, ty = s.texel[a:b] % res, s.texel[a:b] // res
+        key = ((ty // 8) * 8 + tx // 8) * res * res + s.texel[a:b]
+        assert (np.diff(key) > 0).all()
+        bands = s.band_start[k]
+        assert bands[0] == a and bands[-1] == b
+        for band in range(len(bands) - 1):
+            assert (ty[bands[band] - a:bands[band + 1] - a] // 8 == band).all()
         x, y = np.meshgrid(np.arange(res) + off[k, 0], np.arange(res) + off[k, 1], indexing="xy")
         pts = np.column_stack([x.ravel(), y.ravel()])
         tri = UV[F] * res
@@ -387,7 +424,7 @@ def test_kernels_match_their_numpy_forms():
     np.testing.assert_allclose(ts, np.stack([(ref * T).sum(1), (ref * B).sum(1), (ref * N).sum(1)], 1), atol=1e-5)
     texel = rng.integers(0, 50, k)
     means, counts = np.zeros((60, 3), np.float32), np.zeros(60, np.float32)
-    kernels.texel_means(texel, nh, means, counts)
+    kernels.texel_means(texel, nh, np.array([0]), np.array([k]), 0, 60, means, counts)
     np.testing.assert_array_equal(counts, np.bincount(texel, minlength=60))
     for c in range(3):
         want_c = np.bincount(texel, nh[:, c], minlength=60) / np.maximum(counts, 1)

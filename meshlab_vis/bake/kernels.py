@@ -4,13 +4,27 @@ The baker handles about ten million texel samples at 2048^2 x 4; every numpy pas
 them costs milliseconds, and the per-sample work between two ray casts is a dozen
 passes. These loops do that work in one pass each, without temporaries, and release the
 GIL, so the baker's worker threads run them on all cores. Each kernel is the loop form
-of a numpy expression kept beside it in the tests.
+of a numpy expression kept beside it in the tests; the ray kernels call Embree's
+rtcIntersect1 per ray and are checked against embreex's own tracing.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
+
+# Embree's single-ray query, called from compiled code by symbol name (``rays`` makes
+# the library's symbols visible to the JIT linker before any of these kernels loads):
+# rtcIntersect1(RTCScene scene, RTCRayHit* rayhit, RTCIntersectArguments* args).
+_rtc_intersect1 = types.ExternalFunction("rtcIntersect1", types.void(types.uintp, types.voidptr, types.voidptr))
+#: Float slots of one RTCRayHit (96 bytes, 16-byte aligned) plus alignment slack:
+#: ray org xyz, tnear, dir xyz, time, tfar, mask, id, flags (0..11); hit Ng xyz, u, v,
+#: primID, geomID, instID (12..19), instPrimID (20, Embree >= 4.3).
+_RAYHIT_SLOTS = 24
+_INVALID = 0xFFFFFFFF
 
 
 @njit(cache=True, nogil=True)
@@ -30,6 +44,31 @@ def interpolate(W, face, bary, p, n, t4):  # pragma: no cover - compiled
             t4[i, c] = b0 * W[f, 0, 6 + c] + b1 * W[f, 1, 6 + c] + b2 * W[f, 2, 6 + c]
 
 
+#: Samples ahead whose high-mesh face data ``shade_normals`` prefetches (the faces hit
+#: by neighbouring rays lie far apart in memory: each one is a cache miss otherwise).
+PREFETCH_AHEAD = 16
+
+
+@intrinsic
+def _prefetch(typingctx, arr, index):
+    """Hint the CPU to load ``arr[index]`` (first axis) into cache (llvm.prefetch: read,
+    high locality); no effect on results."""
+
+    def codegen(context, builder, signature, args):
+        aryty = signature.args[0]
+        ary = context.make_array(aryty)(context, builder, args[0])
+        at = [context.cast(builder, args[1], signature.args[1], types.intp)]
+        at += [context.get_constant(types.intp, 0)] * (aryty.ndim - 1)
+        ptr = builder.bitcast(cgutils.get_item_pointer(context, builder, aryty, ary, at), ir.IntType(8).as_pointer())
+        i32 = ir.IntType(32)
+        fnty = ir.FunctionType(ir.VoidType(), [ptr.type, i32, i32, i32])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0")
+        builder.call(fn, [ptr, i32(0), i32(3), i32(1)])
+        return context.get_dummy_value()
+
+    return types.void(arr, index), codegen
+
+
 @njit(cache=True, nogil=True)
 def shade_normals(corner_n, face, u, v, T, B, N, nh, ts):  # pragma: no cover - compiled
     """The high mesh's unit interpolated normal at each hit and its tangent-space form.
@@ -38,7 +77,10 @@ def shade_normals(corner_n, face, u, v, T, B, N, nh, ts):  # pragma: no cover - 
     hit, face 0 is used), u, v (k,) float32 barycentrics of the hit; T, B, N (k, 3)
     float32 frames. Writes nh (k, 3) and ts (k, 3) = (nh . T, nh . B, nh . N).
     """
-    for i in range(face.shape[0]):
+    k = face.shape[0]
+    for i in range(k):
+        if i + PREFETCH_AHEAD < k:
+            _prefetch(corner_n, max(face[i + PREFETCH_AHEAD], 0))
         f = max(face[i], 0)
         w1, w2 = u[i], v[i]
         w0 = 1.0 - w1 - w2
@@ -86,15 +128,18 @@ def fragment_frames(n, t4, T, B, N):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def texel_means(texel, values, means, counts):  # pragma: no cover - compiled
-    """Per-texel mean of sample values: texel (k,) int, values (k, c) float32; adds
-    into means (t, c) and counts (t,) float32 (zero-initialized), then divides."""
-    for i in range(texel.shape[0]):
-        t = texel[i]
-        counts[t] += 1.0
-        for c in range(values.shape[1]):
-            means[t, c] += values[i, c]
-    for t in range(means.shape[0]):
+def texel_means(texel, values, starts, stops, t0, t1, means, counts):  # pragma: no cover - compiled
+    """Per-texel mean of sample values for the texels in [t0, t1): texel (k,) int,
+    values (k, c) float32; the samples of those texels are the index ranges
+    [starts[r], stops[r]). Adds into means (t, c) and counts (t,) float32
+    (zero-initialized), then divides. Calls on disjoint texel ranges may run at once."""
+    for r in range(starts.shape[0]):
+        for i in range(starts[r], stops[r]):
+            t = texel[i]
+            counts[t] += 1.0
+            for c in range(values.shape[1]):
+                means[t, c] += values[i, c]
+    for t in range(t0, t1):
         if counts[t] > 0.0:
             inv = np.float32(1.0) / counts[t]
             for c in range(means.shape[1]):
@@ -132,50 +177,55 @@ def settle_through_hits(t, face, u, v, side, reach, out_face, out_u, out_v, out_
 
 
 @njit(cache=True, nogil=True)
-def dilate_rings(values, filled, rings):  # pragma: no cover - compiled
-    """Grow the filled region of values (h, w, c) float32 by ``rings`` rings in place,
-    each empty texel with filled 8-neighbours taking their mean (all texels of a ring
-    from the state before it); filled (h, w) uint8 is updated (1 = filled)."""
+def dilate_ring(values, filled, y0, y1):  # pragma: no cover - compiled
+    """One ring of dilation on rows [y0, y1): each empty texel with filled
+    8-neighbours takes their mean and is marked 2 in filled (h, w) uint8 (1 = filled
+    before this ring, read only); values (h, w, c) float32. Returns how many grew.
+    Texels marked 2 are never read, so calls on disjoint row ranges may run at once;
+    ``commit_ring`` then turns the 2s into 1s."""
     h, w, nc = values.shape
-    for _ in range(rings):
-        grew = False
-        for y in range(h):
-            for x in range(w):
-                if filled[y, x] != 0:
-                    continue
-                for yy in range(max(y - 1, 0), min(y + 2, h)):
-                    for xx in range(max(x - 1, 0), min(x + 2, w)):
-                        if filled[yy, xx] == 1:
-                            filled[y, x] = 2
-                if filled[y, x] != 2:
-                    continue
-                grew = True
-                count = 0
-                for c in range(nc):
-                    values[y, x, c] = 0.0
-                for yy in range(max(y - 1, 0), min(y + 2, h)):
-                    for xx in range(max(x - 1, 0), min(x + 2, w)):
-                        if filled[yy, xx] == 1:
-                            count += 1
-                            for c in range(nc):
-                                values[y, x, c] += values[yy, xx, c]
-                for c in range(nc):
-                    values[y, x, c] /= count
-        if not grew:
-            break
-        for y in range(h):
-            for x in range(w):
-                if filled[y, x] == 2:
-                    filled[y, x] = 1
+    grew = 0
+    for y in range(y0, y1):
+        for x in range(w):
+            if filled[y, x] != 0:
+                continue
+            count = 0
+            for yy in range(max(y - 1, 0), min(y + 2, h)):
+                for xx in range(max(x - 1, 0), min(x + 2, w)):
+                    if filled[yy, xx] == 1:
+                        count += 1
+            if count == 0:
+                continue
+            grew += 1
+            for c in range(nc):
+                values[y, x, c] = 0.0
+            for yy in range(max(y - 1, 0), min(y + 2, h)):
+                for xx in range(max(x - 1, 0), min(x + 2, w)):
+                    if filled[yy, xx] == 1:
+                        for c in range(nc):
+                            values[y, x, c] += values[yy, xx, c]
+            for c in range(nc):
+                values[y, x, c] /= count
+            filled[y, x] = 2
+    return grew
 
 
 @njit(cache=True, nogil=True)
-def pull(values, weight, coarse, coarse_weight):  # pragma: no cover - compiled
-    """One pull step: the weight-averaged 2x2 reduction of values (h, w, c) with weights
-    (h, w) into coarse (ceil(h/2), ceil(w/2), c) and coarse_weight (clipped to 1);
-    texels past an odd edge count with weight 0."""
+def commit_ring(filled, y0, y1):  # pragma: no cover - compiled
+    """Texels marked 2 by ``dilate_ring`` become filled (1), rows [y0, y1)."""
+    for y in range(y0, y1):
+        for x in range(filled.shape[1]):
+            if filled[y, x] == 2:
+                filled[y, x] = 1
+
+
+@njit(cache=True, nogil=True)
+def pull(values, weight, coarse, coarse_weight, y0, y1):  # pragma: no cover - compiled
+    """One pull step for coarse rows [y0, y1): the weight-averaged 2x2 reduction of
+    values (h, w, c) with weights (h, w) into coarse (ceil(h/2), ceil(w/2), c) and
+    coarse_weight (clipped to 1); texels past an odd edge count with weight 0."""
     h, w, nc = values.shape
-    for y in range(coarse.shape[0]):
+    for y in range(y0, y1):
         for x in range(coarse.shape[1]):
             total = 0.0
             for c in range(nc):
@@ -194,22 +244,180 @@ def pull(values, weight, coarse, coarse_weight):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def push(values, weight, coarse, out):  # pragma: no cover - compiled
-    """One push step: out = values w + up(coarse) (1 - w), up = nearest-neighbour 2x
-    upsampling; values, out (h, w, c), weight (h, w)."""
-    h, w, nc = values.shape
-    for y in range(h):
-        for x in range(w):
+def push(values, weight, coarse, y0, y1):  # pragma: no cover - compiled
+    """One push step for rows [y0, y1), in place: values = values w + up(coarse) (1 -
+    w), up = nearest-neighbour 2x upsampling; values (h, w, c), weight (h, w). Texels of
+    weight 1 are not touched."""
+    w_ = values.shape[1]
+    nc = values.shape[2]
+    for y in range(y0, y1):
+        for x in range(w_):
             wt = weight[y, x]
+            if wt >= 1.0:
+                continue
             for c in range(nc):
-                out[y, x, c] = values[y, x, c] * wt + coarse[y // 2, x // 2, c] * (1.0 - wt)
+                values[y, x, c] = values[y, x, c] * wt + coarse[y // 2, x // 2, c] * (1.0 - wt)
 
 
-def warm_up() -> None:
+@njit(cache=True, nogil=True)
+def unit_rows(v, out, y0, y1):  # pragma: no cover - compiled
+    """Unit vectors along v (h, w, 3) float32 into out (h, w, 3), rows [y0, y1); +z
+    where v is zero."""
+    for y in range(y0, y1):
+        for x in range(v.shape[1]):
+            a, b, c = v[y, x, 0], v[y, x, 1], v[y, x, 2]
+            length = np.sqrt(a * a + b * b + c * c)
+            if length > 1e-12:
+                inv = np.float32(1.0) / length
+                out[y, x, 0], out[y, x, 1], out[y, x, 2] = a * inv, b * inv, c * inv
+            else:
+                out[y, x, 0], out[y, x, 1], out[y, x, 2] = 0.0, 0.0, 1.0
+
+
+@njit(cache=True, nogil=True)
+def expand_spans(face, j, first, length, at0, step, res, tile, texel_out, face_out, bary_out,
+                 band_start):  # pragma: no cover - compiled
+    """The samples of UV row spans (``raster._spans``, sorted by row and first column)
+    in texel-tile order, in one pass: span r covers texels (j, first .. first + length
+    - 1) of face r, its barycentrics (b1, b2) start at at0[r] (float64, exact) and step
+    by step[r] per column, in float32.
+
+    Samples are grouped by ``tile`` x ``tile`` texel tiles: bands of ``tile`` rows
+    bottom to top, tiles left to right within a band, scanline order within a tile.
+    Writes texel_out, face_out (k,) int32, bary_out (k, 3) float32 = (1 - b1 - b2,
+    b1, b2) and band_start (bands + 1,) int64, the first sample of each band.
+    """
+    across = (res + tile - 1) // tile
+    bands = (res + tile - 1) // tile
+    start = np.zeros(bands * across + 1, np.int64)
+    for r in range(face.shape[0]):
+        if length[r] <= 0:
+            continue
+        base = (j[r] // tile) * across
+        c0, c1 = first[r], first[r] + length[r] - 1
+        for tc in range(c0 // tile, c1 // tile + 1):
+            start[base + tc + 1] += min(c1, tc * tile + tile - 1) - max(c0, tc * tile) + 1
+    for key in range(1, start.shape[0]):
+        start[key] += start[key - 1]
+    for b in range(bands + 1):
+        band_start[b] = start[b * across]
+    for r in range(face.shape[0]):
+        row = j[r] * res
+        base = (j[r] // tile) * across
+        a1, a2 = np.float32(at0[r, 0]), np.float32(at0[r, 1])
+        s1, s2 = np.float32(step[r, 0]), np.float32(step[r, 1])
+        f = face[r]
+        for c in range(length[r]):
+            x = first[r] + c
+            key = base + x // tile
+            i = start[key]
+            start[key] = i + 1
+            kc = np.float32(c)
+            b1 = a1 + s1 * kc
+            b2 = a2 + s2 * kc
+            texel_out[i] = row + x
+            face_out[i] = f
+            bary_out[i, 0] = np.float32(1.0) - b1 - b2
+            bary_out[i, 1] = b1
+            bary_out[i, 2] = b2
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _ray(scene, rh, ui, ox, oy, oz, dx, dy, dz, tfar):  # pragma: no cover - compiled
+    """Trace one ray through Embree's rtcIntersect1 using the RTCRayHit ``rh`` (float32
+    view) / ``ui`` (uint32 view of the same memory). Returns (t, face, u, v): t = inf
+    and face = -1 on a miss."""
+    rh[0], rh[1], rh[2], rh[3] = ox, oy, oz, 0.0
+    rh[4], rh[5], rh[6], rh[7] = dx, dy, dz, 0.0
+    rh[8] = tfar
+    ui[9], ui[10], ui[11] = _INVALID, 0, 0
+    ui[17], ui[18], ui[19] = _INVALID, _INVALID, _INVALID
+    _rtc_intersect1(scene, rh.ctypes.data, 0)
+    if ui[18] == _INVALID:
+        return np.float32(np.inf), -1, np.float32(0.0), np.float32(0.0)
+    return rh[8], np.int64(ui[17]), rh[15], rh[16]
+
+
+@njit(cache=True, nogil=True)
+def _rayhit():  # pragma: no cover - compiled
+    """A 16-byte aligned RTCRayHit as float32 and uint32 views."""
+    buf = np.zeros(_RAYHIT_SLOTS + 4, np.float32)
+    at = ((16 - buf.ctypes.data % 16) % 16) // 4
+    rh = buf[at:at + _RAYHIT_SLOTS]
+    return rh, rh.view(np.uint32)
+
+
+@njit(cache=True, nogil=True)
+def trace_rays(scene, o, d, tfar, t, face, u, v):  # pragma: no cover - compiled
+    """Nearest hit of each ray (o, d (k, 3) float32, tfar (k,) float32) in the Embree
+    scene handle ``scene``: writes t (k,) float32 (inf on miss), face (k,) int64 (-1)
+    and the hit's barycentrics u, v (k,) float32."""
+    rh, ui = _rayhit()
+    for i in range(o.shape[0]):
+        t[i], face[i], u[i], v[i] = _ray(scene, rh, ui, o[i, 0], o[i, 1], o[i, 2], d[i, 0], d[i, 1], d[i, 2], tfar[i])
+
+
+@njit(cache=True, nogil=True)
+def nearest_along(scene, p, n, side, reach, face, u, v, dist):  # pragma: no cover - compiled
+    """``maps.nearest_one_ray_first`` per sample in one pass, rays cast as needed.
+
+    p, n (k, 3) float32 (n unit), side (k,) +-1, reach float32. Ray 1 from
+    p - reach s n along s n for 2 reach; a first hit at t1 >= reach (or none) is the
+    answer. Else ray 2 from p + reach s n along -s n, as far as that hit; t2 >= reach is
+    the answer. Else surfaces lie on both sides: rays from p along s n (to what ray 2
+    found) and -s n (to what ray 1 found), the nearer wins (the first on ties). Writes
+    face (k,) int64 (-1: none), u, v and the signed distance along n, dist (k,)
+    float32 (0 where none). Returns the number of rays cast.
+    """
+    rh, ui = _rayhit()
+    two = np.float32(2.0) * reach
+    margin = np.float32(1e-4) * reach
+    rays = 0
+    for i in range(p.shape[0]):
+        s = side[i]
+        px, py, pz = p[i, 0], p[i, 1], p[i, 2]
+        dx, dy, dz = s * n[i, 0], s * n[i, 1], s * n[i, 2]
+        t1, f1, u1, v1 = _ray(scene, rh, ui, px - reach * dx, py - reach * dy, pz - reach * dz, dx, dy, dz, two)
+        rays += 1
+        if t1 >= reach:
+            if f1 >= 0:
+                face[i], u[i], v[i], dist[i] = f1, u1, v1, s * (t1 - reach)
+            else:
+                face[i], u[i], v[i], dist[i] = -1, 0.0, 0.0, 0.0
+            continue
+        t2, f2, u2, v2 = _ray(scene, rh, ui, px + reach * dx, py + reach * dy, pz + reach * dz, -dx, -dy, -dz,
+                              min(two - t1 + margin, two))
+        rays += 1
+        if t2 >= reach:
+            if f2 >= 0:
+                face[i], u[i], v[i], dist[i] = f2, u2, v2, -s * (t2 - reach)
+            else:
+                face[i], u[i], v[i], dist[i] = -1, 0.0, 0.0, 0.0
+            continue
+        ta, fa, ua, va = _ray(scene, rh, ui, px, py, pz, dx, dy, dz, min(reach - t2 + margin, reach))
+        tb, fb, ub, vb = _ray(scene, rh, ui, px, py, pz, -dx, -dy, -dz, min(min(reach - t1 + margin, reach), ta))
+        rays += 2
+        if ta <= tb:
+            tt, ff, uu, vv = ta, fa, ua, va
+        else:
+            tt, ff, uu, vv = -tb, fb, ub, vb
+        if ff >= 0:
+            face[i], u[i], v[i], dist[i] = ff, uu, vv, s * tt
+        else:
+            face[i], u[i], v[i], dist[i] = -1, 0.0, 0.0, 0.0
+    return rays
+
+
+def warm_up(embree: bool = False) -> None:
     """Load every kernel (from the on-disk cache, or compile it) by calling it once on
     tiny arrays of the dtypes and layouts the baker passes; the baker does this while
-    the BVH builds, so loading overlaps the build."""
+    the BVH builds, so loading overlaps the build. ``embree``: also the kernels that
+    call Embree (only once ``rays`` has made its library visible), on zero rays."""
     f4, k = np.float32, 2
+    if embree:
+        none3, none = np.zeros((0, 3), f4), np.zeros(0, f4)
+        trace_rays(0, none3, none3, none, none.copy(), np.zeros(0, np.int64), none.copy(), none.copy())
+        nearest_along(0, none3, none3, none, f4(1.0), np.zeros(0, np.int64), none.copy(), none.copy(), none.copy())
     W = np.zeros((1, 3, 10), f4)
     face32, face64 = np.zeros(k, np.int32), np.zeros(k, np.int64)
     v3 = [np.zeros((k, 3), f4) for _ in range(6)]
@@ -218,11 +426,15 @@ def warm_up() -> None:
     out = np.zeros((k, 4), f4)
     one = np.zeros(k, f4)
     shade_normals(np.zeros((1, 3, 3), f4), face64, one, one, v3[0], v3[1], v3[2], v3[3], out[:, 0:3])
-    texel_means(face32, out, np.zeros((k, 4), f4), np.zeros(k, f4))
+    span = np.zeros(1, np.int64)
+    texel_means(face32, out, span, span + k, 0, 1, np.zeros((k, 4), f4), np.zeros(k, f4))
     through_rays(v3[0], v3[1], np.ones(k, f4), f4(1.0), v3[4], v3[5])
     settle_through_hits(one, face64, one, one, np.ones(k, f4), f4(1.0), face64.copy(), one.copy(), one.copy(),
                         one.copy(), np.zeros(k, np.int64))
     img, weight = np.zeros((2, 2, 4), f4), np.ones((2, 2), f4)
-    dilate_rings(img, np.ones((2, 2), np.uint8), 2)
-    pull(img, weight, np.zeros((1, 1, 4), f4), np.zeros((1, 1), f4))
-    push(img, weight, np.zeros((1, 1, 4), f4), np.zeros((2, 2, 4), f4))
+    state = np.ones((2, 2), np.uint8)
+    dilate_ring(img, state, 0, 2)
+    commit_ring(state, 0, 2)
+    pull(img, weight, np.zeros((1, 1, 4), f4), np.zeros((1, 1), f4), 0, 1)
+    push(img, weight, np.zeros((1, 1, 4), f4), 0, 2)
+    unit_rows(img[..., 0:3], np.zeros((2, 2, 3), f4), 0, 2)

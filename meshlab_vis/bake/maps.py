@@ -24,8 +24,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from meshlab_vis.bake import kernels
-from meshlab_vis.bake.images import fill_gutter
-from meshlab_vis.bake.raster import UVSamples, rasterize_uv
+from meshlab_vis.bake.images import by_rows, fill_gutter, image_pool
+from meshlab_vis.bake.raster import TILE, UVSamples, rasterize_uv
 from meshlab_vis.bake.rays import RayScene, n_threads
 from meshlab_vis.defaults import BAKE, MAX_TEXTURE_RES, MIN_TEXTURE_RES
 from meshlab_vis.errors import BakeError, MeshError, OptionError
@@ -251,6 +251,13 @@ def nearest_one_ray_first(scene: RayScene, p: np.ndarray, n: np.ndarray, reach: 
     """
     k = p.shape[0]
     side = np.ascontiguousarray(side, np.float32)
+    if scene.handle is not None:  # the same steps per sample, compiled
+        result = _Nearest.empty(k)
+        scene.wait()
+        scene.count(kernels.nearest_along(scene.handle, np.ascontiguousarray(p, np.float32),
+                                          np.ascontiguousarray(n, np.float32), side, np.float32(reach),
+                                          result.face, result.u, result.v, result.dist))
+        return result
     o, sn = np.empty_like(p), np.empty_like(p)
     kernels.through_rays(p, n, side, np.float32(reach), o, sn)
     first = scene.intersect_serial(o, sn, 2.0 * reach)
@@ -334,18 +341,23 @@ def nearest_surface(scene: RayScene, p: np.ndarray, n: np.ndarray, reach: float,
 
 
 def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage, extras: _Extras, chunk_id: int = 0,
-                   side: np.ndarray | None = None, closest: bool = False):
+                   side: np.ndarray | None = None, closest: bool = False, clock: list | None = None,
+                   out: np.ndarray | None = None, hit_out: np.ndarray | None = None):
     """Trace and shade one chunk of samples (runs on a worker thread).
 
     By default the nearest hit along +N or -N within ``cage`` wins
     (:func:`nearest_surface`, ``side`` its guess); with ``closest`` the nearest hit of
     rays in all directions (:func:`nearest_any_direction`: the closest-point fallback).
+    ``clock`` gets this thread's CPU seconds for (frames, rays, shading) appended.
+    ``out`` and ``hit_out`` (views of the caller's arrays) receive the results if given.
 
     Returns per-sample channels (k, c) float32 — tangent-space normal (3), signed
     distance along N (1), then object-space normal (3), AO (1) and light (1) if asked —
     and hit flags (k,) bool.
     """
+    c0 = time.thread_time()
     p, T, B, N = corner.sample(face, bary)
+    c1 = time.thread_time()
     if not closest:
         near = nearest_surface(scene, p, N, cage, side)
         hface, u, v, dist = near.face, near.u, near.v, near.dist
@@ -354,9 +366,10 @@ def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage, extra
         hits, q = nearest_any_direction(scene, p)
         hface, u, v = hits.face, hits.u, hits.v
         dist = np.einsum("ki,ki->k", q - p, N).astype(np.float32)
-    hit = hface >= 0
+    hit = np.greater_equal(hface, 0, out=hit_out)
+    c2 = time.thread_time()
     n_out = 4 + 3 * extras.object_space + bool(extras.ao_rays) + (extras.light is not None)
-    out = np.empty((p.shape[0], n_out), np.float32)
+    out = np.empty((p.shape[0], n_out), np.float32) if out is None else out
     nh = corner.shade(hface, u, v, T, B, N, out[:, 0:3])
     out[:, 3] = dist
     col = 4
@@ -370,6 +383,8 @@ def _shade_samples(corner: _CornerData, scene: RayScene, face, bary, cage, extra
             col += 1
         if extras.light is not None:
             out[:, col] = _direct_light(scene, q, nh, extras.light, extras.eps, rng)
+    if clock is not None:
+        clock.append((c1 - c0, c2 - c1, time.thread_time() - c2))
     return out, hit
 
 
@@ -452,8 +467,10 @@ def bake_maps(
     stats["raster_s"] = time.perf_counter() - t0
     if uvs.face.size == 0:
         raise BakeError("the low-poly mesh's UV layout covers no texel; check its UVs")
+    t0 = time.perf_counter()
     corner = _CornerData(low, high, high_n)
-    kernels.warm_up()  # while the BVH builds
+    kernels.warm_up(embree=scene.handle is not None)  # while the BVH builds
+    stats["prepare_s"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
     progress.update(0.3, "building the ray-tracing structure")
@@ -476,16 +493,19 @@ def bake_maps(
     first = int(uvs.offset_start[1])
     seed = (uvs.texel[:first] // res) % GUESS_ROWS == 0
     phases = [_pieces(np.flatnonzero(seed)), _pieces(np.flatnonzero(~seed)),
-              [slice(a, min(a + SAMPLE_CHUNK, n_samples)) for a in range(first, n_samples, SAMPLE_CHUNK)]]
+              [slice(first + a, first + b) for a, b in _spans_of(n_samples - first)]]
     n_items = sum(len(items) for items in phases)
     guess = np.ones(res * res, np.float32)
-    done = [0]
+    done, clock = [0], []
 
     def work(item):
         index, (phase, at) = item
         side = guess[uvs.texel[at]] if phase else None
-        channels[at], hit[at] = _shade_samples(corner, scene, uvs.face[at], uvs.bary[at], cage, extras, index,
-                                               side=side)
+        args = corner, scene, uvs.face[at], uvs.bary[at], cage, extras, index
+        if isinstance(at, slice):  # written in place
+            _shade_samples(*args, side=side, clock=clock, out=channels[at], hit_out=hit[at])
+        else:
+            channels[at], hit[at] = _shade_samples(*args, side=side, clock=clock)
         done[0] += 1
         progress.update(0.35 + 0.45 * done[0] / n_items, "tracing")
 
@@ -504,6 +524,9 @@ def bake_maps(
     stats["trace_s"] = time.perf_counter() - t0
     stats["trace_cpu_s"] = time.process_time() - cpu0  # all threads: robust to other load
     stats["trace_rays"] = int(scene.rays_cast - rays_before)
+    # CPU seconds of all worker threads: interpolation and frames, ray casting (the
+    # nearest-surface search), shading (hit normals, tangent space, AO and light rays).
+    stats["frames_cpu_s"], stats["rays_cpu_s"], stats["shade_cpu_s"] = (float(x) for x in np.sum(clock, axis=0))
 
     miss_fraction = 1.0 - hit.mean()
     if miss_fraction > BAKE.max_miss_fraction:
@@ -563,11 +586,14 @@ def bake_maps(
 
     t0 = time.perf_counter()
     progress.update(0.85, "filling gutters")
-    means, counts = _texel_mean(uvs, channels, res)
-    coverage = counts / samples
-    covered = counts > 0
-    # One gutter fill for all maps at once.
-    stacked = fill_gutter(means, covered, BAKE.dilate_texels)
+    with image_pool() as pool:
+        means, counts = _texel_mean(uvs, channels, res, pool)
+        coverage = counts / samples
+        covered = counts > 0
+        # One gutter fill for all maps at once.
+        stacked = fill_gutter(means, covered, BAKE.dilate_texels, pool=pool, overwrite=True)
+        normal_ts = _unit(stacked[..., 0:3], pool)
+        normal_os = _unit(stacked[..., 4:7], pool) if object_space else None
     miss = np.zeros(res * res, bool)
     miss[uvs.texel[~hit]] = True
     stats["fill_s"] = time.perf_counter() - t0
@@ -584,8 +610,8 @@ def bake_maps(
         time_s=time.perf_counter() - t_start,
     )
     return BakeResult(
-        normal_ts=_unit(stacked[..., 0:3], fallback=(0.0, 0.0, 1.0)),
-        normal_os=_unit(stacked[..., 4:7], fallback=(0.0, 0.0, 1.0)) if object_space else None,
+        normal_ts=normal_ts,
+        normal_os=normal_os,
         height=stacked[..., 3].astype(np.float32),
         coverage=coverage,
         miss=miss.reshape(res, res),
@@ -595,25 +621,38 @@ def bake_maps(
     )
 
 
+def _spans_of(k: int) -> list[tuple[int, int]]:
+    """[0, k) in work items of at most SAMPLE_CHUNK, as many as a multiple of the
+    thread count and of equal size (no thread waits long at the end of a pass)."""
+    threads = n_threads()
+    items = -(-k // (SAMPLE_CHUNK * threads)) * threads
+    bounds = np.linspace(0, k, items + 1).astype(np.int64)
+    return [(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
+
+
 def _pieces(index: np.ndarray) -> list[np.ndarray]:
-    """Sample indices in work items of SAMPLE_CHUNK."""
-    return [index[a:a + SAMPLE_CHUNK] for a in range(0, index.size, SAMPLE_CHUNK)]
+    """Sample indices in work items (``_spans_of``)."""
+    return [index[a:b] for a, b in _spans_of(index.size)]
 
 
-def _texel_mean(uvs: UVSamples, values: np.ndarray, res: int) -> tuple[np.ndarray, np.ndarray]:
+def _texel_mean(uvs: UVSamples, values: np.ndarray, res: int, pool=None) -> tuple[np.ndarray, np.ndarray]:
     """Mean of sample values per texel, (res, res, c) float32 (zero where uncovered),
-    and the samples per texel (res, res) float32."""
+    and the samples per texel (res, res) float32; bands of texel rows run on ``pool``'s
+    threads (the samples of a band of tile rows are one index range per offset)."""
     means = np.zeros((res * res, values.shape[1]), np.float32)
     counts = np.zeros(res * res, np.float32)
-    kernels.texel_means(uvs.texel, values, means, counts)
+
+    def bands(b0, b1):
+        t0, t1 = min(b0 * TILE, res) * res, min(b1 * TILE, res) * res
+        starts, stops = (np.ascontiguousarray(uvs.band_start[:, b]) for b in (b0, b1))
+        kernels.texel_means(uvs.texel, values, starts, stops, t0, t1, means, counts)
+
+    by_rows(bands, uvs.band_start.shape[1] - 1, pool=pool)
     return means.reshape(res, res, values.shape[1]), counts.reshape(res, res)
 
 
-def _unit(v: np.ndarray, fallback) -> np.ndarray:
-    """Unit vectors along v (..., 3) float32; ``fallback`` where v is zero."""
-    v = v.astype(np.float32)
-    length = np.sqrt(np.einsum("...i,...i->...", v, v))
-    ok = length > 1e-12
-    v /= np.where(ok, length, 1.0)[..., None]
-    v[~ok] = fallback
-    return v
+def _unit(v: np.ndarray, pool=None) -> np.ndarray:
+    """Unit vectors along v (h, w, 3) float32, (h, w, 3) float32; +z where v is zero."""
+    out = np.empty(v.shape, np.float32)
+    by_rows(kernels.unit_rows, v.shape[0], v, out, pool=pool)
+    return out
