@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from scipy.sparse import csgraph
 
 from meshlab_vis.defaults import ATLAS
 from meshlab_vis.errors import MeshError, OptionError
@@ -38,26 +39,35 @@ UNFOLD_METHODS = (
 
 
 def boundary_loop(F: np.ndarray) -> np.ndarray:
-    """The longest boundary loop of a manifold triangle mesh, (b,) int64 vertex ids.
+    """The longest boundary loop of a manifold triangle mesh, (b,) int64 vertex ids, in
+    the direction of the faces' boundary half-edges (a counter-clockwise plane curve then
+    gives counter-clockwise triangles).
+
+    Boundary half-edges are those whose reverse no face uses; the loop is their cycle
+    with the most edges, walked from its first half-edge.
 
     Raises
     ------
     MeshError
         The mesh has no boundary (a closed surface cannot be unfolded as one disk).
     """
-    import igl
-
-    loop = np.asarray(igl.boundary_loop(np.ascontiguousarray(F, dtype=np.int64)), dtype=np.int64)
-    if loop.size < 3:
+    F = np.asarray(F, dtype=np.int64)
+    a, b = F.ravel(), np.roll(F, -1, axis=1).ravel()
+    n = int(F.max()) + 1 if F.size else 0
+    key = a * n + b
+    open_ = ~np.isin(key, b * n + a)
+    src, dst = a[open_], b[open_]
+    if src.size < 3:
         raise MeshError(
             f"the {F.shape[0]}-face patch has no boundary; cut a closed surface into charts "
             "(build_atlas) before unfolding it"
         )
-    # Return the loop in the direction of the faces' boundary half-edges: then a
-    # counter-clockwise plane curve gives counter-clockwise triangles.
-    a, b = loop[0], loop[1]
-    forward = ((F == a) & (np.roll(F, -1, axis=1) == b)).any()
-    return loop if forward else loop[::-1].copy()
+    G = sp.csr_matrix((np.ones(src.size), (src, dst)), shape=(n, n))
+    label = csgraph.connected_components(G, directed=False)[1]
+    longest = np.argmax(np.bincount(label[src]))
+    start = src[np.argmax(label[src] == longest)]
+    return np.asarray(csgraph.depth_first_order(G, start, directed=True, return_predecessors=False),
+                      dtype=np.int64)
 
 
 def _arc_length(V: np.ndarray, loop: np.ndarray) -> np.ndarray:
