@@ -236,15 +236,20 @@ def test_quarter_turns_equal_a_fresh_raster(pad, cell):
     edges = pk.boundary_edges(tris)
     mask, shift = pk.chart_mask(21.7 * uv, edges, pad, cell)
     assert mask.shape[0] % cell == 0 and mask.shape[1] % cell == 0
-    for turned, turned_shift, R, cells in pk._quarter_turns(mask, shift, np.eye(2), pk._cells(mask, cell)):
-        points = 21.7 * uv @ R.T + turned_shift
+    turned, sx, sy, R = mask, shift[0], shift[1], np.eye(2)
+    for k in range(4):
+        if k:
+            turned, sx, sy = pk._turn_frame(turned, sx, sy)
+            R = pk._QUARTER @ R
+        points = 21.7 * uv @ R.T + (sx, sy)
         assert points.min() >= pad  # the turned frame keeps the padding
         fresh = segments_fill(points[edges[:, 0]], points[edges[:, 1]], turned.shape)
         fresh |= segments_outline(points[edges[:, 0]], points[edges[:, 1]], turned.shape)
         if pad:
             fresh = ndimage.maximum_filter(fresh, size=2 * pad + 1, mode="constant", cval=False)
         np.testing.assert_array_equal(turned, fresh)
-        np.testing.assert_array_equal(cells, pk._cells(np.ascontiguousarray(turned), cell))
+        blocks = turned.reshape(turned.shape[0] // cell, cell, turned.shape[1] // cell, cell)
+        np.testing.assert_array_equal(pk._cells(turned, cell), blocks.any(axis=(1, 3)))
         assert abs(np.linalg.det(R) - 1.0) < 1e-12
 
 

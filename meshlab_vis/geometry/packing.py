@@ -9,10 +9,12 @@ the texels they touch, and every chart keeps half a gutter from the atlas border
 Charts go largest first, each to the lowest, then leftmost position where its mask
 overlaps nothing packed so far (bottom-left fill), in whichever of the tried rotations
 lands lowest; it may fill a hole under a chart packed earlier. Positions are searched on
-a grid of ``cell`` texels: masks and occupancy are rounded up to whole cells and the
-overlap of every position at once comes from FFT correlations (a chart is rasterized once
-per angle; its quarter turns are exact turns of that raster); the chart then slides down
-and left texel by texel as far as the exact occupancy allows. A chart that fits nowhere
+a grid of ``cell`` texels: masks and occupancy are rounded up to whole cells, and each
+row of the grid is scanned left to right by jumps over occupied runs (every row of the
+grid keeps, per cell, its next occupied and next free cell), so a position costs a few
+run tests (a chart is rasterized once per angle; its quarter turns are exact turns of
+that raster); the chart then slides down and left texel by texel as far as the exact
+occupancy allows. The loops are compiled (numba, cached on disk). A chart that fits nowhere
 is split into parts (a callback returns them; each keeps the chart's unfolding, so its
 stretch does not change) that are packed in its place, up to ``max_splits`` splits. The
 density is the largest found, by steps from a typical utilization and then bisection,
@@ -25,12 +27,9 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-import scipy.fft as sfft
-from numpy.lib.stride_tricks import sliding_window_view
-from scipy import ndimage
+from numba import njit
 
 from meshlab_vis.errors import OptionError
-from meshlab_vis.geometry.uv_raster import footprint
 
 #: Utilization the density search starts from, and its first steps (ratios of densities)
 #: up after an attempt that fits and down after one that does not; each next step in the
@@ -117,7 +116,9 @@ def boundary_edges(tris: np.ndarray) -> np.ndarray:
 
 
 def chart_mask(points: np.ndarray, edges: np.ndarray, pad: int, multiple: int = 1) -> tuple[np.ndarray, np.ndarray]:
-    """The texels a chart touches, grown by ``pad`` texels (Chebyshev), in its own frame.
+    """The texels a chart touches, grown by ``pad`` texels (Chebyshev), in its own frame:
+    :func:`meshlab_vis.geometry.uv_raster.footprint` then a maximum filter of size
+    ``2 pad + 1``, as one compiled pass.
 
     Parameters
     ----------
@@ -137,65 +138,19 @@ def chart_mask(points: np.ndarray, edges: np.ndarray, pad: int, multiple: int = 
     shift : (2,) float
         Translation from ``points`` to the mask's frame.
     """
-    shift = pad + _MARGIN - points.min(axis=0)
-    p = points + shift
-    size = np.ceil(p.max(axis=0) + pad).astype(np.int64) + 1
-    size = -(-size // multiple) * multiple
-    mask = footprint(p[edges[:, 0]], p[edges[:, 1]], (int(size[1]), int(size[0])))
-    if pad > 0:
-        mask = ndimage.maximum_filter(mask, size=2 * pad + 1, mode="constant", cval=False)
-    return mask, shift
-
-
-def _cells(mask: np.ndarray, cell: int) -> np.ndarray:
-    """Cells of ``cell`` x ``cell`` texels that hold any texel of ``mask`` (its sides a
-    multiple of ``cell``)."""
-    if cell == 1:
-        return mask
-    h, w = mask.shape
-    return mask.reshape(h // cell, cell, w // cell, cell).any(axis=(1, 3))
-
-
-def _free_run(occ: np.ndarray, mask: np.ndarray, x: int, y: int, reach: int, axis: int) -> int:
-    """How many texels (up to ``reach``) ``mask`` at ``(x, y)`` can move toward lower
-    row (axis 0) or column (axis 1) indices, every step overlapping nothing in ``occ``."""
-    h, w = mask.shape
-    if axis == 0:
-        reach = min(reach, y)
-        window = occ[y - reach:y + h, x:x + w]
-        hits = (sliding_window_view(window, (h, w))[:, 0] & mask).any(axis=(1, 2))
-    else:
-        reach = min(reach, x)
-        window = occ[y:y + h, x - reach:x + w]
-        hits = (sliding_window_view(window, (h, w))[0] & mask).any(axis=(1, 2))
-    # hits[i] is the overlap after moving reach - i texels; count free steps from i = reach - 1.
-    steps = hits[:reach][::-1]
-    return int(reach if not steps.any() else np.argmax(steps))
+    mask, sx, sy = _raster(np.ascontiguousarray(points, dtype=np.float64),
+                           np.ascontiguousarray(edges, dtype=np.int64), int(pad), int(multiple))
+    return mask, np.array([sx, sy])
 
 
 _QUARTER = np.array([[0.0, -1.0], [1.0, 0.0]])
-
-
-def _quarter_turns(mask: np.ndarray, shift: np.ndarray, R: np.ndarray, cells: np.ndarray) -> list[tuple]:
-    """A mask from :func:`chart_mask` and its cells (:func:`_cells`, the mask's sides a
-    multiple of the cell) turned by 0, 90, 180 and 270 degrees, exactly (the texel and
-    cell grids map onto themselves): ``(mask, shift, rotation, cells)`` each, with
-    ``texel = density * uv @ rotation.T + shift`` in the turned mask's frame."""
-    out = [(mask, shift, R, cells)]
-    for _ in range(3):
-        # (x, y) -> (h - y, x): texel (row r, column c) goes to (row c, column h - 1 - r).
-        h = mask.shape[0]
-        mask, shift, R = mask.T[:, ::-1], _QUARTER @ shift + (h, 0.0), _QUARTER @ R
-        cells = cells.T[:, ::-1]
-        out.append((mask, shift, R, cells))
-    return out
 
 
 class _Item:
     """A chart or part of one waiting to be packed: its vertices (rows of the chart's
     layout) and its outline as pairs of positions in ``verts``."""
 
-    __slots__ = ("chart", "faces", "verts", "edges", "area", "base")
+    __slots__ = ("chart", "faces", "verts", "edges", "area", "base", "points")
 
     def __init__(self, chart: int, faces: np.ndarray, uv: np.ndarray, tris: np.ndarray):
         self.chart = chart
@@ -207,106 +162,41 @@ class _Item:
         self.area = 0.5 * float(np.abs((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
                                        - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0])).sum())
         self.base = min_area_rotation(uv[self.verts[np.unique(self.edges)]])
+        self.points = np.ascontiguousarray(uv[self.verts] @ self.base.T)
 
 
 class _Canvas:
     """Exact texel occupancy and its grid of cells (``resolution // cell`` per side; the
-    texels beyond the last whole cell stay empty)."""
+    texels beyond the last whole cell stay empty), each with, per indexed row, the next
+    occupied and the next free column at or after every column (rows never written to
+    are not indexed: they are empty), and the rows of cells at and above ``top[0]``
+    empty.
+
+    :meth:`place` puts a chart at the lowest, then leftmost cell position over its
+    rotations where its cells overlap none (scanning each row by jumps over occupied
+    runs), then slides it down and left texel by texel as far as the exact occupancy
+    allows, and marks it.
+    """
 
     def __init__(self, resolution: int, cell: int):
-        self.cell = cell
-        self.grid = resolution // cell
-        size = self.grid * cell
+        grid = resolution // cell
+        size = grid * cell
         self.texels = np.zeros((size, size), bool)
-        self.cells = np.zeros((self.grid, self.grid), np.float32)
-        self.top = 0  # rows of cells at and above this one are empty
+        self.cells = np.zeros((grid, grid), bool)
+        self.c_index = (np.empty((grid, grid + 1), np.int32), np.empty((grid, grid + 1), np.int32))
+        self.c_used = np.zeros(grid, bool)
+        self.top = np.zeros(1, np.int64)
 
-    def first_fit(self, masks: list[np.ndarray]) -> tuple[int, int, int] | None:
-        """Lowest, then leftmost grid position over the cell masks: (which, column, row).
-
-        ``masks`` holds quarter turns in fours (0, 90, 180, 270 degrees, as from
-        :func:`_quarter_turns`). Overlaps are correlations of the occupancy with each
-        mask; a mask turned by 180 degrees is the first one reversed, whose correlation
-        is the convolution with the first one, so one spectrum serves both. Every
-        position at or above ``top`` is free, so only the rows a mask reaches from below
-        ``top`` are transformed (a circular correlation over that band wraps nothing).
-        """
-        G = self.grid
-        base = [i for i in range(len(masks)) if i % 4 < 2
-                and masks[i].shape[0] <= G and masks[i].shape[1] <= G]
-        if not base:
-            return None
-        h_max = max(masks[i].shape[0] for i in base)
-        band = min(G, sfft.next_fast_len(self.top + h_max, real=True))
-        stack = np.zeros((len(base), band, G), np.float32)
-        for j, i in enumerate(base):
-            h, w = masks[i].shape
-            stack[j, :h, :w] = masks[i]
-        occupancy = sfft.rfft2(self.cells[:band])
-        spectra = sfft.rfft2(stack)
-        maps = sfft.irfft2(np.concatenate([occupancy * np.conj(spectra), occupancy * spectra]),
-                           s=(band, G))
-        best = None
-        for j, i in enumerate(base):
-            h, w = masks[i].shape
-            rows, cols = min(G - h, self.top) + 1, G - w + 1
-            # overlap(y, x) of the mask, and of it turned by 180 degrees: convolution
-            # value at (y + h - 1, x + w - 1).
-            for which, window in ((i, maps[j, :rows, :cols]),
-                                  (i + 2, maps[len(base) + j, h - 1:h - 1 + rows, w - 1:])):
-                free = (window < 0.5).ravel()
-                k = int(free.argmax())  # row-major: the lowest row, then the leftmost column
-                if free[k]:
-                    key = (k // cols) * G + k % cols
-                    if best is None or key < best[0]:
-                        best = (key, which)
-        if best is None:
-            return None
-        return best[1], best[0] % G, best[0] // G
-
-    def fits(self, mask: np.ndarray, x: int, y: int) -> bool:
-        h, w = mask.shape
-        return not (self.texels[y:y + h, x:x + w] & mask).any()
-
-    def slide(self, mask: np.ndarray, x: int, y: int) -> tuple[int, int]:
-        """Move down, then left, texel by texel (up to two cells), while nothing is hit."""
-        reach = 2 * self.cell
-        y -= _free_run(self.texels, mask, x, y, reach, axis=0)
-        x -= _free_run(self.texels, mask, x, y, reach, axis=1)
-        return x, y
-
-    def place(self, mask: np.ndarray, x: int, y: int) -> None:
-        h, w = mask.shape
-        self.texels[y:y + h, x:x + w] |= mask
-        c = self.cell
-        r0, r1, c0, c1 = y // c, -(-(y + h) // c), x // c, -(-(x + w) // c)
-        block = self.texels[r0 * c:r1 * c, c0 * c:c1 * c]
-        self.cells[r0:r1, c0:c1] = block.reshape(r1 - r0, c, c1 - c0, c).any(axis=(1, 3))
-        self.top = max(self.top, r1)
+    def place(self, points: np.ndarray, edges: np.ndarray, turns: np.ndarray, pad: int):
+        """``(turn, quarter turns, x, y, shift)`` of the placed chart (``points`` (k, 2)
+        texel units before ``turns`` (T, 2, 2)), or None where it fits nowhere."""
+        t, k, x, y, sx, sy = _place(points, edges, turns, pad, self.texels, self.cells,
+                                    *self.c_index, self.c_used, self.top)
+        return None if t < 0 else (t, k, x, y, np.array([sx, sy]))
 
 
-def _find(canvas: _Canvas, item: _Item, points: np.ndarray, density: float, pad: int,
-          turns: list[np.ndarray]):
-    """Where ``item`` goes (bottom-left over ``turns`` and their quarter turns):
-    ``(mask, shift, rotation, x, y)`` with ``(x, y)`` its mask's texel offset, or None."""
-    options = []
-    for turn in turns:
-        R = turn @ item.base
-        mask, shift = chart_mask(density * points @ R.T, item.edges, pad, canvas.cell)
-        options.extend(_quarter_turns(mask, shift, R, _cells(mask, canvas.cell)))
-    found = canvas.first_fit([option[3] for option in options])
-    if found is None:
-        return None
-    k, X, Y = found
-    mask, shift, R, _ = options[k]
-    x, y = X * canvas.cell, Y * canvas.cell
-    if not canvas.fits(mask, x, y):  # rounding in the correlation: refuse
-        return None
-    return mask, shift, R, x, y
-
-
-def _attempt(items: list[_Item], uvs: list[np.ndarray], density: float, resolution: int,
-             pad: int, cell: int, turns: list[np.ndarray], split, max_splits: int):
+def _attempt(items: list[_Item], density: float, resolution: int, pad: int, cell: int,
+             turns: np.ndarray, split, max_splits: int):
     """Pack every item at one density; the placed pieces, or None if some does not fit.
     An item that fits nowhere is split: ``split(item)`` returns its parts (fewer than two
     when it cannot split)."""
@@ -316,8 +206,7 @@ def _attempt(items: list[_Item], uvs: list[np.ndarray], density: float, resoluti
     splits = 0
     while queue:
         item = queue.pop(0)
-        points = uvs[item.chart][item.verts]
-        found = _find(canvas, item, points, density, pad, turns)
+        found = canvas.place(density * item.points, item.edges, turns, pad)
         if found is None:
             parts = split(item) if splits < max_splits else []
             if len(parts) < 2:
@@ -326,9 +215,8 @@ def _attempt(items: list[_Item], uvs: list[np.ndarray], density: float, resoluti
             queue.extend(parts)
             queue.sort(key=lambda it: -it.area)
             continue
-        mask, shift, R, x, y = found
-        x, y = canvas.slide(mask, x, y)
-        canvas.place(mask, x, y)
+        t, k, x, y, shift = found
+        R = np.linalg.matrix_power(_QUARTER, k) @ turns[t] @ item.base
         pieces.append(Piece(item.chart, item.faces, R, shift + (x, y)))
     return pieces
 
@@ -367,7 +255,7 @@ def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter
     if rotations < 4 or rotations % 4:
         raise OptionError(f"rotations must be a positive multiple of 4, got {rotations}")
     # Each chart is rasterized at rotations / 4 angles and turned by quarter turns.
-    turns = [_rotation(2 * np.pi * k / rotations) for k in range(rotations // 4)]
+    turns = np.array([_rotation(2 * np.pi * k / rotations) for k in range(rotations // 4)])
     total = float(sum(it.area for it in items))
     if not total > 0:
         raise OptionError("the charts have no area to pack")
@@ -384,7 +272,7 @@ def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter
         return parts[key]
 
     def attempt(d):
-        return _attempt(items, uvs, d, resolution, pad, cell, turns, split_item, max_splits)
+        return _attempt(items, d, resolution, pad, cell, turns, split_item, max_splits)
 
     # Bracket from a typical utilization with steps that double each time, then bisect.
     d = full * np.sqrt(_START_UTILIZATION)
@@ -417,3 +305,263 @@ def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter
         else:
             hi = mid
     return Placement(tuple(result), float(lo))
+
+
+# --------------------------------------------------------------------------- compiled loops
+# Each is the loop form of a numpy expression: ``_raster`` of :func:`chart_mask` built
+# from ``uv_raster.footprint`` and a maximum filter, ``_turn`` of ``mask.T[:, ::-1]``,
+# ``_cells`` of the block ``any``; the tests compare them.
+
+
+@njit(cache=True)
+def _raster(p, edges, pad, multiple):  # pragma: no cover - compiled
+    """Texels the region bounded by ``edges`` of ``p`` (k, 2) touches, grown by ``pad``:
+    ``(mask (h, w) bool, shift x, shift y)`` as :func:`chart_mask` returns them."""
+    sx = pad + _MARGIN - p[:, 0].min()
+    sy = pad + _MARGIN - p[:, 1].min()
+    w = int(np.ceil(p[:, 0].max() + sx + pad)) + 1
+    h = int(np.ceil(p[:, 1].max() + sy + pad)) + 1
+    w = -(-w // multiple) * multiple
+    h = -(-h // multiple) * multiple
+    mask = np.zeros((h, w), np.bool_)
+    toggle = np.zeros((h, w + 1), np.bool_)
+    for e in range(edges.shape[0]):
+        px, py = p[edges[e, 0], 0] + sx, p[edges[e, 0], 1] + sy
+        qx, qy = p[edges[e, 1], 0] + sx, p[edges[e, 1], 1] + sy
+        # Outline: per texel column the piece of the segment in it covers rows r0..r1.
+        x0, x1 = min(px, qx), max(px, qx)
+        dx = qx - px
+        for col in range(int(np.floor(x0)), int(np.floor(x1)) + 1):
+            if dx != 0.0:
+                slope = (qy - py) / dx
+                ya = py + slope * (max(float(col), x0) - px)
+                yb = py + slope * (min(col + 1.0, x1) - px)
+            else:
+                ya, yb = py, qy
+            for row in range(int(np.floor(min(ya, yb))), int(np.floor(max(ya, yb))) + 1):
+                if 0 <= row < h and 0 <= col < w:
+                    mask[row, col] = True
+        # Fill: the segment crosses the centers' rows in [y0, y1) (even-odd parity).
+        y0, y1 = min(py, qy), max(py, qy)
+        r0 = min(max(int(np.ceil(y0 - 0.5)), 0), h)
+        r1 = min(max(int(np.ceil(y1 - 0.5)), 0), h)
+        for row in range(r0, r1):
+            t = (row + 0.5 - py) / (qy - py)
+            xc = px + t * (qx - px)
+            c = min(max(int(np.ceil(xc - 0.5)), 0), w)
+            toggle[row, c] = not toggle[row, c]
+    for row in range(h):
+        inside = False
+        for col in range(w):
+            inside ^= toggle[row, col]
+            if inside:
+                mask[row, col] = True
+    if pad > 0:
+        mask = _grow(mask, pad)
+    return mask, sx, sy
+
+
+@njit(cache=True)
+def _grow(mask, pad):  # pragma: no cover - compiled
+    """Maximum filter of size ``2 pad + 1`` (zeros outside), as two running counts."""
+    h, w = mask.shape
+    across = np.zeros((h, w), np.bool_)
+    for r in range(h):
+        count = 0
+        for c in range(min(pad, w)):
+            count += mask[r, c]
+        for c in range(w):
+            if c + pad < w:
+                count += mask[r, c + pad]
+            if c - pad - 1 >= 0:
+                count -= mask[r, c - pad - 1]
+            across[r, c] = count > 0
+    out = np.zeros((h, w), np.bool_)
+    count = np.zeros(w, np.int64)
+    for r in range(min(pad, h)):
+        for c in range(w):
+            count[c] += across[r, c]
+    for r in range(h):
+        for c in range(w):
+            if r + pad < h:
+                count[c] += across[r + pad, c]
+            if r - pad - 1 >= 0:
+                count[c] -= across[r - pad - 1, c]
+            out[r, c] = count[c] > 0
+    return out
+
+
+@njit(cache=True)
+def _turn(mask):  # pragma: no cover - compiled
+    """``mask.T[:, ::-1]``: the raster turned by 90 degrees counter-clockwise."""
+    h, w = mask.shape
+    out = np.empty((w, h), np.bool_)
+    for i in range(w):
+        for j in range(h):
+            out[i, j] = mask[h - 1 - j, i]
+    return out
+
+
+@njit(cache=True)
+def _turn_frame(mask, sx, sy):  # pragma: no cover - compiled
+    """A mask from :func:`_raster` and its shift turned by 90 degrees, exactly (the texel
+    grid maps onto itself): ``texel = _QUARTER @ p + shift`` in the turned frame."""
+    return _turn(mask), mask.shape[0] - sy, sx
+
+
+@njit(cache=True)
+def _cells(mask, cell):  # pragma: no cover - compiled
+    """Cells of ``cell`` x ``cell`` texels that hold any texel of ``mask`` (its sides a
+    multiple of ``cell``), from its runs."""
+    h, w = mask.shape
+    start, lo, hi = _spans(mask)
+    out = np.zeros((h // cell, w // cell), np.bool_)
+    for r in range(h):
+        for s in range(start[r], start[r + 1]):
+            for c in range(lo[s] // cell, hi[s] // cell + 1):
+                out[r // cell, c] = True
+    return out
+
+
+@njit(cache=True)
+def _spans(mask):  # pragma: no cover - compiled
+    """Runs of set texels per row: ``(start (h + 1,), lo (s,), hi (s,))``, row ``r``'s
+    runs ``lo[start[r]:start[r + 1]]`` to ``hi`` (inclusive)."""
+    h, w = mask.shape
+    start = np.zeros(h + 1, np.int64)
+    lo = np.empty(h * (w // 2 + 1), np.int64)
+    hi = np.empty(h * (w // 2 + 1), np.int64)
+    s = 0
+    for r in range(h):
+        c = 0
+        while c < w:
+            if mask[r, c]:
+                lo[s] = c
+                while c + 1 < w and mask[r, c + 1]:
+                    c += 1
+                hi[s] = c
+                s += 1
+            c += 1
+        start[r + 1] = s
+    return start, lo[:s], hi[:s]
+
+
+@njit(cache=True)
+def _index_row(occ, nxt_occ, nxt_free, used, r, c0, c1):  # pragma: no cover - compiled
+    """Index row ``r`` of ``occ`` after columns ``c0..c1-1`` changed: per column the
+    first set and the first clear column at or after it (columns right of the change
+    keep theirs; left of it the sweep stops where nothing changes)."""
+    n = occ.shape[1]
+    if not used[r]:
+        used[r] = True
+        c1 = n
+        nxt_occ[r, n] = n
+        nxt_free[r, n] = n
+    for c in range(c1 - 1, -1, -1):
+        if occ[r, c]:
+            o, f = c, nxt_free[r, c + 1]
+        else:
+            o, f = nxt_occ[r, c + 1], c
+        if c < c0 and nxt_occ[r, c] == o and nxt_free[r, c] == f:
+            break
+        nxt_occ[r, c] = o
+        nxt_free[r, c] = f
+
+
+@njit(cache=True)
+def _clear_at(nxt_occ, nxt_free, used, start, lo, hi, x, y):  # pragma: no cover - compiled
+    """0 where the runs (from :func:`_spans`) at offset (x, y) meet nothing occupied;
+    else, for the first run that does, ``-1 -`` the least ``x`` that clears it."""
+    for r in range(start.size - 1):
+        if not used[y + r]:
+            continue
+        for s in range(start[r], start[r + 1]):
+            o = nxt_occ[y + r, x + lo[s]]
+            if o <= x + hi[s]:
+                return -1 - (nxt_free[y + r, o] - lo[s])
+    return 0
+
+
+@njit(cache=True)
+def _lowest(nxt_occ, nxt_free, used, start, lo, hi, w, rows, best):  # pragma: no cover - compiled
+    """Lowest, then leftmost position ``y * n + x`` (rows ``0..rows-1``) where the runs
+    fit, if below ``best``; else ``best``."""
+    n = nxt_occ.shape[1] - 1
+    for y in range(rows):
+        if y * n >= best:
+            break
+        x = 0
+        while x <= n - w and y * n + x < best:
+            res = _clear_at(nxt_occ, nxt_free, used, start, lo, hi, x, y)
+            if res == 0:
+                return y * n + x
+            x = -1 - res
+    return best
+
+
+@njit(cache=True)
+def _place(points, edges, turns, pad, texels, cells, c_occ, c_free, c_used, top):  # pragma: no cover - compiled
+    """Pack one chart bottom-left (see :class:`_Canvas`); ``(turn, quarter turns, x, y,
+    shift x, shift y)`` or turn -1 where it fits nowhere."""
+    G = cells.shape[0]
+    cell = texels.shape[0] // G
+    best, best_t, best_k = G * G, -1, 0
+    best_mask = np.zeros((1, 1), np.bool_)
+    best_sx = best_sy = 0.0
+    p = np.empty_like(points)
+    for t in range(turns.shape[0]):
+        for i in range(points.shape[0]):
+            p[i, 0] = turns[t, 0, 0] * points[i, 0] + turns[t, 0, 1] * points[i, 1]
+            p[i, 1] = turns[t, 1, 0] * points[i, 0] + turns[t, 1, 1] * points[i, 1]
+        mask, sx, sy = _raster(p, edges, pad, cell)
+        cm = _cells(mask, cell)
+        for k in range(4):
+            if k:
+                cm = _turn(cm)
+            hc, wc = cm.shape
+            if hc <= G and wc <= G:
+                start, lo, hi = _spans(cm)
+                key = _lowest(c_occ, c_free, c_used, start, lo, hi, wc, min(G - hc, top[0]) + 1, best)
+                if key < best:
+                    best, best_t, best_k, best_mask, best_sx, best_sy = key, t, k, mask, sx, sy
+    if best_t < 0:
+        return -1, 0, 0, 0, 0.0, 0.0
+    mask, sx, sy = best_mask, best_sx, best_sy
+    for _ in range(best_k):
+        mask, sx, sy = _turn_frame(mask, sx, sy)
+    start, lo, hi = _spans(mask)
+    h, w = mask.shape
+    x, y = (best % G) * cell, (best // G) * cell
+    # The cells overlap none: nor do the texels. Slide down, then left, texel by texel
+    # (up to two cells) while nothing is hit: a step from a clear position can only hit
+    # what the leading texels (the low end of each column's and each row's runs) enter.
+    for step in range(2 * cell):
+        if y == 0:
+            break
+        hit = False
+        for c in range(w):
+            for r in range(h):
+                if mask[r, c] and (r == 0 or not mask[r - 1, c]) and texels[y + r - 1, x + c]:
+                    hit = True
+        if hit:
+            break
+        y -= 1
+    for step in range(2 * cell):
+        if x == 0:
+            break
+        hit = False
+        for r in range(h):
+            for s in range(start[r], start[r + 1]):
+                hit |= texels[y + r, x + lo[s] - 1]
+        if hit:
+            break
+        x -= 1
+    for r in range(h):
+        for s in range(start[r], start[r + 1]):
+            texels[y + r, x + lo[s]:x + hi[s] + 1] = True
+            cells[(y + r) // cell, (x + lo[s]) // cell:(x + hi[s]) // cell + 1] = True
+    r0, r1, c0, c1 = y // cell, -(-(y + h) // cell), x // cell, -(-(x + w) // cell)
+    for R in range(r0, r1):
+        _index_row(cells, c_occ, c_free, c_used, R, c0, c1)
+    top[0] = max(top[0], r1)
+    return best_t, best_k, x, y, sx, sy
