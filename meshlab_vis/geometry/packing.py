@@ -452,9 +452,9 @@ def _index_row(occ, nxt_occ, nxt_free, used, r, c0, c1):  # pragma: no cover - c
     first set and the first clear column at or after it (columns right of the change
     keep theirs; left of it the sweep stops where nothing changes)."""
     n = occ.shape[1]
-    if not used[r]:
+    if not used[r]:  # a fresh row: index every column
         used[r] = True
-        c1 = n
+        c0, c1 = 0, n
         nxt_occ[r, n] = n
         nxt_free[r, n] = n
     for c in range(c1 - 1, -1, -1):
