@@ -17,8 +17,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import heapq
+
 import numpy as np
 import scipy.sparse as sp
+from numba import njit
 from scipy.sparse import csgraph
 
 from meshlab_vis.geometry.normals import face_normals
@@ -143,14 +146,14 @@ def patch(V: np.ndarray, F: np.ndarray, graph: FaceGraph, faces: np.ndarray) -> 
     glued = graph.corners[keep].reshape(-1, 2)
     glued = 3 * local[glued // 3] + glued % 3
     n_corners = 3 * mc
-    union = sp.coo_matrix((np.ones(glued.shape[0]), (glued[:, 0], glued[:, 1])),
-                          shape=(n_corners, n_corners))
-    k, label = csgraph.connected_components(union, directed=False)
-    Fl = label.reshape(mc, 3).astype(np.int64)
+    label = _components(*_pairs_csr(n_corners, glued[:, 0], glued[:, 1]), np.zeros(n_corners, np.int64))
+    k = int(label.max()) + 1
+    Fl = label.reshape(mc, 3)
     vertex = np.empty(k, dtype=np.int64)
     vertex[label] = F[faces].ravel()
     edges = np.unique(np.sort(np.concatenate([Fl[:, [0, 1]], Fl[:, [1, 2]], Fl[:, [2, 0]]]), axis=1), axis=0)
-    n_face_parts = csgraph.connected_components(graph.matrix(faces), directed=False)[0]
+    lp = local[graph.pairs[keep]]
+    n_face_parts = int(_components(*_pairs_csr(mc, lp[:, 0], lp[:, 1]), np.zeros(mc, np.int64)).max()) + 1
     is_disk = n_face_parts == 1 and (k - edges.shape[0] + mc) == 1
     return Patch(faces, V[vertex], Fl, vertex, bool(is_disk))
 
@@ -158,14 +161,7 @@ def patch(V: np.ndarray, F: np.ndarray, graph: FaceGraph, faces: np.ndarray) -> 
 def grow(adjacency: sp.csr_matrix, seeds: np.ndarray) -> np.ndarray:
     """Assign every node to its nearest seed along the graph, (n,) int64 seed index
     (-1 where no seed is reachable)."""
-    _, _, source = csgraph.dijkstra(adjacency, directed=False, indices=seeds, min_only=True,
-                                    return_predecessors=True)
-    lookup = np.full(adjacency.shape[0], -1, dtype=np.int64)
-    lookup[seeds] = np.arange(seeds.size)
-    label = np.full(adjacency.shape[0], -1, dtype=np.int64)
-    reached = source >= 0
-    label[reached] = lookup[source[reached]]
-    return label
+    return _dijkstra(*_csr(adjacency), np.asarray(seeds, dtype=np.int64), _NO_REGION(adjacency))[1]
 
 
 def centers(adjacency: sp.csr_matrix, label: np.ndarray, k: int) -> np.ndarray:
@@ -174,16 +170,16 @@ def centers(adjacency: sp.csr_matrix, label: np.ndarray, k: int) -> np.ndarray:
     Border nodes have a neighbour in another region or fewer than the typical number of
     neighbours (they lie on a mesh boundary or a cut).
     """
-    coo = adjacency.tocoo()
-    same = label[coo.row] == label[coo.col]
-    inside = sp.csr_matrix((coo.data[same], (coo.row[same], coo.col[same])), shape=adjacency.shape)
-    degree_all = np.diff(adjacency.indptr)
-    degree_in = np.diff(inside.indptr)
+    indptr, indices, weight = _csr(adjacency)
+    label = np.asarray(label, dtype=np.int64)
+    degree_all = np.diff(indptr)
+    rows = np.repeat(np.arange(degree_all.size), degree_all)
+    degree_in = np.bincount(rows[label[rows] == label[indices]], minlength=degree_all.size)
     full = degree_all.max() if degree_all.size else 0
     border = np.flatnonzero((degree_in < degree_all) | (degree_all < full))
     if border.size == 0:
         border = np.array([0])
-    depth = csgraph.dijkstra(inside, directed=False, indices=border, min_only=True)
+    depth = _dijkstra(indptr, indices, weight, border, label)[0]
     depth[~np.isfinite(depth)] = 0.0
     # Deepest node per region: sort by (region, depth) and take each region's last.
     order = np.lexsort((depth, label))
@@ -211,23 +207,22 @@ def lloyd(adjacency: sp.csr_matrix, seeds: np.ndarray, iterations: int) -> np.nd
 
 def farthest_seeds(adjacency: sp.csr_matrix, k: int, first: np.ndarray) -> np.ndarray:
     """``first`` seeds plus farthest-point samples up to ``k`` seeds, (k',) int64."""
+    graph, region = _csr(adjacency), _NO_REGION(adjacency)
     seeds = list(np.asarray(first, dtype=np.int64))
-    dist = csgraph.dijkstra(adjacency, directed=False, indices=np.array(seeds), min_only=True)
+    dist = _dijkstra(*graph, np.array(seeds, dtype=np.int64), region)[0]
     while len(seeds) < k:
         far = int(np.argmax(np.where(np.isfinite(dist), dist, -1.0)))
         if not dist[far] > 0:
             break
         seeds.append(far)
-        dist = np.minimum(dist, csgraph.dijkstra(adjacency, directed=False, indices=far))
+        dist = np.minimum(dist, _dijkstra(*graph, np.array([far]), region)[0])
     return np.array(seeds, dtype=np.int64)
 
 
 def split_components(adjacency: sp.csr_matrix, label: np.ndarray) -> np.ndarray:
     """Relabel so that every region is edge-connected, (n,) int64 labels 0..r-1."""
-    coo = adjacency.tocoo()
-    same = label[coo.row] == label[coo.col]
-    inside = sp.csr_matrix((np.ones(same.sum()), (coo.row[same], coo.col[same])), shape=adjacency.shape)
-    return csgraph.connected_components(inside, directed=False)[1].astype(np.int64)
+    indptr, indices, _ = _csr(adjacency)
+    return _components(indptr, indices, np.asarray(label, dtype=np.int64))
 
 
 def neighbours(graph: FaceGraph) -> np.ndarray:
@@ -311,12 +306,13 @@ def bisect(graph: FaceGraph, faces: np.ndarray, *, iterations: int = 2, smoothin
     if faces.size < 2:
         return [faces]
     A = graph.matrix(faces)
-    d0 = csgraph.dijkstra(A, directed=False, indices=0)
+    csr, region = _csr(A), _NO_REGION(A)
+    d0 = _dijkstra(*csr, np.array([0]), region)[0]
     if not np.isfinite(d0).all():  # already disconnected: its components are the parts
-        label = csgraph.connected_components(A, directed=False)[1]
+        label = _components(csr[0], csr[1], region)
     else:
         a = int(np.argmax(d0))
-        b = int(np.argmax(csgraph.dijkstra(A, directed=False, indices=a)))
+        b = int(np.argmax(_dijkstra(*csr, np.array([a]), region)[0]))
         if a == b:
             b = (a + 1) % faces.size
         label = lloyd(A, np.array([a, b]), iterations)
@@ -328,3 +324,86 @@ def bisect(graph: FaceGraph, faces: np.ndarray, *, iterations: int = 2, smoothin
                 label = smoothed
         label = split_components(A, label)
     return [faces[label == r] for r in np.unique(label)]
+
+
+# --------------------------------------------------------------------------- compiled loops
+# Shortest paths and components on the small graphs of charts: scipy's csgraph validates
+# and converts its input on every call, which costs more than the search itself here.
+
+
+def _csr(adjacency: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(indptr, indices, weight)`` of a symmetric adjacency, int64 / float64."""
+    return (adjacency.indptr.astype(np.int64), adjacency.indices.astype(np.int64),
+            adjacency.data.astype(np.float64))
+
+
+def _pairs_csr(n: int, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(indptr, indices)`` of the undirected graph on ``n`` nodes with edges ``a - b``."""
+    src = np.concatenate([a, b])
+    dst = np.concatenate([b, a])
+    order = np.argsort(src, kind="stable")
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
+    return indptr, dst[order].astype(np.int64)
+
+
+def _NO_REGION(adjacency: sp.csr_matrix) -> np.ndarray:
+    """One region holding every node (no edge is left out)."""
+    return np.zeros(adjacency.shape[0], dtype=np.int64)
+
+
+@njit(cache=True)
+def _dijkstra(indptr, indices, weight, seeds, region):  # pragma: no cover - compiled
+    """Distance to the nearest seed and its index in ``seeds``, ((n,) float, (n,) int64;
+    inf and -1 where none is reachable), along edges between nodes of one region."""
+    n = indptr.size - 1
+    dist = np.full(n, np.inf)
+    source = np.full(n, -1, np.int64)
+    heap = [(0.0, np.int64(0)) for _ in range(0)]
+    for i in range(seeds.size):
+        s = seeds[i]
+        if dist[s] > 0.0:
+            dist[s] = 0.0
+            source[s] = i
+            heapq.heappush(heap, (0.0, s))
+    while heap:
+        d, u = heapq.heappop(heap)
+        if d > dist[u]:
+            continue
+        for e in range(indptr[u], indptr[u + 1]):
+            v = indices[e]
+            if region[v] != region[u]:
+                continue
+            nd = d + weight[e]
+            if nd < dist[v]:
+                dist[v] = nd
+                source[v] = source[u]
+                heapq.heappush(heap, (nd, v))
+    return dist, source
+
+
+@njit(cache=True)
+def _components(indptr, indices, region):  # pragma: no cover - compiled
+    """Connected components along edges inside one region, (n,) int64 labels 0..r-1 in
+    the order of their lowest node."""
+    n = indptr.size - 1
+    label = np.full(n, -1, np.int64)
+    stack = np.empty(n, np.int64)
+    count = 0
+    for root in range(n):
+        if label[root] >= 0:
+            continue
+        label[root] = count
+        top = 0
+        stack[0] = root
+        while top >= 0:
+            u = stack[top]
+            top -= 1
+            for e in range(indptr[u], indptr[u + 1]):
+                v = indices[e]
+                if label[v] < 0 and region[v] == region[u]:
+                    label[v] = count
+                    top += 1
+                    stack[top] = v
+        count += 1
+    return label

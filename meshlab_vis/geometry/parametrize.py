@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from scipy.sparse import csgraph
+from numba import njit
 
 from meshlab_vis.defaults import ATLAS
 from meshlab_vis.errors import MeshError, OptionError
@@ -44,7 +44,7 @@ def boundary_loop(F: np.ndarray) -> np.ndarray:
     gives counter-clockwise triangles).
 
     Boundary half-edges are those whose reverse no face uses; the loop is their cycle
-    with the most edges, walked from its first half-edge.
+    with the most edges, walked from its first half-edge (a compiled walk).
 
     Raises
     ------
@@ -54,20 +54,41 @@ def boundary_loop(F: np.ndarray) -> np.ndarray:
     F = np.asarray(F, dtype=np.int64)
     a, b = F.ravel(), np.roll(F, -1, axis=1).ravel()
     n = int(F.max()) + 1 if F.size else 0
-    key = a * n + b
-    open_ = ~np.isin(key, b * n + a)
-    src, dst = a[open_], b[open_]
-    if src.size < 3:
+    open_ = ~np.isin(a * n + b, b * n + a)
+    if open_.sum() < 3:
         raise MeshError(
             f"the {F.shape[0]}-face patch has no boundary; cut a closed surface into charts "
             "(build_atlas) before unfolding it"
         )
-    G = sp.csr_matrix((np.ones(src.size), (src, dst)), shape=(n, n))
-    label = csgraph.connected_components(G, directed=False)[1]
-    longest = np.argmax(np.bincount(label[src]))
-    start = src[np.argmax(label[src] == longest)]
-    return np.asarray(csgraph.depth_first_order(G, start, directed=True, return_predecessors=False),
-                      dtype=np.int64)
+    return _longest_cycle(a[open_], b[open_], n)
+
+
+@njit(cache=True)
+def _longest_cycle(src, dst, n):  # pragma: no cover - compiled
+    """The longest cycle of the half-edges ``src -> dst`` (one out-edge per vertex),
+    walked from its first half-edge, (b,) int64."""
+    nxt = np.full(n, -1, np.int64)
+    for i in range(src.size):
+        nxt[src[i]] = dst[i]
+    seen = np.zeros(n, np.bool_)
+    best, best_len = -1, 0
+    for i in range(src.size):
+        v = src[i]
+        if seen[v]:
+            continue
+        length = 0
+        while v >= 0 and not seen[v]:
+            seen[v] = True
+            length += 1
+            v = nxt[v]
+        if length > best_len:
+            best, best_len = src[i], length
+    out = np.empty(best_len, np.int64)
+    v = best
+    for i in range(best_len):
+        out[i] = v
+        v = nxt[v]
+    return out
 
 
 def _arc_length(V: np.ndarray, loop: np.ndarray) -> np.ndarray:
