@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 from scipy import ndimage
-from scipy.spatial import Delaunay
+from scipy.spatial import ConvexHull, Delaunay
 
 from data_gen import bunny_path, flat_plane
 from data_gen.uv_shapes import closed_cylinder, cut_cylinder, hemisphere
@@ -251,6 +251,48 @@ def test_quarter_turns_equal_a_fresh_raster(pad, cell):
         blocks = turned.reshape(turned.shape[0] // cell, cell, turned.shape[1] // cell, cell)
         np.testing.assert_array_equal(pk._cells(turned, cell), blocks.any(axis=(1, 3)))
         assert abs(np.linalg.det(R) - 1.0) < 1e-12
+
+
+def test_hull_is_scipys():
+    rng = np.random.default_rng(11)
+    for _ in range(50):
+        points = rng.normal(size=(int(rng.integers(3, 40)), 2))
+        hull, ref = pk._hull(points), ConvexHull(points).vertices
+        np.testing.assert_array_equal(hull, np.roll(ref, -int(np.flatnonzero(ref == hull[0])[0])))
+
+
+def test_canvas_index_and_placement_match_the_occupancy():
+    """After packing random charts, every indexed row of the cell grid holds the next
+    occupied / next free cell of each column, the cells are the blocks' any, and the
+    texels are exactly the union of the placed masks."""
+    canvas = pk._Canvas(128, 4)
+    rng = np.random.default_rng(2)
+    union = np.zeros_like(canvas.texels)
+    turns = np.eye(2)[None]
+    for seed in range(12):
+        uv, tris = _random_chart(seed)
+        edges = pk.boundary_edges(tris)
+        points = uv * rng.uniform(6.0, 14.0)
+        found = canvas.place(points, edges, turns, 2)
+        assert found is not None
+        t, k, x, y, shift = found
+        placed = points @ (np.linalg.matrix_power(pk._QUARTER, k) @ turns[t]).T + shift + (x, y)
+        p, q = placed[edges[:, 0]], placed[edges[:, 1]]
+        fresh = segments_fill(p, q, union.shape) | segments_outline(p, q, union.shape)
+        fresh = ndimage.maximum_filter(fresh, size=5, mode="constant", cval=False)
+        assert not (fresh & union).any()  # no overlap with the charts placed before
+        union |= fresh
+    np.testing.assert_array_equal(canvas.texels, union)
+    cells, (nxt_occ, nxt_free) = canvas.cells, canvas.c_index
+    blocks = canvas.texels.reshape(32, 4, 32, 4).any(axis=(1, 3))
+    np.testing.assert_array_equal(cells, blocks)
+    cols = np.arange(33)
+    for r in np.flatnonzero(canvas.c_used):
+        occ = np.append(np.flatnonzero(cells[r]), 32)
+        free = np.append(np.flatnonzero(~cells[r]), 32)
+        np.testing.assert_array_equal(nxt_occ[r], occ[np.searchsorted(occ, cols)])
+        np.testing.assert_array_equal(nxt_free[r], free[np.searchsorted(free, cols)])
+    assert not cells[~canvas.c_used].any()
 
 
 def test_a_long_strip_is_split_to_fill_the_square():

@@ -85,11 +85,8 @@ def _rotation(angle: float) -> np.ndarray:
 def min_area_rotation(points: np.ndarray) -> np.ndarray:
     """Rotation that aligns the minimum-area bounding rectangle of ``points`` (k, 2) with
     the axes, wider than tall, (2, 2) float (rotating calipers over the hull edges)."""
-    from scipy.spatial import ConvexHull, QhullError
-
-    try:
-        hull = points[ConvexHull(points).vertices]
-    except (QhullError, ValueError):  # collinear or too few points: keep as is
+    hull = points[_hull(np.ascontiguousarray(points, dtype=np.float64))]
+    if hull.shape[0] < 3:  # collinear or too few points: keep as is
         return np.eye(2)
     edge = np.roll(hull, -1, axis=0) - hull
     angle = -np.arctan2(edge[:, 1], edge[:, 0])
@@ -308,6 +305,33 @@ def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter
 
 
 # --------------------------------------------------------------------------- compiled loops
+
+
+@njit(cache=True)
+def _hull(points):  # pragma: no cover - compiled
+    """Convex hull of (k, 2) points, counter-clockwise, without collinear points: their
+    indices (Andrew's monotone chain)."""
+    k = points.shape[0]
+    # Lexicographic (x, then y): sort by y, then stably by x.
+    order = np.argsort(points[:, 1], kind="mergesort")
+    order = order[np.argsort(points[order, 0], kind="mergesort")]
+    out = np.empty(2 * k + 1, np.int64)
+    n = 0
+    for sweep in range(2):
+        base = n
+        for j in range(k):
+            i = order[j] if sweep == 0 else order[k - 1 - j]
+            while n >= base + 2:
+                a, b = out[n - 2], out[n - 1]
+                cross = ((points[b, 0] - points[a, 0]) * (points[i, 1] - points[a, 1])
+                         - (points[b, 1] - points[a, 1]) * (points[i, 0] - points[a, 0]))
+                if cross > 0.0:
+                    break
+                n -= 1
+            out[n] = i
+            n += 1
+        n -= 1  # the last point of one chain starts the other
+    return out[:max(n, 0)]
 # Each is the loop form of a numpy expression: ``_raster`` of :func:`chart_mask` built
 # from ``uv_raster.footprint`` and a maximum filter, ``_turn`` of ``mask.T[:, ::-1]``,
 # ``_cells`` of the block ``any``; the tests compare them.
