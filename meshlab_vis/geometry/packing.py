@@ -559,24 +559,30 @@ def _place(points, edges, turns, pad, texels, cells, c_occ, c_free, c_used, top)
     # The cells overlap none: nor do the texels. Slide down, then left, texel by texel
     # (up to two cells) while nothing is hit: a step from a clear position can only hit
     # what the leading texels (the low end of each column's and each row's runs) enter.
-    for step in range(2 * cell):
-        if y == 0:
-            break
-        hit = False
+    lead_r = np.empty(h * w // 2 + w, np.int64)
+    lead_c = np.empty(h * w // 2 + w, np.int64)
+    n_lead = 0
+    for r in range(h):
         for c in range(w):
-            for r in range(h):
-                if mask[r, c] and (r == 0 or not mask[r - 1, c]) and texels[y + r - 1, x + c]:
-                    hit = True
+            if mask[r, c] and (r == 0 or not mask[r - 1, c]):
+                lead_r[n_lead], lead_c[n_lead] = r, c
+                n_lead += 1
+    for step in range(2 * cell):
+        hit = y == 0
+        for i in range(n_lead):
+            if hit:
+                break
+            hit = texels[y + lead_r[i] - 1, x + lead_c[i]]
         if hit:
             break
         y -= 1
     for step in range(2 * cell):
-        if x == 0:
-            break
-        hit = False
+        hit = x == 0
         for r in range(h):
             for s in range(start[r], start[r + 1]):
-                hit |= texels[y + r, x + lo[s] - 1]
+                hit = hit or texels[y + r, x + lo[s] - 1]
+            if hit:
+                break
         if hit:
             break
         x -= 1
