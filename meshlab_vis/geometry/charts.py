@@ -59,9 +59,8 @@ class FaceGraph:
             lp = local[pairs]
             keep = (lp >= 0).all(axis=1)
             pairs, weight, n = lp[keep], weight[keep], faces.size
-        rows = np.concatenate([pairs[:, 0], pairs[:, 1]])
-        cols = np.concatenate([pairs[:, 1], pairs[:, 0]])
-        return sp.csr_matrix((np.concatenate([weight, weight]), (rows, cols)), shape=(n, n))
+        indptr, indices, order = _pairs_csr(n, pairs[:, 0], pairs[:, 1])
+        return sp.csr_matrix((np.concatenate([weight, weight])[order], indices, indptr), shape=(n, n))
 
 
 def face_graph(V: np.ndarray, F: np.ndarray, usable: np.ndarray, *, crease_weight: float) -> FaceGraph:
@@ -146,14 +145,14 @@ def patch(V: np.ndarray, F: np.ndarray, graph: FaceGraph, faces: np.ndarray) -> 
     glued = graph.corners[keep].reshape(-1, 2)
     glued = 3 * local[glued // 3] + glued % 3
     n_corners = 3 * mc
-    label = _components(*_pairs_csr(n_corners, glued[:, 0], glued[:, 1]), np.zeros(n_corners, np.int64))
+    label = _components(*_pairs_csr(n_corners, glued[:, 0], glued[:, 1])[:2], np.zeros(n_corners, np.int64))
     k = int(label.max()) + 1
     Fl = label.reshape(mc, 3)
     vertex = np.empty(k, dtype=np.int64)
     vertex[label] = F[faces].ravel()
     edges = np.unique(np.sort(np.concatenate([Fl[:, [0, 1]], Fl[:, [1, 2]], Fl[:, [2, 0]]]), axis=1), axis=0)
     lp = local[graph.pairs[keep]]
-    n_face_parts = int(_components(*_pairs_csr(mc, lp[:, 0], lp[:, 1]), np.zeros(mc, np.int64)).max()) + 1
+    n_face_parts = int(_components(*_pairs_csr(mc, lp[:, 0], lp[:, 1])[:2], np.zeros(mc, np.int64)).max()) + 1
     is_disk = n_face_parts == 1 and (k - edges.shape[0] + mc) == 1
     return Patch(faces, V[vertex], Fl, vertex, bool(is_disk))
 
@@ -337,14 +336,15 @@ def _csr(adjacency: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
             adjacency.data.astype(np.float64))
 
 
-def _pairs_csr(n: int, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(indptr, indices)`` of the undirected graph on ``n`` nodes with edges ``a - b``."""
+def _pairs_csr(n: int, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(indptr, indices, order)`` of the undirected graph on ``n`` nodes with edges
+    ``a - b``: entry ``k`` is the edge ``order[k]`` of ``a - b`` followed by ``b - a``."""
     src = np.concatenate([a, b])
     dst = np.concatenate([b, a])
     order = np.argsort(src, kind="stable")
     indptr = np.zeros(n + 1, dtype=np.int64)
     np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
-    return indptr, dst[order].astype(np.int64)
+    return indptr, dst[order].astype(np.int64), order
 
 
 def _NO_REGION(adjacency: sp.csr_matrix) -> np.ndarray:

@@ -33,12 +33,9 @@ def signed_uv_areas(UV: np.ndarray, FUV: np.ndarray) -> np.ndarray:
     return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
 
 
-def singular_values(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray) -> np.ndarray:
-    """Singular values ``(Gamma, gamma)`` of the texture-to-surface Jacobian, (m, 2) float.
-
-    Faces with a collapsed UV triangle get ``inf``; a folded face uses its absolute area
-    (the fold itself is reported by :func:`folded_faces`).
-    """
+def _jacobian(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Partial derivatives ``dP/ds``, ``dP/dt`` of the texture-to-surface map per face,
+    (m, 3) each (zero where the UV triangle is collapsed), and whether it is not, (m,)."""
     p = V[F]  # (m, 3, 3)
     s, t = UV[FUV][..., 0], UV[FUV][..., 1]
     area2 = (s[:, 1] - s[:, 0]) * (t[:, 2] - t[:, 0]) - (s[:, 2] - s[:, 0]) * (t[:, 1] - t[:, 0])
@@ -48,6 +45,16 @@ def singular_values(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarra
           + p[:, 2] * (t[:, 0] - t[:, 1])[:, None]) / denom
     St = (p[:, 0] * (s[:, 2] - s[:, 1])[:, None] + p[:, 1] * (s[:, 0] - s[:, 2])[:, None]
           + p[:, 2] * (s[:, 1] - s[:, 0])[:, None]) / denom
+    return Ss, St, good
+
+
+def singular_values(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray) -> np.ndarray:
+    """Singular values ``(Gamma, gamma)`` of the texture-to-surface Jacobian, (m, 2) float.
+
+    Faces with a collapsed UV triangle get ``inf``; a folded face uses its absolute area
+    (the fold itself is reported by :func:`folded_faces`).
+    """
+    Ss, St, good = _jacobian(V, F, UV, FUV)
     a = np.einsum("ij,ij->i", Ss, Ss)
     b = np.einsum("ij,ij->i", Ss, St)
     c = np.einsum("ij,ij->i", St, St)
@@ -109,11 +116,22 @@ def _aggregate(values: np.ndarray, weights: np.ndarray) -> dict[str, float]:
 
 def l2_stretch(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray) -> float:
     """Sander's normalized L2 stretch of the whole mesh: area-weighted RMS of the per-face
-    L2 stretch (1.0 ideal; inf if any face of non-zero area is collapsed in UV)."""
+    L2 stretch (1.0 ideal; inf if any face of non-zero area is collapsed in UV).
+
+    A face's squared L2 stretch is half the trace of its metric, ``(Gamma^2 + gamma^2) / 2
+    = (|dP/ds|^2 + |dP/dt|^2) / 2``, so no singular values are needed.
+    """
     w = face_areas(V, F)
-    l2 = face_distortion(V, F, UV, FUV)["l2_stretch"]
+    Ss, St, good = _jacobian(V, F, UV, FUV)
     keep = w > 0
-    return float(np.sqrt(np.sum(w[keep] * l2[keep] ** 2) / np.sum(w[keep])))
+    if not keep.any():
+        return float("nan")
+    if not good[keep].all():
+        return float("inf")
+    half_trace = 0.5 * (np.einsum("ij,ij->i", Ss, Ss) + np.einsum("ij,ij->i", St, St))
+    total = np.sum(w[keep])
+    scale2 = np.abs(signed_uv_areas(UV, FUV)).sum() / w.sum()
+    return float(np.sqrt(scale2 * np.sum(w[keep] * half_trace[keep]) / total))
 
 
 def uv_charts(FUV: np.ndarray) -> np.ndarray:
