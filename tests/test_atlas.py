@@ -140,6 +140,26 @@ def test_lscm_is_flip_free_and_nearly_conformal_on_a_hemisphere():
     assert np.median(angle) < 1.1
 
 
+def test_lscm_of_many_disks_in_one_solve_equals_libigls_per_disk():
+    meshes = [hemisphere(subdivisions=3), cut_cylinder(n_around=24, n_along=6), hemisphere(subdivisions=2)]
+    V, F, pins, pin_uv, boundary, start = [], [], [], [], [], 0
+    for mesh in meshes:
+        loop = pz.boundary_loop(mesh.F)
+        a, b = pz.farthest_boundary_pair(mesh.V, loop)
+        V.append(mesh.V)
+        F.append(mesh.F + start)
+        pins += [loop[a] + start, loop[b] + start]
+        pin_uv += [[0.0, 0.0], [np.linalg.norm(mesh.V[loop[b]] - mesh.V[loop[a]]), 0.0]]
+        boundary.append(np.column_stack([loop, np.roll(loop, -1)]) + start)
+        start += mesh.n_vertices
+    uv = pz.lscm_charts(np.concatenate(V), np.concatenate(F), np.array(pins), np.array(pin_uv),
+                        np.concatenate(boundary))
+    start = 0
+    for mesh in meshes:
+        np.testing.assert_allclose(uv[start:start + mesh.n_vertices], pz.lscm(mesh.V, mesh.F), atol=1e-9)
+        start += mesh.n_vertices
+
+
 def test_closed_surface_cannot_be_one_disk():
     with pytest.raises(MeshError, match="no boundary"):
         pz.boundary_loop(_tetra()[1])

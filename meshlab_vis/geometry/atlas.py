@@ -21,8 +21,9 @@ from meshlab_vis.defaults import ATLAS, DEGENERATE_AREA_REL, MAX_TEXTURE_RES, MI
 from meshlab_vis.errors import MeshError, OptionError
 from meshlab_vis.geometry import charts as charting
 from meshlab_vis.geometry.packing import pack
-from meshlab_vis.geometry.parametrize import UNFOLD_METHODS, boundary_loop, harmonic, lscm, slim, unfold
-from meshlab_vis.geometry.uv_metrics import l2_stretch, loop_self_intersects, signed_uv_areas
+from meshlab_vis.geometry.parametrize import (UNFOLD_METHODS, boundary_loop, farthest_boundary_pair,
+                                              harmonic, lscm, lscm_charts, slim, unfold)
+from meshlab_vis.geometry.uv_metrics import chart_l2_stretch, loop_self_intersects, signed_uv_areas
 from meshlab_vis.mesh import Mesh, face_areas
 from meshlab_vis.progress import Progress, silent
 
@@ -103,21 +104,40 @@ def _single_triangle(V: np.ndarray) -> np.ndarray:
     return np.array([[0.0, 0.0], [a, 0.0], [x, y]])
 
 
-def _valid(patch: charting.Patch, uv: np.ndarray, loop: np.ndarray) -> bool:
-    """Finite, every triangle counter-clockwise, the outline a simple polygon."""
-    if not np.isfinite(uv).all():
-        return False
-    a2 = signed_uv_areas(uv, patch.F)
-    if (a2 <= ATLAS.fold_area_rel * np.abs(a2).mean()).any():
-        return False
-    return not loop_self_intersects(uv, loop)
+def _check(patches: list[charting.Patch], loops: list[np.ndarray], uv: np.ndarray,
+           stretch: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Check layouts of several patches at once (``uv`` their vertices' UVs stacked in
+    patch order): whether each is valid (finite, every triangle counter-clockwise, the
+    outline a simple polygon), the layouts scaled so each chart's area equals its 3D area
+    (uniform texel density), and each chart's L2 stretch (ones unless ``stretch``).
 
-
-def _to_scale(patch: charting.Patch, uv: np.ndarray) -> np.ndarray:
-    """Scale a layout so its area equals the chart's 3D area (uniform texel density)."""
-    a2 = signed_uv_areas(uv, patch.F).sum()
-    a3 = face_areas(patch.V, patch.F).sum()
-    return uv * np.sqrt(a3 / a2) if a2 > 0 and a3 > 0 else uv
+    Returns ``valid (k,) bool, scaled (n, 2), l2 (k,)``.
+    """
+    k = len(patches)
+    nv = np.array([p.V.shape[0] for p in patches])
+    nf = np.array([p.F.shape[0] for p in patches])
+    v0, f0 = np.cumsum(nv) - nv, np.cumsum(nf) - nf
+    V = np.concatenate([p.V for p in patches])
+    F = np.concatenate([p.F + o for p, o in zip(patches, v0)])
+    face_chart = np.repeat(np.arange(k), nf)
+    finite = np.isfinite(uv).all(axis=1)
+    uv = np.where(finite[:, None], uv, 0.0)
+    a2 = signed_uv_areas(uv, F)
+    mean = np.add.reduceat(np.abs(a2), f0) / nf
+    valid = (np.logical_and.reduceat(finite, v0)
+             & ~np.logical_or.reduceat(a2 <= ATLAS.fold_area_rel * mean[face_chart], f0))
+    for c in np.flatnonzero(valid):
+        valid[c] = not loop_self_intersects(uv[v0[c]:v0[c] + nv[c]], loops[c])
+    sa2, sa3 = np.add.reduceat(a2, f0), np.add.reduceat(face_areas(V, F), f0)
+    scale = np.ones(k)
+    ok = (sa2 > 0) & (sa3 > 0)
+    scale[ok] = np.sqrt(sa3[ok] / sa2[ok])
+    scaled = uv * np.repeat(scale, nv)[:, None]
+    l2 = np.ones(k)
+    if stretch and valid.any():
+        l2 = np.full(k, np.inf)
+        l2[valid] = chart_l2_stretch(V, F, scaled, F, face_chart, k)[valid]
+    return valid, scaled, l2
 
 
 def _preset_chart(patch: charting.Patch, corner_uv: np.ndarray) -> _Chart | None:
@@ -128,50 +148,90 @@ def _preset_chart(patch: charting.Patch, corner_uv: np.ndarray) -> _Chart | None
     if not np.allclose(uv[patch.F], corner_uv, rtol=0.0, atol=1e-9):
         return None  # the patch glues corners that the layout keeps apart
     loop = patch.F[0].copy() if patch.F.shape[0] == 1 else boundary_loop(patch.F)
-    if not _valid(patch, uv, loop):
-        return None
-    return _Chart(patch, _to_scale(patch, uv), "pymeshlab-voronoi")
+    valid, scaled, _ = _check([patch], [loop], uv, stretch=False)
+    return _Chart(patch, scaled, "pymeshlab-voronoi") if valid[0] else None
 
 
 _SOLVE_ERRORS = (MeshError, RuntimeError, ValueError, np.linalg.LinAlgError, FloatingPointError)
 
 
-def _unfold_chart(patch: charting.Patch, method: str) -> _Chart | None:
-    """Unfold one disk patch; None when no candidate is valid (or, for "auto", when all
-    stretch too much).
+def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | None]:
+    """Unfold disk patches; None for those where no candidate is valid (or, for "auto",
+    where all stretch too much).
 
     ``"auto"`` (and charts of ``"pymeshlab-voronoi"`` that need a new unfolding) take LSCM
     where it is valid and, for ``"auto"``, stretches at most ``ATLAS.max_chart_stretch``;
     otherwise SLIM refines the LSCM map (or a uniform harmonic map where LSCM folds),
     unless LSCM stretched more than ``ATLAS.slim_max_start``: SLIM seldom brings such a
-    chart under the bound, and splitting it is cheaper.
+    chart under the bound, and splitting it is cheaper. The LSCM maps of all patches come
+    from one block-diagonal solve and are checked together.
     """
-    if patch.F.shape[0] == 1:
-        uv = np.zeros((patch.V.shape[0], 2))
-        uv[patch.F[0]] = _single_triangle(patch.V[patch.F[0]])
-        return _Chart(patch, uv, "isometric")
-    loop = boundary_loop(patch.F)
+    out: list[_Chart | None] = [None] * len(patches)
+    multi = []
+    for i, patch in enumerate(patches):
+        if patch.F.shape[0] == 1:
+            uv = np.zeros((patch.V.shape[0], 2))
+            uv[patch.F[0]] = _single_triangle(patch.V[patch.F[0]])
+            out[i] = _Chart(patch, uv, "isometric")
+        else:
+            multi.append(i)
+    if not multi:
+        return out
     auto = method == "auto"
+    group = [patches[i] for i in multi]
+    loops = [boundary_loop(p.F) for p in group]
 
-    def accept(uv: np.ndarray | None, name: str) -> tuple[_Chart | None, float]:
-        if uv is None or not _valid(patch, uv, loop):
-            return None, np.inf
-        uv = _to_scale(patch, uv)
-        stretch = l2_stretch(patch.V, patch.F, uv, patch.F) if auto else 1.0
-        ok = stretch <= ATLAS.max_chart_stretch
-        return (_Chart(patch, uv, name) if ok else None), stretch
+    def accept(patch, loop, uv, name):
+        if uv is None:
+            return None
+        valid, scaled, l2 = _check([patch], [loop], uv, auto)
+        return _Chart(patch, scaled, name) if valid[0] and l2[0] <= ATLAS.max_chart_stretch else None
 
     if not auto and method != "pymeshlab-voronoi":
-        return accept(_solve(lambda: unfold(patch.V, patch.F, method)), method)[0]
-    start = _solve(lambda: lscm(patch.V, patch.F))
-    chart, stretch = accept(start, "lscm")
-    if chart is not None or (np.isfinite(stretch) and stretch > ATLAS.slim_max_start):
-        return chart
-    if start is None or (signed_uv_areas(start, patch.F) <= 0).any():
-        start = _solve(lambda: harmonic(patch.V, patch.F, weights="uniform"))
-    if start is None:
-        return None
-    return accept(_solve(lambda: slim(patch.V, patch.F, start)), "slim")[0]
+        for i, patch, loop in zip(multi, group, loops):
+            out[i] = accept(patch, loop, _solve(lambda: unfold(patch.V, patch.F, method)), method)
+        return out
+    starts = _lscm_all(group, loops)
+    if starts is None:  # some chart's system is singular: solve them one by one
+        starts = [_solve(lambda: lscm(p.V, p.F)) for p in group]
+        checks = [_check([p], [loop], uv, auto) if uv is not None else (np.zeros(1, bool), None, [np.inf])
+                  for p, loop, uv in zip(group, loops, starts)]
+        valid = np.array([c[0][0] for c in checks])
+        scaled = [c[1] for c in checks]
+        l2 = np.array([c[2][0] for c in checks])
+    else:
+        valid, stacked, l2 = _check(group, loops, np.concatenate(starts), auto)
+        bounds = np.cumsum([p.V.shape[0] for p in group])[:-1]
+        scaled = np.split(stacked, bounds)
+    for j, (i, patch, loop) in enumerate(zip(multi, group, loops)):
+        if valid[j] and l2[j] <= ATLAS.max_chart_stretch:
+            out[i] = _Chart(patch, scaled[j], "lscm")
+            continue
+        if valid[j] and l2[j] > ATLAS.slim_max_start:
+            continue
+        start = starts[j]
+        if start is None or (signed_uv_areas(start, patch.F) <= 0).any():
+            start = _solve(lambda: harmonic(patch.V, patch.F, weights="uniform"))
+        if start is not None:
+            out[i] = accept(patch, loop, _solve(lambda: slim(patch.V, patch.F, start)), "slim")
+    return out
+
+
+def _lscm_all(patches: list[charting.Patch], loops: list[np.ndarray]) -> list[np.ndarray] | None:
+    """:func:`lscm` of every patch (pins: two far-apart boundary vertices at their 3D
+    distance) from one solve; None where it is singular."""
+    nv = np.array([p.V.shape[0] for p in patches])
+    v0 = np.cumsum(nv) - nv
+    pins, pin_uv, boundary = [], [], []
+    for patch, loop, o in zip(patches, loops, v0):
+        a, b = farthest_boundary_pair(patch.V, loop)
+        pins += [loop[a] + o, loop[b] + o]
+        pin_uv += [[0.0, 0.0], [float(np.linalg.norm(patch.V[loop[b]] - patch.V[loop[a]])), 0.0]]
+        boundary.append(np.column_stack([loop, np.roll(loop, -1)]) + o)
+    V = np.concatenate([p.V for p in patches])
+    F = np.concatenate([p.F + o for p, o in zip(patches, v0)])
+    uv = _solve(lambda: lscm_charts(V, F, np.array(pins), np.array(pin_uv), np.concatenate(boundary)))
+    return None if uv is None else np.split(uv, np.cumsum(nv)[:-1])
 
 
 def _solve(fn):
@@ -261,22 +321,28 @@ def build_atlas(mesh: Mesh, *, method: str = "auto", resolution: int = ATLAS.res
     splits = 0
     total = float(usable.sum())
     while queue:
-        faces, preset = queue.pop()
-        faces = np.sort(faces)
-        piece = charting.patch(V, F, graph, faces)
-        chart = None
-        if piece.is_disk and preset:
-            chart = _preset_chart(piece, corner_uv[faces])
-        if chart is None and piece.is_disk:
-            chart = _unfold_chart(piece, method)
-        if chart is None:
-            if faces.size == 1 or splits >= ATLAS.max_splits:
-                raise MeshError(f"face {int(faces[0])} cannot be unfolded (is it degenerate?)")
-            queue.extend((part, False) for part in charting.bisect(
-                graph, faces, smoothing=ATLAS.smoothing, neighbour=neighbour))
-            splits += 1
-            continue
-        done.append(chart)
+        # One round: every pending chart is cut out and unfolded (together), the ones that
+        # fail are bisected for the next round.
+        pending, queue = queue, []
+        pieces, charts = [], []
+        for faces, preset in pending:
+            faces = np.sort(faces)
+            piece = charting.patch(V, F, graph, faces)
+            pieces.append(piece)
+            charts.append(_preset_chart(piece, corner_uv[faces]) if piece.is_disk and preset else None)
+        todo = [k for k, piece in enumerate(pieces) if charts[k] is None and piece.is_disk]
+        for k, chart in zip(todo, _unfold_charts([pieces[k] for k in todo], method)):
+            charts[k] = chart
+        for piece, chart in zip(pieces, charts):
+            faces = piece.faces
+            if chart is None:
+                if faces.size == 1 or splits >= ATLAS.max_splits:
+                    raise MeshError(f"face {int(faces[0])} cannot be unfolded (is it degenerate?)")
+                queue.extend((part, False) for part in charting.bisect(
+                    graph, faces, smoothing=ATLAS.smoothing, neighbour=neighbour))
+                splits += 1
+                continue
+            done.append(chart)
         progress.update(0.05 + 0.75 * sum(c.patch.faces.size for c in done) / total,
                         f"{len(done)} charts")
     progress.update(0.8, "packing")

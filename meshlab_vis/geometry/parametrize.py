@@ -383,3 +383,61 @@ def unfold(V: np.ndarray, F: np.ndarray, method: str = "lscm") -> np.ndarray:
             start = harmonic(V, F, weights="uniform")
         return slim(V, F, start)
     raise OptionError(f"unknown unfolding method {method!r}; use one of {', '.join(UNFOLD_METHODS)}")
+
+
+def lscm_charts(V: np.ndarray, F: np.ndarray, pins: np.ndarray, pin_uv: np.ndarray,
+                boundary: np.ndarray) -> np.ndarray:
+    """Least-squares conformal maps of many disks at once: one sparse solve of the
+    block-diagonal system (the minimizer of :func:`lscm`'s energy per disk).
+
+    Parameters
+    ----------
+    V : (n, 3) float
+    F : (m, 3) int
+        The disks as one mesh (no vertex shared between two of them).
+    pins : (p,) int
+        Pinned vertices (two per disk).
+    pin_uv : (p, 2) float
+    boundary : (e, 2) int
+        Every disk's boundary edges in the faces' direction.
+
+    Returns
+    -------
+    uv : (n, 2) float
+    """
+    n = V.shape[0]
+    # Q = [[-L, 0], [0, -L]] - 2 A on (u, v) stacked as triplets: -L from the cotangent
+    # weights (the corner opposite an edge gives it half its cotangent), x^T A x the
+    # signed area of the boundary polygons.
+    P = V[F]
+    rows, cols, vals = [], [], []
+    for k in range(3):
+        a, b = F[:, (k + 1) % 3], F[:, (k + 2) % 3]
+        e1, e2 = P[:, (k + 1) % 3] - P[:, k], P[:, (k + 2) % 3] - P[:, k]
+        w = 0.5 * np.einsum("ij,ij->i", e1, e2) / np.linalg.norm(np.cross(e1, e2), axis=1)
+        for off in (0, n):
+            rows += [a + off, b + off, a + off, b + off]
+            cols += [b + off, a + off, a + off, b + off]
+            vals += [-w, -w, w, w]
+    i, j = boundary[:, 0], boundary[:, 1]
+    half = np.full(i.size, 0.5)
+    rows += [i, j + n, i + n, j]
+    cols += [j + n, i, j, i + n]
+    vals += [-half, -half, half, half]
+    rows, cols, vals = np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
+    # Pinned unknowns move to the right-hand side; the rest is one sparse solve.
+    fixed = np.concatenate([pins, pins + n])
+    x = np.zeros(2 * n)
+    x[fixed] = np.concatenate([pin_uv[:, 0], pin_uv[:, 1]])
+    index = np.arange(2 * n)
+    free = np.ones(2 * n, bool)
+    free[fixed] = False
+    index[free] = np.arange(free.sum())
+    both = free[rows] & free[cols]
+    m = int(free.sum())
+    Q = sp.csc_matrix((vals[both], (index[rows[both]], index[cols[both]])), shape=(m, m))
+    moved = free[rows] & ~free[cols]
+    rhs = -np.bincount(index[rows[moved]], vals[moved] * x[cols[moved]], minlength=m)
+    lu = spla.splu(Q, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
+    x[free] = lu.solve(rhs)
+    return np.column_stack([x[:n], x[n:]])

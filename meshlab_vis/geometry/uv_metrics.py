@@ -116,7 +116,14 @@ def _aggregate(values: np.ndarray, weights: np.ndarray) -> dict[str, float]:
 
 def l2_stretch(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray) -> float:
     """Sander's normalized L2 stretch of the whole mesh: area-weighted RMS of the per-face
-    L2 stretch (1.0 ideal; inf if any face of non-zero area is collapsed in UV).
+    L2 stretch (1.0 ideal; inf if any face of non-zero area is collapsed in UV)."""
+    return float(chart_l2_stretch(V, F, UV, FUV, np.zeros(F.shape[0], dtype=np.int64), 1)[0])
+
+
+def chart_l2_stretch(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray,
+                     chart: np.ndarray, n_charts: int) -> np.ndarray:
+    """:func:`l2_stretch` of each chart on its own (normalized by its own scale), (k,)
+    float (nan for a chart without area).
 
     A face's squared L2 stretch is half the trace of its metric, ``(Gamma^2 + gamma^2) / 2
     = (|dP/ds|^2 + |dP/dt|^2) / 2``, so no singular values are needed.
@@ -124,14 +131,17 @@ def l2_stretch(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray) ->
     w = face_areas(V, F)
     Ss, St, good = _jacobian(V, F, UV, FUV)
     keep = w > 0
-    if not keep.any():
-        return float("nan")
-    if not good[keep].all():
-        return float("inf")
-    half_trace = 0.5 * (np.einsum("ij,ij->i", Ss, Ss) + np.einsum("ij,ij->i", St, St))
-    total = np.sum(w[keep])
-    scale2 = np.abs(signed_uv_areas(UV, FUV)).sum() / w.sum()
-    return float(np.sqrt(scale2 * np.sum(w[keep] * half_trace[keep]) / total))
+    ok = keep & good
+    half_trace = 0.5 * (np.einsum("ij,ij->i", Ss[ok], Ss[ok]) + np.einsum("ij,ij->i", St[ok], St[ok]))
+    weight = np.bincount(chart[keep], w[keep], minlength=n_charts)
+    moment = np.bincount(chart[ok], w[ok] * half_trace, minlength=n_charts)
+    a2 = np.bincount(chart, np.abs(signed_uv_areas(UV, FUV)), minlength=n_charts)
+    a3 = np.bincount(chart, w, minlength=n_charts)
+    out = np.full(n_charts, np.nan)
+    has = weight > 0
+    out[has] = np.sqrt(a2[has] / a3[has] * moment[has] / weight[has])
+    out[np.bincount(chart[keep & ~good], minlength=n_charts) > 0] = np.inf
+    return out
 
 
 def uv_charts(FUV: np.ndarray) -> np.ndarray:
