@@ -84,6 +84,10 @@ class AtlasDefaults:
     #: Method "auto" refines with SLIM only charts whose LSCM map stretches at most this
     #: much (L2); others are split right away (SLIM seldom brings them under the bound).
     slim_max_start: float = 1.5
+    #: Charts of at most this many vertices get their LSCM maps from one block-diagonal
+    #: solve per round (libigl's per-call cost exceeds such a solve); larger ones from
+    #: libigl one by one (it factors big systems faster than SuperLU).
+    lscm_batch_vertices: int = 2000
     #: Inverse-iteration steps of the spectral (free-boundary) conformal map.
     spectral_iterations: int = 30
     #: Rotations tried per chart when packing (evenly spaced over 360 degrees after

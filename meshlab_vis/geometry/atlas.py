@@ -192,17 +192,16 @@ def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | 
             out[i] = accept(patch, loop, _solve(lambda: unfold(patch.V, patch.F, method)), method)
         return out
     starts = _lscm_all(group, loops)
-    if starts is None:  # some chart's system is singular: solve them one by one
-        starts = [_solve(lambda: lscm(p.V, p.F)) for p in group]
-        checks = [_check([p], [loop], uv, auto) if uv is not None else (np.zeros(1, bool), None, [np.inf])
-                  for p, loop, uv in zip(group, loops, starts)]
-        valid = np.array([c[0][0] for c in checks])
-        scaled = [c[1] for c in checks]
-        l2 = np.array([c[2][0] for c in checks])
-    else:
-        valid, stacked, l2 = _check(group, loops, np.concatenate(starts), auto)
-        bounds = np.cumsum([p.V.shape[0] for p in group])[:-1]
-        scaled = np.split(stacked, bounds)
+    have = [j for j, start in enumerate(starts) if start is not None]
+    valid, l2 = np.zeros(len(group), bool), np.full(len(group), np.inf)
+    scaled: list[np.ndarray | None] = [None] * len(group)
+    if have:
+        ok, stacked, fit = _check([group[j] for j in have], [loops[j] for j in have],
+                                  np.concatenate([starts[j] for j in have]), auto)
+        valid[have], l2[have] = ok, fit
+        parts = np.split(stacked, np.cumsum([starts[j].shape[0] for j in have])[:-1])
+        for j, part in zip(have, parts):
+            scaled[j] = part
     for j, (i, patch, loop) in enumerate(zip(multi, group, loops)):
         if valid[j] and l2[j] <= ATLAS.max_chart_stretch:
             out[i] = _Chart(patch, scaled[j], "lscm")
@@ -217,21 +216,37 @@ def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | 
     return out
 
 
-def _lscm_all(patches: list[charting.Patch], loops: list[np.ndarray]) -> list[np.ndarray] | None:
+def _lscm_all(patches: list[charting.Patch], loops: list[np.ndarray]) -> list[np.ndarray | None]:
     """:func:`lscm` of every patch (pins: two far-apart boundary vertices at their 3D
-    distance) from one solve; None where it is singular."""
-    nv = np.array([p.V.shape[0] for p in patches])
+    distance), None where it is singular. Patches of at most ``ATLAS.lscm_batch_vertices``
+    vertices are solved together (one block-diagonal system: per call, libigl costs more
+    than such a solve), larger ones one by one with libigl (it factors them faster)."""
+    out: list[np.ndarray | None] = [None] * len(patches)
+    small = [j for j, p in enumerate(patches) if p.V.shape[0] <= ATLAS.lscm_batch_vertices]
+    for j in sorted(set(range(len(patches))) - set(small)):
+        out[j] = _solve(lambda: lscm(patches[j].V, patches[j].F))
+    if not small:
+        return out
+    group = [patches[j] for j in small]
+    nv = np.array([p.V.shape[0] for p in group])
     v0 = np.cumsum(nv) - nv
     pins, pin_uv, boundary = [], [], []
-    for patch, loop, o in zip(patches, loops, v0):
+    for j, o in zip(small, v0):
+        patch, loop = patches[j], loops[j]
         a, b = farthest_boundary_pair(patch.V, loop)
         pins += [loop[a] + o, loop[b] + o]
         pin_uv += [[0.0, 0.0], [float(np.linalg.norm(patch.V[loop[b]] - patch.V[loop[a]])), 0.0]]
         boundary.append(np.column_stack([loop, np.roll(loop, -1)]) + o)
-    V = np.concatenate([p.V for p in patches])
-    F = np.concatenate([p.F + o for p, o in zip(patches, v0)])
+    V = np.concatenate([p.V for p in group])
+    F = np.concatenate([p.F + o for p, o in zip(group, v0)])
     uv = _solve(lambda: lscm_charts(V, F, np.array(pins), np.array(pin_uv), np.concatenate(boundary)))
-    return None if uv is None else np.split(uv, np.cumsum(nv)[:-1])
+    if uv is None:  # some chart's system is singular: solve them one by one
+        for j in small:
+            out[j] = _solve(lambda: lscm(patches[j].V, patches[j].F))
+        return out
+    for j, part in zip(small, np.split(uv, np.cumsum(nv)[:-1])):
+        out[j] = part
+    return out
 
 
 def _solve(fn):
