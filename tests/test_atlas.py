@@ -312,6 +312,9 @@ def test_canvas_index_and_placement_match_the_occupancy():
         free = np.append(np.flatnonzero(~cells[r]), 32)
         np.testing.assert_array_equal(nxt_occ[r], occ[np.searchsorted(occ, cols)])
         np.testing.assert_array_equal(nxt_free[r], free[np.searchsorted(free, cols)])
+        edges = np.diff(np.concatenate([[0], (~cells[r]).astype(int), [0]]))
+        runs = np.flatnonzero(edges == -1) - np.flatnonzero(edges == 1)
+        assert canvas.c_longest[r] == (runs.max() if runs.size else 0)
     assert not cells[~canvas.c_used].any()
 
 

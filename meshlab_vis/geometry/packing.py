@@ -182,13 +182,14 @@ class _Canvas:
         self.cells = np.zeros((grid, grid), bool)
         self.c_index = (np.empty((grid, grid + 1), np.int32), np.empty((grid, grid + 1), np.int32))
         self.c_used = np.zeros(grid, bool)
+        self.c_longest = np.full(grid, grid, np.int64)
         self.top = np.zeros(1, np.int64)
 
     def place(self, points: np.ndarray, edges: np.ndarray, turns: np.ndarray, pad: int):
         """``(turn, quarter turns, x, y, shift)`` of the placed chart (``points`` (k, 2)
         texel units before ``turns`` (T, 2, 2)), or None where it fits nowhere."""
         t, k, x, y, sx, sy = _place(points, edges, turns, pad, self.texels, self.cells,
-                                    *self.c_index, self.c_used, self.top)
+                                    *self.c_index, self.c_used, self.c_longest, self.top)
         return None if t < 0 else (t, k, x, y, np.array([sx, sy]))
 
 
@@ -471,10 +472,11 @@ def _spans(mask):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _index_row(occ, nxt_occ, nxt_free, used, r, c0, c1):  # pragma: no cover - compiled
+def _index_row(occ, nxt_occ, nxt_free, used, longest, r, c0, c1):  # pragma: no cover - compiled
     """Index row ``r`` of ``occ`` after columns ``c0..c1-1`` changed: per column the
     first set and the first clear column at or after it (columns right of the change
-    keep theirs; left of it the sweep stops where nothing changes)."""
+    keep theirs; left of it the sweep stops where nothing changes), and the row's
+    longest free run."""
     n = occ.shape[1]
     if not used[r]:  # a fresh row: index every column
         used[r] = True
@@ -490,6 +492,12 @@ def _index_row(occ, nxt_occ, nxt_free, used, r, c0, c1):  # pragma: no cover - c
             break
         nxt_occ[r, c] = o
         nxt_free[r, c] = f
+    run = 0
+    c = nxt_free[r, 0]
+    while c < n:
+        run = max(run, nxt_occ[r, c] - c)
+        c = nxt_free[r, nxt_occ[r, c]]
+    longest[r] = run
 
 
 @njit(cache=True)
@@ -507,13 +515,21 @@ def _clear_at(nxt_occ, nxt_free, used, start, lo, hi, x, y):  # pragma: no cover
 
 
 @njit(cache=True)
-def _lowest(nxt_occ, nxt_free, used, start, lo, hi, w, rows, best):  # pragma: no cover - compiled
+def _lowest(nxt_occ, nxt_free, used, longest, start, lo, hi, w, rows, best):  # pragma: no cover - compiled
     """Lowest, then leftmost position ``y * n + x`` (rows ``0..rows-1``) where the runs
-    fit, if below ``best``; else ``best``."""
+    fit, if below ``best``; else ``best``. A row whose longest free run is shorter than
+    the mask's longest run it would hold is skipped at once."""
     n = nxt_occ.shape[1] - 1
+    wide, wide_row = 0, 0
+    for r in range(start.size - 1):
+        for s in range(start[r], start[r + 1]):
+            if hi[s] - lo[s] + 1 > wide:
+                wide, wide_row = hi[s] - lo[s] + 1, r
     for y in range(rows):
         if y * n >= best:
             break
+        if used[y + wide_row] and longest[y + wide_row] < wide:
+            continue
         x = 0
         while x <= n - w and y * n + x < best:
             res = _clear_at(nxt_occ, nxt_free, used, start, lo, hi, x, y)
@@ -524,7 +540,7 @@ def _lowest(nxt_occ, nxt_free, used, start, lo, hi, w, rows, best):  # pragma: n
 
 
 @njit(cache=True)
-def _place(points, edges, turns, pad, texels, cells, c_occ, c_free, c_used, top):  # pragma: no cover - compiled
+def _place(points, edges, turns, pad, texels, cells, c_occ, c_free, c_used, c_longest, top):  # pragma: no cover - compiled
     """Pack one chart bottom-left (see :class:`_Canvas`); ``(turn, quarter turns, x, y,
     shift x, shift y)`` or turn -1 where it fits nowhere."""
     G = cells.shape[0]
@@ -545,7 +561,8 @@ def _place(points, edges, turns, pad, texels, cells, c_occ, c_free, c_used, top)
             hc, wc = cm.shape
             if hc <= G and wc <= G:
                 start, lo, hi = _spans(cm)
-                key = _lowest(c_occ, c_free, c_used, start, lo, hi, wc, min(G - hc, top[0]) + 1, best)
+                key = _lowest(c_occ, c_free, c_used, c_longest, start, lo, hi, wc,
+                              min(G - hc, top[0]) + 1, best)
                 if key < best:
                     best, best_t, best_k, best_mask, best_sx, best_sy = key, t, k, mask, sx, sy
     if best_t < 0:
@@ -592,6 +609,6 @@ def _place(points, edges, turns, pad, texels, cells, c_occ, c_free, c_used, top)
             cells[(y + r) // cell, (x + lo[s]) // cell:(x + hi[s]) // cell + 1] = True
     r0, r1, c0, c1 = y // cell, -(-(y + h) // cell), x // cell, -(-(x + w) // cell)
     for R in range(r0, r1):
-        _index_row(cells, c_occ, c_free, c_used, R, c0, c1)
+        _index_row(cells, c_occ, c_free, c_used, c_longest, R, c0, c1)
     top[0] = max(top[0], r1)
     return best_t, best_k, x, y, sx, sy
