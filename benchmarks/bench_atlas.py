@@ -5,7 +5,9 @@ simplification). Both tools are timed in this run on the same input, without imp
 file I/O (ours also split into charting and packing); utilization is UV area over atlas
 area and L2 stretch is Sander's normalized stretch, computed by the same functions for
 both. xatlas runs twice: with its default
-options (as the issue quotes it) and at 1024 px with a 4-texel padding.
+options (as the issue quotes it) and at 1024 px with a 4-texel padding. The first call of
+ours in the process (imports, numba's cached loops) is printed on its own and not timed
+with the rest.
 
 Run: ``.venv/bin/python benchmarks/bench_atlas.py [--repeats 3]`` after
 ``pip install -r benchmarks/requirements.txt`` (xatlas is a benchmark-only dependency).
@@ -134,7 +136,13 @@ def main() -> None:
 
     bunny = load_mesh(bunny_path())
     lod = simplify(bunny, faces=500).mesh
-    build_atlas(lod)  # warm imports and libigl before any timing
+    # The first call imports libigl and loads (or, on a fresh checkout, compiles) the
+    # compiled packing and chart-graph loops: timed and printed, then left out of the
+    # timings below.
+    start = time.perf_counter()
+    build_atlas(lod)
+    print(f"== first build_atlas call in this process (imports, compiled loops loaded or "
+          f"compiled): {time.perf_counter() - start:.3f} s")
     for name, mesh in ((f"{lod.n_faces}-face bunny LOD", lod), (f"{bunny.n_faces:,}-face bunny", bunny)):
         repeats = args.repeats if mesh.n_faces < 10_000 else 1
         rows = {
