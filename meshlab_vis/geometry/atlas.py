@@ -3,8 +3,9 @@
 :func:`build_atlas` segments the mesh into compact disk-like charts (seams on creases,
 borders smoothed, see :mod:`meshlab_vis.geometry.charts`), unfolds every chart
 (:mod:`meshlab_vis.geometry.parametrize`), bisects any chart that is not a disk, folds,
-overlaps itself or (method ``"auto"``) stretches more than ``ATLAS.max_chart_stretch``,
-and packs the charts at one texel density with a gutter in texels
+overlaps itself or (method ``"auto"``) stretches more than ``ATLAS.max_chart_stretch``
+(in rounds: all pending charts are unfolded and checked together, the small ones' LSCM
+maps from one block-diagonal solve), and packs the charts at one texel density with a gutter in texels
 (:mod:`meshlab_vis.geometry.packing`); a chart that fits nowhere in the layout is bisected
 there and its parts packed with the chart's own unfolding (stretch unchanged, one more
 seam). The result is valid by construction: every face in a chart, every UV triangle

@@ -9,7 +9,9 @@ unfolding keeps lengths). libigl does the solves:
   on a convex boundary are provably flip-free; cotangent weights are closer to conformal.
 - :func:`lscm`: least-squares conformal map (Levy et al. 2002) with two pinned boundary
   vertices, or with the whole boundary free (the spectral variant of Mullen et al. 2008:
-  the minimizer of the conformal energy under a boundary-norm constraint).
+  the minimizer of the conformal energy under a boundary-norm constraint);
+  :func:`lscm_charts` solves the pinned LSCM of many disks in one block-diagonal system
+  (assembled here, one SuperLU factorization) for atlases of many small charts.
 - :func:`slim`: scalable locally injective maps (Rabinovich et al. 2017) minimizing the
   symmetric Dirichlet energy from a flip-free start; it keeps the map flip-free and drives
   it toward an isometry (the lowest stretch).
