@@ -56,13 +56,36 @@ def boundary_loop(F: np.ndarray) -> np.ndarray:
     F = np.asarray(F, dtype=np.int64)
     a, b = F.ravel(), np.roll(F, -1, axis=1).ravel()
     n = int(F.max()) + 1 if F.size else 0
-    open_ = ~np.isin(a * n + b, b * n + a)
+    open_ = _unpaired(a, b, n)
     if open_.sum() < 3:
         raise MeshError(
             f"the {F.shape[0]}-face patch has no boundary; cut a closed surface into charts "
             "(build_atlas) before unfolding it"
         )
     return _longest_cycle(a[open_], b[open_], n)
+
+
+@njit(cache=True)
+def _unpaired(a, b, n):  # pragma: no cover - compiled
+    """Which half-edges ``a -> b`` have no reverse ``b -> a``, (h,) bool (half-edges
+    bucketed by their start vertex)."""
+    start = np.zeros(n + 1, np.int64)
+    for i in range(a.size):
+        start[a[i] + 1] += 1
+    for v in range(n):
+        start[v + 1] += start[v]
+    fill = start[:-1].copy()
+    head = np.empty(a.size, np.int64)
+    for i in range(a.size):
+        head[fill[a[i]]] = b[i]
+        fill[a[i]] += 1
+    out = np.ones(a.size, np.bool_)
+    for i in range(a.size):
+        for k in range(start[b[i]], start[b[i] + 1]):
+            if head[k] == a[i]:
+                out[i] = False
+                break
+    return out
 
 
 @njit(cache=True)
