@@ -390,7 +390,7 @@ def _raster(p, edges, pad, multiple):  # pragma: no cover - compiled
 def _grow(mask, pad):  # pragma: no cover - compiled
     """Maximum filter of size ``2 pad + 1`` (zeros outside), as two running counts."""
     h, w = mask.shape
-    across = np.zeros((h, w), np.bool_)
+    across = np.empty((h, w), np.bool_)
     for r in range(h):
         count = 0
         for c in range(min(pad, w)):
@@ -401,7 +401,7 @@ def _grow(mask, pad):  # pragma: no cover - compiled
             if c - pad - 1 >= 0:
                 count -= mask[r, c - pad - 1]
             across[r, c] = count > 0
-    out = np.zeros((h, w), np.bool_)
+    out = np.empty((h, w), np.bool_)
     count = np.zeros(w, np.int64)
     for r in range(min(pad, h)):
         for c in range(w):
