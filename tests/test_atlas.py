@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 from scipy import ndimage
-from scipy.spatial import Delaunay
+from scipy.spatial import ConvexHull, Delaunay
 
 from data_gen import bunny_path, flat_plane
 from data_gen.uv_shapes import closed_cylinder, cut_cylinder, hemisphere
@@ -140,6 +140,26 @@ def test_lscm_is_flip_free_and_nearly_conformal_on_a_hemisphere():
     assert np.median(angle) < 1.1
 
 
+def test_lscm_of_many_disks_in_one_solve_equals_libigls_per_disk():
+    meshes = [hemisphere(subdivisions=3), cut_cylinder(n_around=24, n_along=6), hemisphere(subdivisions=2)]
+    V, F, pins, pin_uv, boundary, start = [], [], [], [], [], 0
+    for mesh in meshes:
+        loop = pz.boundary_loop(mesh.F)
+        a, b = pz.farthest_boundary_pair(mesh.V, loop)
+        V.append(mesh.V)
+        F.append(mesh.F + start)
+        pins += [loop[a] + start, loop[b] + start]
+        pin_uv += [[0.0, 0.0], [np.linalg.norm(mesh.V[loop[b]] - mesh.V[loop[a]]), 0.0]]
+        boundary.append(np.column_stack([loop, np.roll(loop, -1)]) + start)
+        start += mesh.n_vertices
+    uv = pz.lscm_charts(np.concatenate(V), np.concatenate(F), np.array(pins), np.array(pin_uv),
+                        np.concatenate(boundary))
+    start = 0
+    for mesh in meshes:
+        np.testing.assert_allclose(uv[start:start + mesh.n_vertices], pz.lscm(mesh.V, mesh.F), atol=1e-9)
+        start += mesh.n_vertices
+
+
 def test_closed_surface_cannot_be_one_disk():
     with pytest.raises(MeshError, match="no boundary"):
         pz.boundary_loop(_tetra()[1])
@@ -236,16 +256,66 @@ def test_quarter_turns_equal_a_fresh_raster(pad, cell):
     edges = pk.boundary_edges(tris)
     mask, shift = pk.chart_mask(21.7 * uv, edges, pad, cell)
     assert mask.shape[0] % cell == 0 and mask.shape[1] % cell == 0
-    for turned, turned_shift, R, cells in pk._quarter_turns(mask, shift, np.eye(2), pk._cells(mask, cell)):
-        points = 21.7 * uv @ R.T + turned_shift
+    turned, sx, sy, R = mask, shift[0], shift[1], np.eye(2)
+    for k in range(4):
+        if k:
+            turned, sx, sy = pk._turn_frame(turned, sx, sy)
+            R = pk._QUARTER @ R
+        points = 21.7 * uv @ R.T + (sx, sy)
         assert points.min() >= pad  # the turned frame keeps the padding
         fresh = segments_fill(points[edges[:, 0]], points[edges[:, 1]], turned.shape)
         fresh |= segments_outline(points[edges[:, 0]], points[edges[:, 1]], turned.shape)
         if pad:
             fresh = ndimage.maximum_filter(fresh, size=2 * pad + 1, mode="constant", cval=False)
         np.testing.assert_array_equal(turned, fresh)
-        np.testing.assert_array_equal(cells, pk._cells(np.ascontiguousarray(turned), cell))
+        blocks = turned.reshape(turned.shape[0] // cell, cell, turned.shape[1] // cell, cell)
+        np.testing.assert_array_equal(pk._cells(turned, cell), blocks.any(axis=(1, 3)))
         assert abs(np.linalg.det(R) - 1.0) < 1e-12
+
+
+def test_hull_is_scipys():
+    rng = np.random.default_rng(11)
+    for _ in range(50):
+        points = rng.normal(size=(int(rng.integers(3, 40)), 2))
+        hull, ref = pk._hull(points), ConvexHull(points).vertices
+        np.testing.assert_array_equal(hull, np.roll(ref, -int(np.flatnonzero(ref == hull[0])[0])))
+
+
+def test_canvas_index_and_placement_match_the_occupancy():
+    """After packing random charts, every indexed row of the cell grid holds the next
+    occupied / next free cell of each column, the cells are the blocks' any, and the
+    texels are exactly the union of the placed masks."""
+    canvas = pk._Canvas(128, 4)
+    rng = np.random.default_rng(2)
+    union = np.zeros_like(canvas.texels)
+    turns = np.eye(2)[None]
+    for seed in range(12):
+        uv, tris = _random_chart(seed)
+        edges = pk.boundary_edges(tris)
+        points = uv * rng.uniform(6.0, 14.0)
+        found = canvas.place(points, edges, turns, 2)
+        assert found is not None
+        t, k, x, y, shift = found
+        placed = points @ (np.linalg.matrix_power(pk._QUARTER, k) @ turns[t]).T + shift + (x, y)
+        p, q = placed[edges[:, 0]], placed[edges[:, 1]]
+        fresh = segments_fill(p, q, union.shape) | segments_outline(p, q, union.shape)
+        fresh = ndimage.maximum_filter(fresh, size=5, mode="constant", cval=False)
+        assert not (fresh & union).any()  # no overlap with the charts placed before
+        union |= fresh
+    np.testing.assert_array_equal(canvas.texels, union)
+    cells, (nxt_occ, nxt_free) = canvas.cells, canvas.c_index
+    blocks = canvas.texels.reshape(32, 4, 32, 4).any(axis=(1, 3))
+    np.testing.assert_array_equal(cells, blocks)
+    cols = np.arange(33)
+    for r in np.flatnonzero(canvas.c_used):
+        occ = np.append(np.flatnonzero(cells[r]), 32)
+        free = np.append(np.flatnonzero(~cells[r]), 32)
+        np.testing.assert_array_equal(nxt_occ[r], occ[np.searchsorted(occ, cols)])
+        np.testing.assert_array_equal(nxt_free[r], free[np.searchsorted(free, cols)])
+        edges = np.diff(np.concatenate([[0], (~cells[r]).astype(int), [0]]))
+        runs = np.flatnonzero(edges == -1) - np.flatnonzero(edges == 1)
+        assert canvas.c_longest[r] == (runs.max() if runs.size else 0)
+    assert not cells[~canvas.c_used].any()
 
 
 def test_a_long_strip_is_split_to_fill_the_square():

@@ -9,7 +9,9 @@ unfolding keeps lengths). libigl does the solves:
   on a convex boundary are provably flip-free; cotangent weights are closer to conformal.
 - :func:`lscm`: least-squares conformal map (Levy et al. 2002) with two pinned boundary
   vertices, or with the whole boundary free (the spectral variant of Mullen et al. 2008:
-  the minimizer of the conformal energy under a boundary-norm constraint).
+  the minimizer of the conformal energy under a boundary-norm constraint);
+  :func:`lscm_charts` solves the pinned LSCM of many disks in one block-diagonal system
+  (assembled here, one SuperLU factorization) for atlases of many small charts.
 - :func:`slim`: scalable locally injective maps (Rabinovich et al. 2017) minimizing the
   symmetric Dirichlet energy from a flip-free start; it keeps the map flip-free and drives
   it toward an isometry (the lowest stretch).
@@ -20,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from numba import njit
 
 from meshlab_vis.defaults import ATLAS
 from meshlab_vis.errors import MeshError, OptionError
@@ -38,26 +41,79 @@ UNFOLD_METHODS = (
 
 
 def boundary_loop(F: np.ndarray) -> np.ndarray:
-    """The longest boundary loop of a manifold triangle mesh, (b,) int64 vertex ids.
+    """The longest boundary loop of a manifold triangle mesh, (b,) int64 vertex ids, in
+    the direction of the faces' boundary half-edges (a counter-clockwise plane curve then
+    gives counter-clockwise triangles).
+
+    Boundary half-edges are those whose reverse no face uses; the loop is their cycle
+    with the most edges, walked from its first half-edge (a compiled walk).
 
     Raises
     ------
     MeshError
         The mesh has no boundary (a closed surface cannot be unfolded as one disk).
     """
-    import igl
-
-    loop = np.asarray(igl.boundary_loop(np.ascontiguousarray(F, dtype=np.int64)), dtype=np.int64)
-    if loop.size < 3:
+    F = np.asarray(F, dtype=np.int64)
+    a, b = F.ravel(), np.roll(F, -1, axis=1).ravel()
+    n = int(F.max()) + 1 if F.size else 0
+    open_ = _unpaired(a, b, n)
+    if open_.sum() < 3:
         raise MeshError(
             f"the {F.shape[0]}-face patch has no boundary; cut a closed surface into charts "
             "(build_atlas) before unfolding it"
         )
-    # Return the loop in the direction of the faces' boundary half-edges: then a
-    # counter-clockwise plane curve gives counter-clockwise triangles.
-    a, b = loop[0], loop[1]
-    forward = ((F == a) & (np.roll(F, -1, axis=1) == b)).any()
-    return loop if forward else loop[::-1].copy()
+    return _longest_cycle(a[open_], b[open_], n)
+
+
+@njit(cache=True)
+def _unpaired(a, b, n):  # pragma: no cover - compiled
+    """Which half-edges ``a -> b`` have no reverse ``b -> a``, (h,) bool (half-edges
+    bucketed by their start vertex)."""
+    start = np.zeros(n + 1, np.int64)
+    for i in range(a.size):
+        start[a[i] + 1] += 1
+    for v in range(n):
+        start[v + 1] += start[v]
+    fill = start[:-1].copy()
+    head = np.empty(a.size, np.int64)
+    for i in range(a.size):
+        head[fill[a[i]]] = b[i]
+        fill[a[i]] += 1
+    out = np.ones(a.size, np.bool_)
+    for i in range(a.size):
+        for k in range(start[b[i]], start[b[i] + 1]):
+            if head[k] == a[i]:
+                out[i] = False
+                break
+    return out
+
+
+@njit(cache=True)
+def _longest_cycle(src, dst, n):  # pragma: no cover - compiled
+    """The longest cycle of the half-edges ``src -> dst`` (one out-edge per vertex),
+    walked from its first half-edge, (b,) int64."""
+    nxt = np.full(n, -1, np.int64)
+    for i in range(src.size):
+        nxt[src[i]] = dst[i]
+    seen = np.zeros(n, np.bool_)
+    best, best_len = -1, 0
+    for i in range(src.size):
+        v = src[i]
+        if seen[v]:
+            continue
+        length = 0
+        while v >= 0 and not seen[v]:
+            seen[v] = True
+            length += 1
+            v = nxt[v]
+        if length > best_len:
+            best, best_len = src[i], length
+    out = np.empty(best_len, np.int64)
+    v = best
+    for i in range(best_len):
+        out[i] = v
+        v = nxt[v]
+    return out
 
 
 def _arc_length(V: np.ndarray, loop: np.ndarray) -> np.ndarray:
@@ -352,3 +408,61 @@ def unfold(V: np.ndarray, F: np.ndarray, method: str = "lscm") -> np.ndarray:
             start = harmonic(V, F, weights="uniform")
         return slim(V, F, start)
     raise OptionError(f"unknown unfolding method {method!r}; use one of {', '.join(UNFOLD_METHODS)}")
+
+
+def lscm_charts(V: np.ndarray, F: np.ndarray, pins: np.ndarray, pin_uv: np.ndarray,
+                boundary: np.ndarray) -> np.ndarray:
+    """Least-squares conformal maps of many disks at once: one sparse solve of the
+    block-diagonal system (the minimizer of :func:`lscm`'s energy per disk).
+
+    Parameters
+    ----------
+    V : (n, 3) float
+    F : (m, 3) int
+        The disks as one mesh (no vertex shared between two of them).
+    pins : (p,) int
+        Pinned vertices (two per disk).
+    pin_uv : (p, 2) float
+    boundary : (e, 2) int
+        Every disk's boundary edges in the faces' direction.
+
+    Returns
+    -------
+    uv : (n, 2) float
+    """
+    n = V.shape[0]
+    # Q = [[-L, 0], [0, -L]] - 2 A on (u, v) stacked as triplets: -L from the cotangent
+    # weights (the corner opposite an edge gives it half its cotangent), x^T A x the
+    # signed area of the boundary polygons.
+    P = V[F]
+    rows, cols, vals = [], [], []
+    for k in range(3):
+        a, b = F[:, (k + 1) % 3], F[:, (k + 2) % 3]
+        e1, e2 = P[:, (k + 1) % 3] - P[:, k], P[:, (k + 2) % 3] - P[:, k]
+        w = 0.5 * np.einsum("ij,ij->i", e1, e2) / np.linalg.norm(np.cross(e1, e2), axis=1)
+        for off in (0, n):
+            rows += [a + off, b + off, a + off, b + off]
+            cols += [b + off, a + off, a + off, b + off]
+            vals += [-w, -w, w, w]
+    i, j = boundary[:, 0], boundary[:, 1]
+    half = np.full(i.size, 0.5)
+    rows += [i, j + n, i + n, j]
+    cols += [j + n, i, j, i + n]
+    vals += [-half, -half, half, half]
+    rows, cols, vals = np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
+    # Pinned unknowns move to the right-hand side; the rest is one sparse solve.
+    fixed = np.concatenate([pins, pins + n])
+    x = np.zeros(2 * n)
+    x[fixed] = np.concatenate([pin_uv[:, 0], pin_uv[:, 1]])
+    index = np.arange(2 * n)
+    free = np.ones(2 * n, bool)
+    free[fixed] = False
+    index[free] = np.arange(free.sum())
+    both = free[rows] & free[cols]
+    m = int(free.sum())
+    Q = sp.csc_matrix((vals[both], (index[rows[both]], index[cols[both]])), shape=(m, m))
+    moved = free[rows] & ~free[cols]
+    rhs = -np.bincount(index[rows[moved]], vals[moved] * x[cols[moved]], minlength=m)
+    lu = spla.splu(Q, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
+    x[free] = lu.solve(rhs)
+    return np.column_stack([x[:n], x[n:]])

@@ -33,12 +33,9 @@ def signed_uv_areas(UV: np.ndarray, FUV: np.ndarray) -> np.ndarray:
     return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
 
 
-def singular_values(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray) -> np.ndarray:
-    """Singular values ``(Gamma, gamma)`` of the texture-to-surface Jacobian, (m, 2) float.
-
-    Faces with a collapsed UV triangle get ``inf``; a folded face uses its absolute area
-    (the fold itself is reported by :func:`folded_faces`).
-    """
+def _jacobian(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Partial derivatives ``dP/ds``, ``dP/dt`` of the texture-to-surface map per face,
+    (m, 3) each (zero where the UV triangle is collapsed), and whether it is not, (m,)."""
     p = V[F]  # (m, 3, 3)
     s, t = UV[FUV][..., 0], UV[FUV][..., 1]
     area2 = (s[:, 1] - s[:, 0]) * (t[:, 2] - t[:, 0]) - (s[:, 2] - s[:, 0]) * (t[:, 1] - t[:, 0])
@@ -48,6 +45,16 @@ def singular_values(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarra
           + p[:, 2] * (t[:, 0] - t[:, 1])[:, None]) / denom
     St = (p[:, 0] * (s[:, 2] - s[:, 1])[:, None] + p[:, 1] * (s[:, 0] - s[:, 2])[:, None]
           + p[:, 2] * (s[:, 1] - s[:, 0])[:, None]) / denom
+    return Ss, St, good
+
+
+def singular_values(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray) -> np.ndarray:
+    """Singular values ``(Gamma, gamma)`` of the texture-to-surface Jacobian, (m, 2) float.
+
+    Faces with a collapsed UV triangle get ``inf``; a folded face uses its absolute area
+    (the fold itself is reported by :func:`folded_faces`).
+    """
+    Ss, St, good = _jacobian(V, F, UV, FUV)
     a = np.einsum("ij,ij->i", Ss, Ss)
     b = np.einsum("ij,ij->i", Ss, St)
     c = np.einsum("ij,ij->i", St, St)
@@ -110,10 +117,31 @@ def _aggregate(values: np.ndarray, weights: np.ndarray) -> dict[str, float]:
 def l2_stretch(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray) -> float:
     """Sander's normalized L2 stretch of the whole mesh: area-weighted RMS of the per-face
     L2 stretch (1.0 ideal; inf if any face of non-zero area is collapsed in UV)."""
+    return float(chart_l2_stretch(V, F, UV, FUV, np.zeros(F.shape[0], dtype=np.int64), 1)[0])
+
+
+def chart_l2_stretch(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray,
+                     chart: np.ndarray, n_charts: int) -> np.ndarray:
+    """:func:`l2_stretch` of each chart on its own (normalized by its own scale), (k,)
+    float (nan for a chart without area).
+
+    A face's squared L2 stretch is half the trace of its metric, ``(Gamma^2 + gamma^2) / 2
+    = (|dP/ds|^2 + |dP/dt|^2) / 2``, so no singular values are needed.
+    """
     w = face_areas(V, F)
-    l2 = face_distortion(V, F, UV, FUV)["l2_stretch"]
+    Ss, St, good = _jacobian(V, F, UV, FUV)
     keep = w > 0
-    return float(np.sqrt(np.sum(w[keep] * l2[keep] ** 2) / np.sum(w[keep])))
+    ok = keep & good
+    half_trace = 0.5 * (np.einsum("ij,ij->i", Ss[ok], Ss[ok]) + np.einsum("ij,ij->i", St[ok], St[ok]))
+    weight = np.bincount(chart[keep], w[keep], minlength=n_charts)
+    moment = np.bincount(chart[ok], w[ok] * half_trace, minlength=n_charts)
+    a2 = np.bincount(chart, np.abs(signed_uv_areas(UV, FUV)), minlength=n_charts)
+    a3 = np.bincount(chart, w, minlength=n_charts)
+    out = np.full(n_charts, np.nan)
+    has = weight > 0
+    out[has] = np.sqrt(a2[has] / a3[has] * moment[has] / weight[has])
+    out[np.bincount(chart[keep & ~good], minlength=n_charts) > 0] = np.inf
+    return out
 
 
 def uv_charts(FUV: np.ndarray) -> np.ndarray:
