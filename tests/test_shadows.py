@@ -336,3 +336,34 @@ def test_tile_must_fit_its_window(square):
     scene, _, _ = square
     with pytest.raises(OptionError, match="does not fit"):
         ShadowView(scene, NoShadows(), (100, 100), tile=(50, 0, 120, 100))
+
+
+# --------------------------------------------------------------------------- light code
+
+
+def _lit(scene, technique, *, plain: bool, cone_cos=None) -> np.ndarray:
+    technique.plain_lights = plain
+    with ShadowView(scene, technique, (96, 96)) as v:
+        if cone_cos is not None:
+            for a in v.actors:
+                a.GetShaderProperty().GetFragmentCustomUniforms().SetUniformf("mlvConeCos", cone_cos)
+        return v.render("lit")[..., :3].astype(int)
+
+
+@pytest.mark.parametrize("kind, make", [
+    ("spot", NoShadows), ("spot", lambda: ShadowMap(512, "3x3")), ("spot", lambda: MultiSampleAreaLight(3, 256)),
+    ("directional", NoShadows), ("directional", lambda: ShadowMap(512, "3x3"))])
+def test_plain_light_code_draws_what_vtks_does(kind, make):
+    """The exact, cheaper light code (no specular either: the scenes' materials have none)
+    draws VTK's image."""
+    scene = sphere_area_light_scene(subdivisions=2)
+    if kind == "directional":
+        scene = scene.with_light(Light("directional", scene.light.position, scene.light.focal_point))
+    vtk_code = _lit(scene, make(), plain=False)
+    ours = _lit(scene, make(), plain=True)
+    assert vtk_code.max() > 100  # lit
+    assert np.abs(ours - vtk_code).max() <= 1
+    if kind == "spot":
+        # Our code is the one drawing: a cone that contains nothing leaves only ambient light.
+        dark = _lit(scene, make(), plain=True, cone_cos=2.0)
+        assert dark.max() < 0.5 * vtk_code.max()

@@ -103,6 +103,51 @@ def set_vtk_camera(cam: "_vtk.vtkCamera", camera: Camera) -> None:
     camera.apply(cam)
 
 
+def plain_light_code(actors, lights: list) -> None:
+    """Give the actors' shaders exact, cheaper code for the lights' attenuation.
+
+    VTK writes the same code for every light: both sides of ``lightPositional == 0`` (a
+    uniform branch: a software rasterizer runs both), distance attenuation
+    ``1 / (a + b d + c d^2)``, and for a spot light a cosine of its cone angle and
+    ``pow(coneDot, exponent)`` per fragment. The lights of the shadow techniques
+    (:func:`vtk_light`) are directional, or spot lights with exponent 0 and attenuation
+    (1, 0, 0): for them that code computes the direction towards the light and a cone test,
+    which ``shaders/shadow_light_spot.glsl`` and ``shadow_light_directional.glsl`` compute
+    without the rest (the same values; the cone's cosine is a uniform). Each replaces the
+    text VTK writes for its light (``shadow_light_vtk.glsl``, VTK 9's text); lights of
+    other kinds keep VTK's code, and so does every light if VTK writes other text. An
+    actor whose material has no specular term (the ground) skips the specular power per
+    light (``shadow_light_no_specular.glsl``): VTK multiplies that sum by 0.
+
+    Parameters
+    ----------
+    actors : list of vtkActor
+    lights : list of vtkLight, in the renderer's order (VTK's light index)
+    """
+    vtk_text = load_shader("shadow_light_vtk").rstrip("\n")
+    cone = None
+    for i, vl in enumerate(lights):
+        if not vl.GetPositional():
+            ours = "shadow_light_directional"
+        elif (vl.GetExponent() == 0.0 and tuple(vl.GetAttenuationValues()) == (1.0, 0.0, 0.0)
+              and vl.GetConeAngle() < 90.0 and cone in (None, vl.GetConeAngle())):
+            ours, cone = "shadow_light_spot", vl.GetConeAngle()
+        else:
+            continue
+        text = load_shader(ours).rstrip("\n")
+        for a in actors:
+            a.GetShaderProperty().AddFragmentShaderReplacement(
+                vtk_text.replace("LIGHT_INDEX", str(i)), False, text.replace("LIGHT_INDEX", str(i)), False)
+    if cone is not None:
+        for a in actors:
+            set_uniforms(a, mlvConeCos=float(np.cos(np.radians(cone))))
+    vtk_specular = load_shader("shadow_light_vtk_specular").rstrip("\n")
+    for a in actors:
+        if a.GetProperty().GetSpecular() == 0.0:
+            a.GetShaderProperty().AddFragmentShaderReplacement(
+                vtk_specular, False, load_shader("shadow_light_no_specular").rstrip("\n"), True)
+
+
 def set_uniforms(actor, **values) -> None:
     """Set custom fragment uniforms: ints (and bools) as int, the rest as float."""
     u = actor.GetShaderProperty().GetFragmentCustomUniforms()
@@ -121,12 +166,17 @@ class NoShadows:
 
     label = "none"
     needs_stencil = False
+    #: Replace VTK's light code with the exact, cheaper one (:func:`plain_light_code`).
+    plain_lights = True
 
     def install(self, view: "ShadowView") -> None:
-        view.renderer.AddLight(vtk_light(view.scene.light))
+        light = vtk_light(view.scene.light)
+        view.renderer.AddLight(light)
         for a in view.actors:
             for tag, pre, name in _MAP_REPLACEMENTS[:2] + _MAP_REPLACEMENTS[3:]:
                 a.GetShaderProperty().AddFragmentShaderReplacement(tag, pre, load_shader(name), False)
+        if self.plain_lights:
+            plain_light_code(view.actors, [light])
 
     def before_render(self, view: "ShadowView", mode: str) -> None:
         for a in view.actors:
@@ -176,6 +226,8 @@ class ShadowMap:
     """
 
     needs_stencil = False
+    #: Replace VTK's light code with the exact, cheaper one (:func:`plain_light_code`).
+    plain_lights = True
 
     def __init__(self, resolution: int = SHADOWS.resolution, kernel: str = SHADOWS.kernel,
                  radius: float | None = None, bias_constant: float = SHADOWS.bias_constant,
@@ -206,7 +258,8 @@ class ShadowMap:
         return [vtk_light(light)]
 
     def install(self, view: "ShadowView") -> None:
-        for vl in self.shadow_lights(view.scene.light):
+        lights = self.shadow_lights(view.scene.light)
+        for vl in lights:
             view.renderer.AddLight(vl)
         self.baker = _vtk.vtkShadowMapBakerPass()
         self.baker.SetResolution(self.resolution)
@@ -229,6 +282,8 @@ class ShadowMap:
                 text = self.lookup() if tag == _LOOKUP_TAG else load_shader(name)
                 sp.AddFragmentShaderReplacement(tag, pre, text, False)
             set_uniforms(a, **self.uniforms(view.scene))
+        if self.plain_lights:
+            plain_light_code(view.actors, lights)
 
     #: Percentage-closer soft shadows (a compile-time choice of the lookup).
     pcss = False
