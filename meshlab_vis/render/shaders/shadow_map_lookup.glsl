@@ -65,13 +65,9 @@ MlvLightPoint mlvProject(vec4 vert, mat4 S, int parallel, float nearZ, float far
   // Two tangents of the surface with cross(t1, t2) = normal: the projected winding of
   // (t1, t2) says whether the light camera sees the front of the surface (as culling
   // would), and their images give the receiver plane in the map.
-  vec3 n = mlvNormalVC;
-  vec3 helper = abs(n.x) < 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0);
-  vec3 t1 = normalize(cross(helper, n));
-  vec3 t2 = cross(n, t1);
   vec4 q = S * vert;
-  vec4 a = S * vec4(t1, 0.0);
-  vec4 b = S * vec4(t2, 0.0);
+  vec4 a = S * vec4(mlvTangent1VC, 0.0);
+  vec4 b = S * vec4(mlvTangent2VC, 0.0);
   vec2 uv = q.xy / q.w;
   vec2 dua = (a.xy * q.w - q.xy * a.w) / (q.w * q.w);
   vec2 dub = (b.xy * q.w - q.xy * b.w) / (q.w * q.w);
