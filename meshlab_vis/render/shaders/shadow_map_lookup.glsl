@@ -42,7 +42,7 @@ const vec2 mlvDisk32[32] = vec2[32](
   vec2(+0.1002, +0.6932), vec2(+0.4616, -0.4426), vec2(+0.4775, +0.8451), vec2(-0.9886, +0.0434),
   vec2(-0.6150, -0.0609), vec2(+0.1521, -0.5799), vec2(-0.7436, +0.6023), vec2(-0.3598, +0.8542));
 
-// The taps of the 3x3 and 5x5 boxes that are not their probes (corners and centre).
+// The taps of the 3x3 and 5x5 boxes other than their corners and centre (the 5x5's probes).
 const ivec2 mlvBox3[4] = ivec2[4](ivec2(0, -1), ivec2(-1, 0), ivec2(1, 0), ivec2(0, 1));
 const ivec2 mlvBox5[20] = ivec2[20](
   ivec2(-1, -2), ivec2(0, -2), ivec2(1, -2), ivec2(-2, -1), ivec2(-1, -1), ivec2(0, -1), ivec2(1, -1),
@@ -134,16 +134,23 @@ mat2 mlvRotation()
 // probes agree: wide lit or shadowed regions take the probes' answer, and only groups
 // near a shadow's edge pay for the full kernel (the probes count among its taps where
 // they are its taps). Measured on llvmpipe, one level of such loops pays; a loop nested
-// in another (or a break at the probes inside one loop) costs more than it saves.
+// in another (or a break at the probes inside one loop) costs more than it saves. A loop
+// costs more than its body in straight code where it is entered: it pays only where most
+// groups skip most of the work (the 5x5 box's 20 taps, the Poisson disk's 28). It did not
+// for the 3x3 box's 4 other taps (straight code was 4% faster), nor around a whole shadow
+// light's lookup (a multi-sample light's lights after probe lights: twice the cost of the
+// straight code where entered, no gain overall).
 
-// A (2h + 1)^2 box of taps with spacing radius, h = 1 (3x3) or 2 (5x5).
+// A (2h + 1)^2 box of taps with spacing radius, h = 1 (3x3: every tap) or 2 (5x5: probes first).
 float mlvBox(sampler2D map, ivec2 size, MlvLightPoint lp, int h, float radius, float bias)
 {
   float d = float(h) * radius;
   float probe = mlvTap(map, size, lp, vec2(-d, -d), bias) + mlvTap(map, size, lp, vec2(d, -d), bias)
               + mlvTap(map, size, lp, vec2(-d, d), bias) + mlvTap(map, size, lp, vec2(d, d), bias)
               + mlvTap(map, size, lp, vec2(0.0), bias);
-  int rest = probe == 0.0 || probe == 5.0 ? 0 : (h == 1 ? 4 : 20);
+  // The 3x3 box looks up its four other taps everywhere (a constant bound: straight code):
+  // measured on llvmpipe, that is cheaper than the loop that could skip them.
+  int rest = h == 1 ? 4 : (probe == 0.0 || probe == 5.0 ? 0 : 20);
   float sum = probe;
   for (int k = 0; k < rest; ++k)
   {
