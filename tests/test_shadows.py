@@ -367,3 +367,27 @@ def test_plain_light_code_draws_what_vtks_does(kind, make):
         # Our code is the one drawing: a cone that contains nothing leaves only ambient light.
         dark = _lit(scene, make(), plain=True, cone_cos=2.0)
         assert dark.max() < 0.5 * vtk_code.max()
+
+
+@pytest.mark.parametrize("kernel", ["3x3", "5x5"])
+def test_gathered_box_kernels_match_single_taps(square, kernel):
+    """Box kernels read by 2 x 2 texel gathers give the single lookups' visibility: the
+    3x3 box the same taps and compares, the 5x5 box differs only where its probes (nine
+    gathered taps instead of five single ones) decide differently."""
+    scene, exact, ground_px = square
+    masks = []
+    for gather in (False, True):
+        technique = ShadowMap(1024, kernel)
+        technique.gather = gather
+        with ShadowView(scene, technique, SQUARE_SIZE) as v:
+            masks.append(v.mask())
+    (single, cov), (gathered, cov2) = masks
+    assert (cov == cov2).all()
+    penumbra = (single > 0) & (single < 1)
+    assert penumbra.sum() > 50  # the filter is soft somewhere
+    diff = np.abs(single - gathered)
+    if kernel == "3x3":
+        assert diff.max() <= 1.5 / 255
+    else:
+        assert (diff > 1.5 / 255).mean() < 0.002
+    assert _ground_error(gathered, cov2, exact, ground_px) <= _ground_error(single, cov, exact, ground_px) + 0.001

@@ -36,21 +36,26 @@ _MAP_REPLACEMENTS = (
     ("//VTK::Normal::Impl", True, "shadow_normal_capture"),
     ("vec2 calcShadow(in vec4 vert,", False, "shadow_map_lookup"),
     ("//VTK::Light::Impl", False, "shadow_output"),
+    ("//VTK::System::Dec", False, "shadow_extensions"),
 )
 
 
 _LOOKUP_TAG = _MAP_REPLACEMENTS[2][0]
 
 
-def lookup_source(kernel: str, pcss: bool) -> str:
+def lookup_source(kernel: str, pcss: bool, radius: float = 1.0, gather: bool = True) -> str:
     """The shadow-map lookup's shader text for one kernel (and PCSS or not).
 
     The choice is compiled in (``#define``), not a uniform: a software rasterizer runs
     every side of a uniform branch, so a runtime choice costs all kernels per fragment.
-    The text starts on a new line: the directives must begin their lines.
+    With ``gather``, box kernels at a tap spacing (``radius``) of 1 texel read their taps
+    by gathers of 2 x 2 texels (the same taps and compares: on llvmpipe the 3x3 box then
+    costs about 25% less, the 5x5 box a few percent). The text starts on a new line: the
+    directives must begin their lines.
     """
+    gather = gather and kernel in ("3x3", "5x5") and float(radius) == 1.0
     return (f"\n#define MLV_KERNEL {KERNELS[kernel]}\n#define MLV_PCSS {int(bool(pcss))}\n"
-            + load_shader("shadow_map_lookup"))
+            f"#define MLV_GATHER {int(gather)}\n" + load_shader("shadow_map_lookup"))
 
 
 # --------------------------------------------------------------------------- scene -> VTK
@@ -287,10 +292,12 @@ class ShadowMap:
 
     #: Percentage-closer soft shadows (a compile-time choice of the lookup).
     pcss = False
+    #: Box kernels at spacing 1 read 2 x 2 texel gathers (see :func:`lookup_source`).
+    gather = True
 
     def lookup(self) -> str:
         """The lookup's shader text for this technique's kernel."""
-        return lookup_source(self.kernel, self.pcss)
+        return lookup_source(self.kernel, self.pcss, self.radius, self.gather)
 
     def uniforms(self, scene: ShadowScene) -> dict:
         return dict(mlvRadius=self.radius, mlvBiasConstant=self.bias_constant,
@@ -310,9 +317,9 @@ class ShadowMap:
 
     def configure(self, view: "ShadowView", **options) -> None:
         """Change kernel / radius / bias options between frames (no re-bake needed; a new
-        kernel recompiles the lookup)."""
+        kernel or radius recompiles the lookup)."""
         for k, v in options.items():
-            if not hasattr(self, k) or k in ("bakes", "baker", "pcss"):
+            if not hasattr(self, k) or k in ("bakes", "baker", "pcss", "gather"):
                 raise OptionError(f"unknown shadow-map option {k!r}")
             if k == "kernel" and v not in KERNELS:
                 raise OptionError(f"PCF kernel must be one of {', '.join(KERNELS)}; got {v!r}")
@@ -320,7 +327,7 @@ class ShadowMap:
         if "kernel" in options and "radius" not in options:
             self.radius = SHADOWS.poisson_radius if self.kernel == "poisson" else 1.0
         for a in view.actors:
-            if "kernel" in options:
+            if "kernel" in options or "radius" in options:
                 a.GetShaderProperty().AddFragmentShaderReplacement(_LOOKUP_TAG, False, self.lookup(), False)
             set_uniforms(a, **{k: v for k, v in self.uniforms(view.scene).items()
                                if k not in ("mlvAspect", "mlvOutputMode")})

@@ -11,6 +11,8 @@
 // Compile-time constants (the technique defines them in front of this text):
 //   MLV_KERNEL       0: one tap, 1: 3x3, 2: 5x5, 3: rotated Poisson disk (32 taps)
 //   MLV_PCSS         1: percentage-closer soft shadows (blocker search, variable PCF)
+//   MLV_GATHER       1: the box kernels' spacing is 1 texel: their taps come from gathers
+//                    of 2 x 2 texels (where the context has them, GL_ARB_texture_gather)
 // They are not uniforms because a software rasterizer (llvmpipe) runs every side of a
 // uniform branch: with a runtime kernel choice each fragment paid for all kernels and
 // PCSS (one-tap shadows took 104 ms per 800x600 frame instead of 20 ms).
@@ -159,6 +161,60 @@ float mlvBox(sampler2D map, ivec2 size, MlvLightPoint lp, int h, float radius, f
   return rest == 0 ? probe / 5.0 : sum / float(rest + 5);
 }
 
+#if MLV_GATHER && defined(GL_ARB_texture_gather)
+// The lit taps of one 2 x 2 block of a box kernel (spacing 1) from one gather: the block
+// at offset o (texels) from the kernel's lower-left texel base; rec0 is the receiver plane
+// (less the bias) at base's centre. Taps beyond the kernel's last row or column (last)
+// weigh 0; texels outside the map count as lit, as in mlvTap.
+float mlvGatherBlock(sampler2D map, ivec2 size, MlvLightPoint lp, vec2 base, float rec0, vec2 o, float last)
+{
+  // textureGather's order of the 2 x 2 texels (i, j) up and right of its sample point's
+  // lower-left texel: (0, 1), (1, 1), (1, 0), (0, 0).
+  vec4 i = o.x + vec4(0.0, 1.0, 1.0, 0.0);
+  vec4 j = o.y + vec4(1.0, 1.0, 0.0, 0.0);
+  vec4 raw = textureGather(map, (base + o + 1.0) / vec2(size));
+  vec4 rec = rec0 + lp.slope.x * i + lp.slope.y * j;
+  // exp(depthC * d) >= 1 where geometry was drawn; the cleared background reads 0.
+  vec4 occ = mix(log(max(raw, 1.0)) / depthC, vec4(2.0), lessThan(raw, vec4(0.5)));
+  vec4 tx = base.x + i;
+  vec4 ty = base.y + j;
+  vec4 inside = vec4(greaterThanEqual(tx, vec4(0.0))) * vec4(lessThan(tx, vec4(size.x)))
+              * vec4(greaterThanEqual(ty, vec4(0.0))) * vec4(lessThan(ty, vec4(size.y)));
+  vec4 lit = mix(vec4(1.0), vec4(lessThanEqual(rec, occ)), inside);
+  return dot(lit, vec4(lessThanEqual(i, vec4(last))) * vec4(lessThanEqual(j, vec4(last))));
+}
+
+// The blocks of the 5x5 box that are not its corners' (those are its probes).
+const ivec2 mlvBlocks5[5] = ivec2[5](ivec2(1, 0), ivec2(0, 1), ivec2(1, 1), ivec2(2, 1), ivec2(1, 2));
+
+// The same box as mlvBox at spacing 1 from gathers of 2 x 2 texels: the blocks cover a
+// (2h + 2)^2 square from the kernel's lower-left texel. The 3x3 box is its four blocks,
+// in straight code. The 5x5 box looks up its four corner blocks first (9 of its taps,
+// its corners and the texels beside them: the probes) and its other five blocks only
+// where the probes disagree: 4 lookups where they agree (mlvBox: 5), 9 in a penumbra
+// (25).
+float mlvBoxGather(sampler2D map, ivec2 size, MlvLightPoint lp, int h, float bias)
+{
+  vec2 base = floor(lp.texel) - float(h);
+  float rec0 = lp.depth - bias + dot(lp.slope, base + 0.5 - lp.texel);
+  float last = float(2 * h);
+  float d = float(2 * h);
+  float probe = mlvGatherBlock(map, size, lp, base, rec0, vec2(0.0), last)
+              + mlvGatherBlock(map, size, lp, base, rec0, vec2(d, 0.0), last)
+              + mlvGatherBlock(map, size, lp, base, rec0, vec2(0.0, d), last)
+              + mlvGatherBlock(map, size, lp, base, rec0, vec2(d, d), last);
+  float taps = float((2 * h + 1) * (2 * h + 1));
+  float probes = h == 1 ? taps : 9.0;
+  int rest = h == 1 || probe == 0.0 || probe == probes ? 0 : 5;
+  float sum = probe;
+  for (int k = 0; k < rest; ++k)
+  {
+    sum += mlvGatherBlock(map, size, lp, base, rec0, vec2(2 * mlvBlocks5[k]), last);
+  }
+  return rest == 0 ? probe / probes : sum / taps;
+}
+#endif
+
 // Tap k of the 16- or the 32-tap Poisson disk (small: a constant at every call).
 vec2 mlvDisk(bool small, int k)
 {
@@ -249,6 +305,8 @@ vec2 calcShadow(in vec4 vert, in sampler2D shadowMap, in mat4 shadowTransform, i
       vis = mlvTap(shadowMap, size, lp, vec2(0.0), bias);
 #elif MLV_KERNEL == 3
       vis = mlvPoisson(shadowMap, size, lp, mlvRotation() * mlvRadius, bias, false);
+#elif MLV_GATHER && defined(GL_ARB_texture_gather)
+      vis = mlvBoxGather(shadowMap, size, lp, MLV_KERNEL, bias);
 #else
       vis = mlvBox(shadowMap, size, lp, MLV_KERNEL, mlvRadius, bias);
 #endif
