@@ -7,7 +7,8 @@ the pass chain ourselves, camera -> [baker, shadow, translucent, volumetric, ove
 so translucent actors are drawn, and replace the pass's exponential test with our own
 lookup (``shaders/shadow_map_lookup.glsl``) through per-actor post replacements: a depth
 compare with constant + slope-scaled bias, PCF kernels, PCSS, and a fix for the light
-camera's aspect ratio in non-square viewports.
+camera's aspect ratio in non-square viewports. VTK's per-light attenuation code is
+replaced by the exact, cheaper code for the techniques' lights (:func:`plain_light_code`).
 
 Each technique is one small class. A :class:`ShadowView` draws a
 :class:`~meshlab_vis.render.shadow_scene.ShadowScene` off-screen with one technique,
