@@ -336,3 +336,58 @@ def test_tile_must_fit_its_window(square):
     scene, _, _ = square
     with pytest.raises(OptionError, match="does not fit"):
         ShadowView(scene, NoShadows(), (100, 100), tile=(50, 0, 120, 100))
+
+
+# --------------------------------------------------------------------------- light code
+
+
+def _lit(scene, technique, *, plain: bool, cone_cos=None) -> np.ndarray:
+    technique.plain_lights = plain
+    with ShadowView(scene, technique, (96, 96)) as v:
+        if cone_cos is not None:
+            for a in v.actors:
+                a.GetShaderProperty().GetFragmentCustomUniforms().SetUniformf("mlvConeCos", cone_cos)
+        return v.render("lit")[..., :3].astype(int)
+
+
+@pytest.mark.parametrize("kind, make", [
+    ("spot", NoShadows), ("spot", lambda: ShadowMap(512, "3x3")), ("spot", lambda: MultiSampleAreaLight(3, 256)),
+    ("directional", NoShadows), ("directional", lambda: ShadowMap(512, "3x3"))])
+def test_plain_light_code_draws_what_vtks_does(kind, make):
+    """The exact, cheaper light code (no specular either: the scenes' materials have none)
+    draws VTK's image."""
+    scene = sphere_area_light_scene(subdivisions=2)
+    if kind == "directional":
+        scene = scene.with_light(Light("directional", scene.light.position, scene.light.focal_point))
+    vtk_code = _lit(scene, make(), plain=False)
+    ours = _lit(scene, make(), plain=True)
+    assert vtk_code.max() > 100  # lit
+    assert np.abs(ours - vtk_code).max() <= 1
+    if kind == "spot":
+        # Our code is the one drawing: a cone that contains nothing leaves only ambient light.
+        dark = _lit(scene, make(), plain=True, cone_cos=2.0)
+        assert dark.max() < 0.5 * vtk_code.max()
+
+
+@pytest.mark.parametrize("kernel", ["3x3", "5x5"])
+def test_gathered_box_kernels_match_single_taps(square, kernel):
+    """Box kernels read by 2 x 2 texel gathers give the single lookups' visibility: the
+    3x3 box the same taps and compares, the 5x5 box differs only where its probes (nine
+    gathered taps instead of five single ones) decide differently."""
+    scene, exact, ground_px = square
+    masks = []
+    for gather in (False, True):
+        technique = ShadowMap(1024, kernel)
+        technique.gather = gather
+        with ShadowView(scene, technique, SQUARE_SIZE) as v:
+            masks.append(v.mask())
+    (single, cov), (gathered, cov2) = masks
+    assert (cov == cov2).all()
+    penumbra = (single > 0) & (single < 1)
+    assert penumbra.sum() > 50  # the filter is soft somewhere
+    diff = np.abs(single - gathered)
+    if kernel == "3x3":
+        assert diff.max() <= 1.5 / 255
+    else:
+        assert (diff > 1.5 / 255).mean() < 0.002
+    assert _ground_error(gathered, cov2, exact, ground_px) <= _ground_error(single, cov, exact, ground_px) + 0.001

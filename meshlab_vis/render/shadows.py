@@ -7,7 +7,8 @@ the pass chain ourselves, camera -> [baker, shadow, translucent, volumetric, ove
 so translucent actors are drawn, and replace the pass's exponential test with our own
 lookup (``shaders/shadow_map_lookup.glsl``) through per-actor post replacements: a depth
 compare with constant + slope-scaled bias, PCF kernels, PCSS, and a fix for the light
-camera's aspect ratio in non-square viewports.
+camera's aspect ratio in non-square viewports. VTK's per-light attenuation code is
+replaced by the exact, cheaper code for the techniques' lights (:func:`plain_light_code`).
 
 Each technique is one small class. A :class:`ShadowView` draws a
 :class:`~meshlab_vis.render.shadow_scene.ShadowScene` off-screen with one technique,
@@ -36,21 +37,26 @@ _MAP_REPLACEMENTS = (
     ("//VTK::Normal::Impl", True, "shadow_normal_capture"),
     ("vec2 calcShadow(in vec4 vert,", False, "shadow_map_lookup"),
     ("//VTK::Light::Impl", False, "shadow_output"),
+    ("//VTK::System::Dec", False, "shadow_extensions"),
 )
 
 
 _LOOKUP_TAG = _MAP_REPLACEMENTS[2][0]
 
 
-def lookup_source(kernel: str, pcss: bool) -> str:
+def lookup_source(kernel: str, pcss: bool, radius: float = 1.0, gather: bool = True) -> str:
     """The shadow-map lookup's shader text for one kernel (and PCSS or not).
 
     The choice is compiled in (``#define``), not a uniform: a software rasterizer runs
     every side of a uniform branch, so a runtime choice costs all kernels per fragment.
-    The text starts on a new line: the directives must begin their lines.
+    With ``gather``, box kernels at a tap spacing (``radius``) of 1 texel read their taps
+    by gathers of 2 x 2 texels (the same taps and compares: on llvmpipe the 3x3 box then
+    costs about 25% less, the 5x5 box a few percent). The text starts on a new line: the
+    directives must begin their lines.
     """
+    gather = gather and kernel in ("3x3", "5x5") and float(radius) == 1.0
     return (f"\n#define MLV_KERNEL {KERNELS[kernel]}\n#define MLV_PCSS {int(bool(pcss))}\n"
-            + load_shader("shadow_map_lookup"))
+            f"#define MLV_GATHER {int(gather)}\n" + load_shader("shadow_map_lookup"))
 
 
 # --------------------------------------------------------------------------- scene -> VTK
@@ -103,6 +109,51 @@ def set_vtk_camera(cam: "_vtk.vtkCamera", camera: Camera) -> None:
     camera.apply(cam)
 
 
+def plain_light_code(actors, lights: list) -> None:
+    """Give the actors' shaders exact, cheaper code for the lights' attenuation.
+
+    VTK writes the same code for every light: both sides of ``lightPositional == 0`` (a
+    uniform branch: a software rasterizer runs both), distance attenuation
+    ``1 / (a + b d + c d^2)``, and for a spot light a cosine of its cone angle and
+    ``pow(coneDot, exponent)`` per fragment. The lights of the shadow techniques
+    (:func:`vtk_light`) are directional, or spot lights with exponent 0 and attenuation
+    (1, 0, 0): for them that code computes the direction towards the light and a cone test,
+    which ``shaders/shadow_light_spot.glsl`` and ``shadow_light_directional.glsl`` compute
+    without the rest (the same values; the cone's cosine is a uniform). Each replaces the
+    text VTK writes for its light (``shadow_light_vtk.glsl``, VTK 9's text); lights of
+    other kinds keep VTK's code, and so does every light if VTK writes other text. An
+    actor whose material has no specular term (the ground) skips the specular power per
+    light (``shadow_light_no_specular.glsl``): VTK multiplies that sum by 0.
+
+    Parameters
+    ----------
+    actors : list of vtkActor
+    lights : list of vtkLight, in the renderer's order (VTK's light index)
+    """
+    vtk_text = load_shader("shadow_light_vtk").rstrip("\n")
+    cone = None
+    for i, vl in enumerate(lights):
+        if not vl.GetPositional():
+            ours = "shadow_light_directional"
+        elif (vl.GetExponent() == 0.0 and tuple(vl.GetAttenuationValues()) == (1.0, 0.0, 0.0)
+              and vl.GetConeAngle() < 90.0 and cone in (None, vl.GetConeAngle())):
+            ours, cone = "shadow_light_spot", vl.GetConeAngle()
+        else:
+            continue
+        text = load_shader(ours).rstrip("\n")
+        for a in actors:
+            a.GetShaderProperty().AddFragmentShaderReplacement(
+                vtk_text.replace("LIGHT_INDEX", str(i)), False, text.replace("LIGHT_INDEX", str(i)), False)
+    if cone is not None:
+        for a in actors:
+            set_uniforms(a, mlvConeCos=float(np.cos(np.radians(cone))))
+    vtk_specular = load_shader("shadow_light_vtk_specular").rstrip("\n")
+    for a in actors:
+        if a.GetProperty().GetSpecular() == 0.0:
+            a.GetShaderProperty().AddFragmentShaderReplacement(
+                vtk_specular, False, load_shader("shadow_light_no_specular").rstrip("\n"), True)
+
+
 def set_uniforms(actor, **values) -> None:
     """Set custom fragment uniforms: ints (and bools) as int, the rest as float."""
     u = actor.GetShaderProperty().GetFragmentCustomUniforms()
@@ -121,12 +172,17 @@ class NoShadows:
 
     label = "none"
     needs_stencil = False
+    #: Replace VTK's light code with the exact, cheaper one (:func:`plain_light_code`).
+    plain_lights = True
 
     def install(self, view: "ShadowView") -> None:
-        view.renderer.AddLight(vtk_light(view.scene.light))
+        light = vtk_light(view.scene.light)
+        view.renderer.AddLight(light)
         for a in view.actors:
             for tag, pre, name in _MAP_REPLACEMENTS[:2] + _MAP_REPLACEMENTS[3:]:
                 a.GetShaderProperty().AddFragmentShaderReplacement(tag, pre, load_shader(name), False)
+        if self.plain_lights:
+            plain_light_code(view.actors, [light])
 
     def before_render(self, view: "ShadowView", mode: str) -> None:
         for a in view.actors:
@@ -176,6 +232,8 @@ class ShadowMap:
     """
 
     needs_stencil = False
+    #: Replace VTK's light code with the exact, cheaper one (:func:`plain_light_code`).
+    plain_lights = True
 
     def __init__(self, resolution: int = SHADOWS.resolution, kernel: str = SHADOWS.kernel,
                  radius: float | None = None, bias_constant: float = SHADOWS.bias_constant,
@@ -206,7 +264,8 @@ class ShadowMap:
         return [vtk_light(light)]
 
     def install(self, view: "ShadowView") -> None:
-        for vl in self.shadow_lights(view.scene.light):
+        lights = self.shadow_lights(view.scene.light)
+        for vl in lights:
             view.renderer.AddLight(vl)
         self.baker = _vtk.vtkShadowMapBakerPass()
         self.baker.SetResolution(self.resolution)
@@ -229,13 +288,17 @@ class ShadowMap:
                 text = self.lookup() if tag == _LOOKUP_TAG else load_shader(name)
                 sp.AddFragmentShaderReplacement(tag, pre, text, False)
             set_uniforms(a, **self.uniforms(view.scene))
+        if self.plain_lights:
+            plain_light_code(view.actors, lights)
 
     #: Percentage-closer soft shadows (a compile-time choice of the lookup).
     pcss = False
+    #: Box kernels at spacing 1 read 2 x 2 texel gathers (see :func:`lookup_source`).
+    gather = True
 
     def lookup(self) -> str:
         """The lookup's shader text for this technique's kernel."""
-        return lookup_source(self.kernel, self.pcss)
+        return lookup_source(self.kernel, self.pcss, self.radius, self.gather)
 
     def uniforms(self, scene: ShadowScene) -> dict:
         return dict(mlvRadius=self.radius, mlvBiasConstant=self.bias_constant,
@@ -255,9 +318,9 @@ class ShadowMap:
 
     def configure(self, view: "ShadowView", **options) -> None:
         """Change kernel / radius / bias options between frames (no re-bake needed; a new
-        kernel recompiles the lookup)."""
+        kernel or radius recompiles the lookup)."""
         for k, v in options.items():
-            if not hasattr(self, k) or k in ("bakes", "baker", "pcss"):
+            if not hasattr(self, k) or k in ("bakes", "baker", "pcss", "gather"):
                 raise OptionError(f"unknown shadow-map option {k!r}")
             if k == "kernel" and v not in KERNELS:
                 raise OptionError(f"PCF kernel must be one of {', '.join(KERNELS)}; got {v!r}")
@@ -265,7 +328,7 @@ class ShadowMap:
         if "kernel" in options and "radius" not in options:
             self.radius = SHADOWS.poisson_radius if self.kernel == "poisson" else 1.0
         for a in view.actors:
-            if "kernel" in options:
+            if "kernel" in options or "radius" in options:
                 a.GetShaderProperty().AddFragmentShaderReplacement(_LOOKUP_TAG, False, self.lookup(), False)
             set_uniforms(a, **{k: v for k, v in self.uniforms(view.scene).items()
                                if k not in ("mlvAspect", "mlvOutputMode")})

@@ -11,6 +11,8 @@
 // Compile-time constants (the technique defines them in front of this text):
 //   MLV_KERNEL       0: one tap, 1: 3x3, 2: 5x5, 3: rotated Poisson disk (32 taps)
 //   MLV_PCSS         1: percentage-closer soft shadows (blocker search, variable PCF)
+//   MLV_GATHER       1: the box kernels' spacing is 1 texel: their taps come from gathers
+//                    of 2 x 2 texels (where the context has them, GL_ARB_texture_gather)
 // They are not uniforms because a software rasterizer (llvmpipe) runs every side of a
 // uniform branch: with a runtime kernel choice each fragment paid for all kernels and
 // PCSS (one-tap shadows took 104 ms per 800x600 frame instead of 20 ms).
@@ -42,7 +44,7 @@ const vec2 mlvDisk32[32] = vec2[32](
   vec2(+0.1002, +0.6932), vec2(+0.4616, -0.4426), vec2(+0.4775, +0.8451), vec2(-0.9886, +0.0434),
   vec2(-0.6150, -0.0609), vec2(+0.1521, -0.5799), vec2(-0.7436, +0.6023), vec2(-0.3598, +0.8542));
 
-// The taps of the 3x3 and 5x5 boxes that are not their probes (corners and centre).
+// The taps of the 3x3 and 5x5 boxes other than their corners and centre (the 5x5's probes).
 const ivec2 mlvBox3[4] = ivec2[4](ivec2(0, -1), ivec2(-1, 0), ivec2(1, 0), ivec2(0, 1));
 const ivec2 mlvBox5[20] = ivec2[20](
   ivec2(-1, -2), ivec2(0, -2), ivec2(1, -2), ivec2(-2, -1), ivec2(-1, -1), ivec2(0, -1), ivec2(1, -1),
@@ -65,13 +67,9 @@ MlvLightPoint mlvProject(vec4 vert, mat4 S, int parallel, float nearZ, float far
   // Two tangents of the surface with cross(t1, t2) = normal: the projected winding of
   // (t1, t2) says whether the light camera sees the front of the surface (as culling
   // would), and their images give the receiver plane in the map.
-  vec3 n = mlvNormalVC;
-  vec3 helper = abs(n.x) < 0.9 ? vec3(1.0, 0.0, 0.0) : vec3(0.0, 1.0, 0.0);
-  vec3 t1 = normalize(cross(helper, n));
-  vec3 t2 = cross(n, t1);
   vec4 q = S * vert;
-  vec4 a = S * vec4(t1, 0.0);
-  vec4 b = S * vec4(t2, 0.0);
+  vec4 a = S * vec4(mlvTangent1VC, 0.0);
+  vec4 b = S * vec4(mlvTangent2VC, 0.0);
   vec2 uv = q.xy / q.w;
   vec2 dua = (a.xy * q.w - q.xy * a.w) / (q.w * q.w);
   vec2 dub = (b.xy * q.w - q.xy * b.w) / (q.w * q.w);
@@ -138,16 +136,23 @@ mat2 mlvRotation()
 // probes agree: wide lit or shadowed regions take the probes' answer, and only groups
 // near a shadow's edge pay for the full kernel (the probes count among its taps where
 // they are its taps). Measured on llvmpipe, one level of such loops pays; a loop nested
-// in another (or a break at the probes inside one loop) costs more than it saves.
+// in another (or a break at the probes inside one loop) costs more than it saves. A loop
+// costs more than its body in straight code where it is entered: it pays only where most
+// groups skip most of the work (the 5x5 box's 20 taps, the Poisson disk's 28). It did not
+// for the 3x3 box's 4 other taps (straight code was 4% faster), nor around a whole shadow
+// light's lookup (a multi-sample light's lights after probe lights: twice the cost of the
+// straight code where entered, no gain overall).
 
-// A (2h + 1)^2 box of taps with spacing radius, h = 1 (3x3) or 2 (5x5).
+// A (2h + 1)^2 box of taps with spacing radius, h = 1 (3x3: every tap) or 2 (5x5: probes first).
 float mlvBox(sampler2D map, ivec2 size, MlvLightPoint lp, int h, float radius, float bias)
 {
   float d = float(h) * radius;
   float probe = mlvTap(map, size, lp, vec2(-d, -d), bias) + mlvTap(map, size, lp, vec2(d, -d), bias)
               + mlvTap(map, size, lp, vec2(-d, d), bias) + mlvTap(map, size, lp, vec2(d, d), bias)
               + mlvTap(map, size, lp, vec2(0.0), bias);
-  int rest = probe == 0.0 || probe == 5.0 ? 0 : (h == 1 ? 4 : 20);
+  // The 3x3 box looks up its four other taps everywhere (a constant bound: straight code):
+  // measured on llvmpipe, that is cheaper than the loop that could skip them.
+  int rest = h == 1 ? 4 : (probe == 0.0 || probe == 5.0 ? 0 : 20);
   float sum = probe;
   for (int k = 0; k < rest; ++k)
   {
@@ -155,6 +160,60 @@ float mlvBox(sampler2D map, ivec2 size, MlvLightPoint lp, int h, float radius, f
   }
   return rest == 0 ? probe / 5.0 : sum / float(rest + 5);
 }
+
+#if MLV_GATHER && defined(GL_ARB_texture_gather)
+// The lit taps of one 2 x 2 block of a box kernel (spacing 1) from one gather: the block
+// at offset o (texels) from the kernel's lower-left texel base; rec0 is the receiver plane
+// (less the bias) at base's centre. Taps beyond the kernel's last row or column (last)
+// weigh 0; texels outside the map count as lit, as in mlvTap.
+float mlvGatherBlock(sampler2D map, ivec2 size, MlvLightPoint lp, vec2 base, float rec0, vec2 o, float last)
+{
+  // textureGather's order of the 2 x 2 texels (i, j) up and right of its sample point's
+  // lower-left texel: (0, 1), (1, 1), (1, 0), (0, 0).
+  vec4 i = o.x + vec4(0.0, 1.0, 1.0, 0.0);
+  vec4 j = o.y + vec4(1.0, 1.0, 0.0, 0.0);
+  vec4 raw = textureGather(map, (base + o + 1.0) / vec2(size));
+  vec4 rec = rec0 + lp.slope.x * i + lp.slope.y * j;
+  // exp(depthC * d) >= 1 where geometry was drawn; the cleared background reads 0.
+  vec4 occ = mix(log(max(raw, 1.0)) / depthC, vec4(2.0), lessThan(raw, vec4(0.5)));
+  vec4 tx = base.x + i;
+  vec4 ty = base.y + j;
+  vec4 inside = vec4(greaterThanEqual(tx, vec4(0.0))) * vec4(lessThan(tx, vec4(size.x)))
+              * vec4(greaterThanEqual(ty, vec4(0.0))) * vec4(lessThan(ty, vec4(size.y)));
+  vec4 lit = mix(vec4(1.0), vec4(lessThanEqual(rec, occ)), inside);
+  return dot(lit, vec4(lessThanEqual(i, vec4(last))) * vec4(lessThanEqual(j, vec4(last))));
+}
+
+// The blocks of the 5x5 box that are not its corners' (those are its probes).
+const ivec2 mlvBlocks5[5] = ivec2[5](ivec2(1, 0), ivec2(0, 1), ivec2(1, 1), ivec2(2, 1), ivec2(1, 2));
+
+// The same box as mlvBox at spacing 1 from gathers of 2 x 2 texels: the blocks cover a
+// (2h + 2)^2 square from the kernel's lower-left texel. The 3x3 box is its four blocks,
+// in straight code. The 5x5 box looks up its four corner blocks first (9 of its taps,
+// its corners and the texels beside them: the probes) and its other five blocks only
+// where the probes disagree: 4 lookups where they agree (mlvBox: 5), 9 in a penumbra
+// (25).
+float mlvBoxGather(sampler2D map, ivec2 size, MlvLightPoint lp, int h, float bias)
+{
+  vec2 base = floor(lp.texel) - float(h);
+  float rec0 = lp.depth - bias + dot(lp.slope, base + 0.5 - lp.texel);
+  float last = float(2 * h);
+  float d = float(2 * h);
+  float probe = mlvGatherBlock(map, size, lp, base, rec0, vec2(0.0), last)
+              + mlvGatherBlock(map, size, lp, base, rec0, vec2(d, 0.0), last)
+              + mlvGatherBlock(map, size, lp, base, rec0, vec2(0.0, d), last)
+              + mlvGatherBlock(map, size, lp, base, rec0, vec2(d, d), last);
+  float taps = float((2 * h + 1) * (2 * h + 1));
+  float probes = h == 1 ? taps : 9.0;
+  int rest = h == 1 || probe == 0.0 || probe == probes ? 0 : 5;
+  float sum = probe;
+  for (int k = 0; k < rest; ++k)
+  {
+    sum += mlvGatherBlock(map, size, lp, base, rec0, vec2(2 * mlvBlocks5[k]), last);
+  }
+  return rest == 0 ? probe / probes : sum / taps;
+}
+#endif
 
 // Tap k of the 16- or the 32-tap Poisson disk (small: a constant at every call).
 vec2 mlvDisk(bool small, int k)
@@ -246,6 +305,8 @@ vec2 calcShadow(in vec4 vert, in sampler2D shadowMap, in mat4 shadowTransform, i
       vis = mlvTap(shadowMap, size, lp, vec2(0.0), bias);
 #elif MLV_KERNEL == 3
       vis = mlvPoisson(shadowMap, size, lp, mlvRotation() * mlvRadius, bias, false);
+#elif MLV_GATHER && defined(GL_ARB_texture_gather)
+      vis = mlvBoxGather(shadowMap, size, lp, MLV_KERNEL, bias);
 #else
       vis = mlvBox(shadowMap, size, lp, MLV_KERNEL, mlvRadius, bias);
 #endif
