@@ -101,6 +101,9 @@ class AtlasDefaults:
     pack_splits: int = 64
     #: Relative precision of the search for the largest texel density that fits.
     pack_precision: float = 0.015
+    #: Utilization (chart area over atlas area) at which the first packing that fits is
+    #: kept: the search for a denser one stops there (each try packs every chart again).
+    pack_enough: float = 0.77
     #: A UV triangle with signed area below this fraction of the mean is a fold.
     fold_area_rel: float = 1e-12
     #: Regions MeshLab's Voronoi atlas starts from (method "pymeshlab-voronoi").

@@ -371,7 +371,7 @@ def build_atlas(mesh: Mesh, *, method: str = "auto", resolution: int = ATLAS.res
     placement = pack([(c.uv, c.patch.F) for c in done], resolution=resolution, gutter=gutter,
                      rotations=ATLAS.pack_rotations, precision=ATLAS.pack_precision,
                      cell=max(1, -(-resolution // ATLAS.pack_grid)), split=split,
-                     max_splits=ATLAS.pack_splits)
+                     max_splits=ATLAS.pack_splits, enough=ATLAS.pack_enough)
     uv_parts, chart = [], np.full(m, -1, dtype=np.int64)
     FUV = np.full((m, 3), -1, dtype=np.int64)
     start = 0

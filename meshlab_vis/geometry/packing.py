@@ -222,7 +222,7 @@ def _attempt(items: list[_Item], density: float, resolution: int, pad: int, cell
 def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter: int,
          rotations: int = 4, precision: float = 0.005, cell: int = 1,
          split: Callable[[int, np.ndarray], list[np.ndarray]] | None = None,
-         max_splits: int = 0) -> Placement:
+         max_splits: int = 0, enough: float = 1.0) -> Placement:
     """Pack charts into a ``resolution``^2 texture at the largest common density.
 
     Parameters
@@ -243,6 +243,10 @@ def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter
         ``chart`` into connected parts (arrays of the same triangle indices).
     max_splits : int
         Most splits per packing.
+    enough : float
+        Utilization (chart area over atlas area) at which a packing that fits ends the
+        search: no denser one is tried (each try is a whole packing). 1.0 searches on to
+        ``precision``.
     """
     if gutter < 0:
         raise OptionError(f"the gutter must be >= 0 texels, got {gutter}")
@@ -281,7 +285,7 @@ def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter
         pieces = attempt(d)
         if pieces is not None:
             lo, result = d, pieces
-            if hi is not None or d >= full:
+            if hi is not None or d >= full * np.sqrt(min(enough, 1.0)) * (1.0 - 1e-9):
                 hi = hi or d
                 break
             d, up = min(d * up, full), up * up
