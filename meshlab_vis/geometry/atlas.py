@@ -182,15 +182,22 @@ def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | 
     group = [patches[i] for i in multi]
     loops = [boundary_loop(p.F) for p in group]
 
-    def accept(patch, loop, uv, name):
-        if uv is None:
-            return None
-        valid, scaled, l2 = _check([patch], [loop], uv, auto)
-        return _Chart(patch, scaled, name) if valid[0] and l2[0] <= ATLAS.max_chart_stretch else None
+    def accept(found: list[tuple[int, charting.Patch, np.ndarray, np.ndarray | None]], name: str):
+        """Check the layouts ``(out index, patch, loop, uv or None)`` together and keep
+        the valid ones that stretch at most ``ATLAS.max_chart_stretch``."""
+        found = [f for f in found if f[3] is not None]
+        if not found:
+            return
+        valid, scaled, l2 = _check([f[1] for f in found], [f[2] for f in found],
+                                   np.concatenate([f[3] for f in found]), auto)
+        parts = np.split(scaled, np.cumsum([f[3].shape[0] for f in found])[:-1])
+        for (i, patch, _, _), ok, part, fit in zip(found, valid, parts, l2):
+            if ok and fit <= ATLAS.max_chart_stretch:
+                out[i] = _Chart(patch, part, name)
 
     if not auto and method != "pymeshlab-voronoi":
-        for i, patch, loop in zip(multi, group, loops):
-            out[i] = accept(patch, loop, _solve(lambda: unfold(patch.V, patch.F, method)), method)
+        accept([(i, patch, loop, _solve(lambda: unfold(patch.V, patch.F, method)))
+                for i, patch, loop in zip(multi, group, loops)], method)
         return out
     starts = _lscm_all(group, loops)
     have = [j for j, start in enumerate(starts) if start is not None]
@@ -203,6 +210,7 @@ def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | 
         parts = np.split(stacked, np.cumsum([starts[j].shape[0] for j in have])[:-1])
         for j, part in zip(have, parts):
             scaled[j] = part
+    refined = []
     for j, (i, patch, loop) in enumerate(zip(multi, group, loops)):
         if valid[j] and l2[j] <= ATLAS.max_chart_stretch:
             out[i] = _Chart(patch, scaled[j], "lscm")
@@ -213,7 +221,8 @@ def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | 
         if start is None or (signed_uv_areas(start, patch.F) <= 0).any():
             start = _solve(lambda: harmonic(patch.V, patch.F, weights="uniform"))
         if start is not None:
-            out[i] = accept(patch, loop, _solve(lambda: slim(patch.V, patch.F, start)), "slim")
+            refined.append((i, patch, loop, _solve(lambda: slim(patch.V, patch.F, start))))
+    accept(refined, "slim")
     return out
 
 
