@@ -273,6 +273,21 @@ def test_quarter_turns_equal_a_fresh_raster(pad, cell):
         assert abs(np.linalg.det(R) - 1.0) < 1e-12
 
 
+def test_outline_matches_unique_and_boundary_edges():
+    """A part of a chart (some of its triangles, leaving holes and unused vertices): the
+    compiled outline equals np.unique's vertices, boundary_edges mapped to them (as a set
+    of directed edges), their vertices, and the triangles' area."""
+    uv, tris = _random_chart(4, n=40)
+    part = tris[np.random.default_rng(1).permutation(tris.shape[0])[: 2 * tris.shape[0] // 3]]
+    verts, edges, outline, area = pk._outline(part, uv)
+    ref_verts, local = np.unique(part, return_inverse=True)
+    ref_edges = pk.boundary_edges(local.reshape(part.shape))
+    np.testing.assert_array_equal(verts, ref_verts)
+    assert sorted(map(tuple, edges.tolist())) == sorted(map(tuple, ref_edges.tolist()))
+    np.testing.assert_array_equal(outline, ref_verts[np.unique(ref_edges)])
+    assert area == pytest.approx(um.signed_uv_areas(uv, part).sum(), rel=1e-12)
+
+
 def test_hull_is_scipys():
     rng = np.random.default_rng(11)
     for _ in range(50):

@@ -152,13 +152,8 @@ class _Item:
     def __init__(self, chart: int, faces: np.ndarray, uv: np.ndarray, tris: np.ndarray):
         self.chart = chart
         self.faces = faces
-        t = tris[faces]
-        self.verts, local = np.unique(t, return_inverse=True)
-        self.edges = boundary_edges(local.reshape(t.shape))
-        p = uv[t]
-        self.area = 0.5 * float(np.abs((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
-                                       - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0])).sum())
-        self.base = min_area_rotation(uv[self.verts[np.unique(self.edges)]])
+        self.verts, self.edges, outline, self.area = _outline(tris[faces], uv)
+        self.base = min_area_rotation(uv[outline])
         self.points = np.ascontiguousarray(uv[self.verts] @ self.base.T)
 
 
@@ -339,7 +334,49 @@ def _hull(points):  # pragma: no cover - compiled
     return out[:max(n, 0)]
 # Each is the loop form of a numpy expression: ``_raster`` of :func:`chart_mask` built
 # from ``uv_raster.footprint`` and a maximum filter, ``_turn`` of ``mask.T[:, ::-1]``,
-# ``_cells`` of the block ``any``; the tests compare them.
+# ``_cells`` of the block ``any``, ``_outline`` of ``np.unique`` and
+# :func:`boundary_edges`; the tests compare them.
+
+
+@njit(cache=True)
+def _outline(t, uv):  # pragma: no cover - compiled
+    """The vertices triangles ``t`` (f, 3) of a layout ``uv`` use (sorted), their outline
+    (:func:`boundary_edges`, as positions in those vertices, in order of the edge key),
+    the outline's vertices (rows of ``uv``, sorted) and the triangles' unsigned area."""
+    f = t.shape[0]
+    local = np.full(uv.shape[0], -1, np.int64)
+    for i in range(f):
+        for j in range(3):
+            local[t[i, j]] = 0
+    verts = np.flatnonzero(local >= 0)
+    local[verts] = np.arange(verts.size)
+    k = verts.size
+    key = np.empty(3 * f, np.int64)
+    area = 0.0
+    for i in range(f):
+        for j in range(3):
+            a, b = local[t[i, j]], local[t[i, (j + 1) % 3]]
+            key[3 * i + j] = min(a, b) * k + max(a, b)
+        p, q, r = t[i, 0], t[i, 1], t[i, 2]
+        area += 0.5 * abs((uv[q, 0] - uv[p, 0]) * (uv[r, 1] - uv[p, 1])
+                          - (uv[q, 1] - uv[p, 1]) * (uv[r, 0] - uv[p, 0]))
+    order = np.argsort(key)
+    edges = np.empty((3 * f, 2), np.int64)
+    on = np.zeros(k, np.bool_)
+    n = 0
+    e = 0
+    while e < 3 * f:
+        run = e + 1
+        while run < 3 * f and key[order[run]] == key[order[e]]:
+            run += 1
+        if run == e + 1:
+            i, j = order[e] // 3, order[e] % 3
+            a, b = local[t[i, j]], local[t[i, (j + 1) % 3]]
+            edges[n, 0], edges[n, 1] = a, b
+            on[a] = on[b] = True
+            n += 1
+        e = run
+    return verts, edges[:n], verts[on], area
 
 
 @njit(cache=True)
