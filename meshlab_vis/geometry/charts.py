@@ -150,10 +150,11 @@ def patch(V: np.ndarray, F: np.ndarray, graph: FaceGraph, faces: np.ndarray) -> 
     Fl = label.reshape(mc, 3)
     vertex = np.empty(k, dtype=np.int64)
     vertex[label] = F[faces].ravel()
-    edges = np.unique(np.sort(np.concatenate([Fl[:, [0, 1]], Fl[:, [1, 2]], Fl[:, [2, 0]]]), axis=1), axis=0)
+    e = np.concatenate([Fl[:, [0, 1]], Fl[:, [1, 2]], Fl[:, [2, 0]]])
+    n_edges = np.unique(np.minimum(e[:, 0], e[:, 1]) * k + np.maximum(e[:, 0], e[:, 1])).size
     lp = local[graph.pairs[keep]]
     n_face_parts = int(_components(*_pairs_csr(mc, lp[:, 0], lp[:, 1])[:2], np.zeros(mc, np.int64)).max()) + 1
-    is_disk = n_face_parts == 1 and (k - edges.shape[0] + mc) == 1
+    is_disk = n_face_parts == 1 and (k - n_edges + mc) == 1
     return Patch(faces, V[vertex], Fl, vertex, bool(is_disk))
 
 
