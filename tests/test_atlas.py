@@ -288,6 +288,21 @@ def test_outline_matches_unique_and_boundary_edges():
     assert area == pytest.approx(um.signed_uv_areas(uv, part).sum(), rel=1e-12)
 
 
+def test_min_area_rotation_aligns_a_turned_rectangle():
+    """Points filling a 3 x 1 rectangle turned by any angle: the rotation brings back
+    its bounding box of area 3 (the minimum), wider than tall, without mirroring."""
+    rng = np.random.default_rng(5)
+    inside = np.vstack([[[0, 0], [3, 0], [3, 1], [0, 1]], rng.uniform(0, 1, (30, 2)) * [3, 1]])
+    for angle in rng.uniform(-np.pi, np.pi, 20):
+        R0 = pk._rotation(angle)
+        R = pk.min_area_rotation(inside @ R0.T + [5.0, -2.0])
+        p = inside @ (R @ R0).T
+        w, h = np.ptp(p, axis=0)
+        assert w * h == pytest.approx(3.0, rel=1e-9) and w >= h
+        assert np.linalg.det(R) == pytest.approx(1.0, abs=1e-12)
+    assert np.array_equal(pk.min_area_rotation(np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]])), np.eye(2))
+
+
 def test_hull_is_scipys():
     rng = np.random.default_rng(11)
     for _ in range(50):

@@ -85,19 +85,11 @@ def _rotation(angle: float) -> np.ndarray:
 def min_area_rotation(points: np.ndarray) -> np.ndarray:
     """Rotation that aligns the minimum-area bounding rectangle of ``points`` (k, 2) with
     the axes, wider than tall, (2, 2) float (rotating calipers over the hull edges)."""
-    hull = points[_hull(np.ascontiguousarray(points, dtype=np.float64))]
-    if hull.shape[0] < 3:  # collinear or too few points: keep as is
+    angle, wider = _calipers(np.ascontiguousarray(points, dtype=np.float64))
+    if np.isnan(angle):  # collinear or too few points: keep as is
         return np.eye(2)
-    edge = np.roll(hull, -1, axis=0) - hull
-    angle = -np.arctan2(edge[:, 1], edge[:, 0])
-    c, s = np.cos(angle), np.sin(angle)
-    x = hull[:, 0][None, :] * c[:, None] - hull[:, 1][None, :] * s[:, None]
-    y = hull[:, 0][None, :] * s[:, None] + hull[:, 1][None, :] * c[:, None]
-    w = x.max(axis=1) - x.min(axis=1)
-    h = y.max(axis=1) - y.min(axis=1)
-    best = int(np.argmin(w * h))
-    R = _rotation(angle[best])
-    if h[best] > w[best]:
+    R = _rotation(angle)
+    if not wider:
         R = _rotation(np.pi / 2) @ R
     return R
 
@@ -332,6 +324,31 @@ def _hull(points):  # pragma: no cover - compiled
             n += 1
         n -= 1  # the last point of one chain starts the other
     return out[:max(n, 0)]
+@njit(cache=True)
+def _calipers(points):  # pragma: no cover - compiled
+    """Angle that turns the hull edge of the minimum-area bounding rectangle onto the x
+    axis (the first such edge; NaN when the hull has fewer than 3 points), and whether
+    the rectangle is then at least as wide as tall."""
+    hull = points[_hull(points)]
+    k = hull.shape[0]
+    if k < 3:
+        return np.nan, True
+    best, best_angle, best_wide = np.inf, 0.0, True
+    for i in range(k):
+        j = (i + 1) % k
+        angle = -np.arctan2(hull[j, 1] - hull[i, 1], hull[j, 0] - hull[i, 0])
+        c, s = np.cos(angle), np.sin(angle)
+        x0 = y0 = np.inf
+        x1 = y1 = -np.inf
+        for q in range(k):
+            x = hull[q, 0] * c - hull[q, 1] * s
+            y = hull[q, 0] * s + hull[q, 1] * c
+            x0, x1, y0, y1 = min(x0, x), max(x1, x), min(y0, y), max(y1, y)
+        if (x1 - x0) * (y1 - y0) < best:
+            best, best_angle, best_wide = (x1 - x0) * (y1 - y0), angle, (y1 - y0) <= (x1 - x0)
+    return best_angle, best_wide
+
+
 # Each is the loop form of a numpy expression: ``_raster`` of :func:`chart_mask` built
 # from ``uv_raster.footprint`` and a maximum filter, ``_turn`` of ``mask.T[:, ::-1]``,
 # ``_cells`` of the block ``any``, ``_outline`` of ``np.unique`` and
