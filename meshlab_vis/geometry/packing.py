@@ -18,7 +18,8 @@ occupancy allows. The loops are compiled (numba, cached on disk). A chart that f
 is split into parts (a callback returns them; each keeps the chart's unfolding, so its
 stretch does not change) that are packed in its place, up to ``max_splits`` splits. The
 density is the largest found, by steps from a typical utilization and then bisection,
-at which every chart fits.
+at which every chart fits; the search ends early at the first density that fits with a
+utilization of at least ``enough`` (each try packs every chart again).
 """
 
 from __future__ import annotations
