@@ -576,18 +576,23 @@ def _clear_at(nxt_occ, nxt_free, used, start, lo, hi, x, y):  # pragma: no cover
 @njit(cache=True)
 def _lowest(nxt_occ, nxt_free, used, longest, start, lo, hi, w, rows, best):  # pragma: no cover - compiled
     """Lowest, then leftmost position ``y * n + x`` (rows ``0..rows-1``) where the runs
-    fit, if below ``best``; else ``best``. A row whose longest free run is shorter than
-    the mask's longest run it would hold is skipped at once."""
+    fit, if below ``best``; else ``best``. A position whose rows do not all have a free
+    run as long as the mask's longest run in that row is skipped at once."""
     n = nxt_occ.shape[1] - 1
-    wide, wide_row = 0, 0
-    for r in range(start.size - 1):
+    h = start.size - 1
+    wide = np.zeros(h, np.int64)
+    for r in range(h):
         for s in range(start[r], start[r + 1]):
-            if hi[s] - lo[s] + 1 > wide:
-                wide, wide_row = hi[s] - lo[s] + 1, r
+            wide[r] = max(wide[r], hi[s] - lo[s] + 1)
     for y in range(rows):
         if y * n >= best:
             break
-        if used[y + wide_row] and longest[y + wide_row] < wide:
+        short = False
+        for r in range(h):
+            if used[y + r] and longest[y + r] < wide[r]:
+                short = True
+                break
+        if short:
             continue
         x = 0
         while x <= n - w and y * n + x < best:
