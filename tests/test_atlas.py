@@ -440,3 +440,17 @@ def test_the_gutter_check_catches_charts_too_close():
         else:
             with pytest.raises(AssertionError, match="closer than 4 texels"):
                 assert_valid_atlas(layout, mesh)
+
+
+def test_pack_enough_keeps_the_first_density_that_fits():
+    """A unit square at 128 texels, gutter 2: the search starts at the density of 0.77
+    utilization, where it fits; ``enough`` below that keeps exactly that density, the
+    full search goes on to the largest that fits, to its precision: a side of 125
+    texels (the grown mask adds a one-texel pad on each side and the texel the far edge
+    ends in)."""
+    uv = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    tris = np.array([[0, 1, 2], [0, 2, 3]])
+    first = pk.pack([(uv, tris)], resolution=128, gutter=2, enough=0.5)
+    full = pk.pack([(uv, tris)], resolution=128, gutter=2, precision=0.002)
+    assert first.density == pytest.approx(128.0 * np.sqrt(0.77), rel=1e-12)
+    assert 125.0 / 1.002 <= full.density <= 125.0
