@@ -273,6 +273,36 @@ def test_quarter_turns_equal_a_fresh_raster(pad, cell):
         assert abs(np.linalg.det(R) - 1.0) < 1e-12
 
 
+def test_outline_matches_unique_and_boundary_edges():
+    """A part of a chart (some of its triangles, leaving holes and unused vertices): the
+    compiled outline equals np.unique's vertices, boundary_edges mapped to them (as a set
+    of directed edges), their vertices, and the triangles' area."""
+    uv, tris = _random_chart(4, n=40)
+    part = tris[np.random.default_rng(1).permutation(tris.shape[0])[: 2 * tris.shape[0] // 3]]
+    verts, edges, outline, area = pk._outline(part, uv)
+    ref_verts, local = np.unique(part, return_inverse=True)
+    ref_edges = pk.boundary_edges(local.reshape(part.shape))
+    np.testing.assert_array_equal(verts, ref_verts)
+    assert sorted(map(tuple, edges.tolist())) == sorted(map(tuple, ref_edges.tolist()))
+    np.testing.assert_array_equal(outline, ref_verts[np.unique(ref_edges)])
+    assert area == pytest.approx(um.signed_uv_areas(uv, part).sum(), rel=1e-12)
+
+
+def test_min_area_rotation_aligns_a_turned_rectangle():
+    """Points filling a 3 x 1 rectangle turned by any angle: the rotation brings back
+    its bounding box of area 3 (the minimum), wider than tall, without mirroring."""
+    rng = np.random.default_rng(5)
+    inside = np.vstack([[[0, 0], [3, 0], [3, 1], [0, 1]], rng.uniform(0, 1, (30, 2)) * [3, 1]])
+    for angle in rng.uniform(-np.pi, np.pi, 20):
+        R0 = pk._rotation(angle)
+        R = pk.min_area_rotation(inside @ R0.T + [5.0, -2.0])
+        p = inside @ (R @ R0).T
+        w, h = np.ptp(p, axis=0)
+        assert w * h == pytest.approx(3.0, rel=1e-9) and w >= h
+        assert np.linalg.det(R) == pytest.approx(1.0, abs=1e-12)
+    assert np.array_equal(pk.min_area_rotation(np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]])), np.eye(2))
+
+
 def test_hull_is_scipys():
     rng = np.random.default_rng(11)
     for _ in range(50):
@@ -410,3 +440,17 @@ def test_the_gutter_check_catches_charts_too_close():
         else:
             with pytest.raises(AssertionError, match="closer than 4 texels"):
                 assert_valid_atlas(layout, mesh)
+
+
+def test_pack_enough_keeps_the_first_density_that_fits():
+    """A unit square at 128 texels, gutter 2: the search starts at the density of 0.77
+    utilization, where it fits; ``enough`` below that keeps exactly that density, the
+    full search goes on to the largest that fits, to its precision: a side of 125
+    texels (the grown mask adds a one-texel pad on each side and the texel the far edge
+    ends in)."""
+    uv = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    tris = np.array([[0, 1, 2], [0, 2, 3]])
+    first = pk.pack([(uv, tris)], resolution=128, gutter=2, enough=0.5)
+    full = pk.pack([(uv, tris)], resolution=128, gutter=2, precision=0.002)
+    assert first.density == pytest.approx(128.0 * np.sqrt(0.77), rel=1e-12)
+    assert 125.0 / 1.002 <= full.density <= 125.0

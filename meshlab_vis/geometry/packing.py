@@ -18,7 +18,8 @@ occupancy allows. The loops are compiled (numba, cached on disk). A chart that f
 is split into parts (a callback returns them; each keeps the chart's unfolding, so its
 stretch does not change) that are packed in its place, up to ``max_splits`` splits. The
 density is the largest found, by steps from a typical utilization and then bisection,
-at which every chart fits.
+at which every chart fits; the search ends early at the first density that fits with a
+utilization of at least ``enough`` (each try packs every chart again).
 """
 
 from __future__ import annotations
@@ -85,19 +86,11 @@ def _rotation(angle: float) -> np.ndarray:
 def min_area_rotation(points: np.ndarray) -> np.ndarray:
     """Rotation that aligns the minimum-area bounding rectangle of ``points`` (k, 2) with
     the axes, wider than tall, (2, 2) float (rotating calipers over the hull edges)."""
-    hull = points[_hull(np.ascontiguousarray(points, dtype=np.float64))]
-    if hull.shape[0] < 3:  # collinear or too few points: keep as is
+    angle, wider = _calipers(np.ascontiguousarray(points, dtype=np.float64))
+    if np.isnan(angle):  # collinear or too few points: keep as is
         return np.eye(2)
-    edge = np.roll(hull, -1, axis=0) - hull
-    angle = -np.arctan2(edge[:, 1], edge[:, 0])
-    c, s = np.cos(angle), np.sin(angle)
-    x = hull[:, 0][None, :] * c[:, None] - hull[:, 1][None, :] * s[:, None]
-    y = hull[:, 0][None, :] * s[:, None] + hull[:, 1][None, :] * c[:, None]
-    w = x.max(axis=1) - x.min(axis=1)
-    h = y.max(axis=1) - y.min(axis=1)
-    best = int(np.argmin(w * h))
-    R = _rotation(angle[best])
-    if h[best] > w[best]:
+    R = _rotation(angle)
+    if not wider:
         R = _rotation(np.pi / 2) @ R
     return R
 
@@ -152,13 +145,8 @@ class _Item:
     def __init__(self, chart: int, faces: np.ndarray, uv: np.ndarray, tris: np.ndarray):
         self.chart = chart
         self.faces = faces
-        t = tris[faces]
-        self.verts, local = np.unique(t, return_inverse=True)
-        self.edges = boundary_edges(local.reshape(t.shape))
-        p = uv[t]
-        self.area = 0.5 * float(np.abs((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
-                                       - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0])).sum())
-        self.base = min_area_rotation(uv[self.verts[np.unique(self.edges)]])
+        self.verts, self.edges, outline, self.area = _outline(tris[faces], uv)
+        self.base = min_area_rotation(uv[outline])
         self.points = np.ascontiguousarray(uv[self.verts] @ self.base.T)
 
 
@@ -222,7 +210,7 @@ def _attempt(items: list[_Item], density: float, resolution: int, pad: int, cell
 def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter: int,
          rotations: int = 4, precision: float = 0.005, cell: int = 1,
          split: Callable[[int, np.ndarray], list[np.ndarray]] | None = None,
-         max_splits: int = 0) -> Placement:
+         max_splits: int = 0, enough: float = 1.0) -> Placement:
     """Pack charts into a ``resolution``^2 texture at the largest common density.
 
     Parameters
@@ -243,6 +231,10 @@ def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter
         ``chart`` into connected parts (arrays of the same triangle indices).
     max_splits : int
         Most splits per packing.
+    enough : float
+        Utilization (chart area over atlas area) at which a packing that fits ends the
+        search: no denser one is tried (each try is a whole packing). 1.0 searches on to
+        ``precision``.
     """
     if gutter < 0:
         raise OptionError(f"the gutter must be >= 0 texels, got {gutter}")
@@ -281,7 +273,7 @@ def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter
         pieces = attempt(d)
         if pieces is not None:
             lo, result = d, pieces
-            if hi is not None or d >= full:
+            if hi is not None or d >= full * np.sqrt(min(enough, 1.0)) * (1.0 - 1e-9):
                 hi = hi or d
                 break
             d, up = min(d * up, full), up * up
@@ -333,9 +325,76 @@ def _hull(points):  # pragma: no cover - compiled
             n += 1
         n -= 1  # the last point of one chain starts the other
     return out[:max(n, 0)]
+@njit(cache=True)
+def _calipers(points):  # pragma: no cover - compiled
+    """Angle that turns the hull edge of the minimum-area bounding rectangle onto the x
+    axis (the first such edge; NaN when the hull has fewer than 3 points), and whether
+    the rectangle is then at least as wide as tall."""
+    hull = points[_hull(points)]
+    k = hull.shape[0]
+    if k < 3:
+        return np.nan, True
+    best, best_angle, best_wide = np.inf, 0.0, True
+    for i in range(k):
+        j = (i + 1) % k
+        angle = -np.arctan2(hull[j, 1] - hull[i, 1], hull[j, 0] - hull[i, 0])
+        c, s = np.cos(angle), np.sin(angle)
+        x0 = y0 = np.inf
+        x1 = y1 = -np.inf
+        for q in range(k):
+            x = hull[q, 0] * c - hull[q, 1] * s
+            y = hull[q, 0] * s + hull[q, 1] * c
+            x0, x1, y0, y1 = min(x0, x), max(x1, x), min(y0, y), max(y1, y)
+        if (x1 - x0) * (y1 - y0) < best:
+            best, best_angle, best_wide = (x1 - x0) * (y1 - y0), angle, (y1 - y0) <= (x1 - x0)
+    return best_angle, best_wide
+
+
 # Each is the loop form of a numpy expression: ``_raster`` of :func:`chart_mask` built
 # from ``uv_raster.footprint`` and a maximum filter, ``_turn`` of ``mask.T[:, ::-1]``,
-# ``_cells`` of the block ``any``; the tests compare them.
+# ``_cells`` of the block ``any``, ``_outline`` of ``np.unique`` and
+# :func:`boundary_edges`; the tests compare them.
+
+
+@njit(cache=True)
+def _outline(t, uv):  # pragma: no cover - compiled
+    """The vertices triangles ``t`` (f, 3) of a layout ``uv`` use (sorted), their outline
+    (:func:`boundary_edges`, as positions in those vertices, in order of the edge key),
+    the outline's vertices (rows of ``uv``, sorted) and the triangles' unsigned area."""
+    f = t.shape[0]
+    local = np.full(uv.shape[0], -1, np.int64)
+    for i in range(f):
+        for j in range(3):
+            local[t[i, j]] = 0
+    verts = np.flatnonzero(local >= 0)
+    local[verts] = np.arange(verts.size)
+    k = verts.size
+    key = np.empty(3 * f, np.int64)
+    area = 0.0
+    for i in range(f):
+        for j in range(3):
+            a, b = local[t[i, j]], local[t[i, (j + 1) % 3]]
+            key[3 * i + j] = min(a, b) * k + max(a, b)
+        p, q, r = t[i, 0], t[i, 1], t[i, 2]
+        area += 0.5 * abs((uv[q, 0] - uv[p, 0]) * (uv[r, 1] - uv[p, 1])
+                          - (uv[q, 1] - uv[p, 1]) * (uv[r, 0] - uv[p, 0]))
+    order = np.argsort(key)
+    edges = np.empty((3 * f, 2), np.int64)
+    on = np.zeros(k, np.bool_)
+    n = 0
+    e = 0
+    while e < 3 * f:
+        run = e + 1
+        while run < 3 * f and key[order[run]] == key[order[e]]:
+            run += 1
+        if run == e + 1:
+            i, j = order[e] // 3, order[e] % 3
+            a, b = local[t[i, j]], local[t[i, (j + 1) % 3]]
+            edges[n, 0], edges[n, 1] = a, b
+            on[a] = on[b] = True
+            n += 1
+        e = run
+    return verts, edges[:n], verts[on], area
 
 
 @njit(cache=True)
@@ -517,18 +576,23 @@ def _clear_at(nxt_occ, nxt_free, used, start, lo, hi, x, y):  # pragma: no cover
 @njit(cache=True)
 def _lowest(nxt_occ, nxt_free, used, longest, start, lo, hi, w, rows, best):  # pragma: no cover - compiled
     """Lowest, then leftmost position ``y * n + x`` (rows ``0..rows-1``) where the runs
-    fit, if below ``best``; else ``best``. A row whose longest free run is shorter than
-    the mask's longest run it would hold is skipped at once."""
+    fit, if below ``best``; else ``best``. A position whose rows do not all have a free
+    run as long as the mask's longest run in that row is skipped at once."""
     n = nxt_occ.shape[1] - 1
-    wide, wide_row = 0, 0
-    for r in range(start.size - 1):
+    h = start.size - 1
+    wide = np.zeros(h, np.int64)
+    for r in range(h):
         for s in range(start[r], start[r + 1]):
-            if hi[s] - lo[s] + 1 > wide:
-                wide, wide_row = hi[s] - lo[s] + 1, r
+            wide[r] = max(wide[r], hi[s] - lo[s] + 1)
     for y in range(rows):
         if y * n >= best:
             break
-        if used[y + wide_row] and longest[y + wide_row] < wide:
+        short = False
+        for r in range(h):
+            if used[y + r] and longest[y + r] < wide[r]:
+                short = True
+                break
+        if short:
             continue
         x = 0
         while x <= n - w and y * n + x < best:
