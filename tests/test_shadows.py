@@ -369,6 +369,19 @@ def test_plain_light_code_draws_what_vtks_does(kind, make):
         assert dark.max() < 0.5 * vtk_code.max()
 
 
+def test_plain_light_code_drops_the_specular_term_of_materials_without_one():
+    """The text replaced for a material without specular is the text VTK writes: the
+    compiled shader has our line and not VTK's (a mismatch would silently keep VTK's)."""
+    scene = sphere_area_light_scene(subdivisions=2)
+    with ShadowView(scene, NoShadows(), (96, 96)) as v:
+        assert all(a.GetProperty().GetSpecular() == 0.0 for a in v.actors)
+        v.render("lit")
+        program = v.renderer.GetRenderWindow().GetShaderCache().GetLastShaderBound()
+        source = program.GetFragmentShader().GetSource()
+    assert "the material has no specular term" in source
+    assert "sf = sign(df)*attenuation" not in source
+
+
 @pytest.mark.parametrize("kernel", ["3x3", "5x5"])
 def test_gathered_box_kernels_match_single_taps(square, kernel):
     """Box kernels read by 2 x 2 texel gathers give the single lookups' visibility: the
