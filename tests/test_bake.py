@@ -201,26 +201,20 @@ def test_dilation_grows_rings_with_neighbour_means():
     assert grown2[3, 5] and not grown2[3, 6]
 
 
-def test_gutter_fill_on_row_bands_equals_one_band():
+def test_gutter_fill_on_row_bands_equals_one_band(monkeypatch):
     """Dilation and pull-push on all cores (row bands) give exactly the single-band
     result, on an image tall enough to be split."""
-    from meshlab_vis.bake.images import image_pool
+    from meshlab_vis.bake import images
 
     rng = np.random.default_rng(7)
     h, w = 203, 150
     values = rng.random((h, w, 4)).astype(np.float32)
     yy, xx = np.mgrid[:h, :w]
     known = ((xx - 70) ** 2 + (yy - 90) ** 2 < 50**2) | (rng.random((h, w)) < 0.01)
-    with image_pool() as pool:
+    with images.image_pool() as pool:
         banded = fill_gutter(values, known, 3, pool=pool)
-    from meshlab_vis.bake import images
-
-    one = images.PARALLEL_ROWS
-    try:
-        images.PARALLEL_ROWS = 10**9
-        serial = fill_gutter(values, known, 3)
-    finally:
-        images.PARALLEL_ROWS = one
+    monkeypatch.setattr(images, "PARALLEL_ROWS", 10**9)
+    serial = fill_gutter(values, known, 3)
     np.testing.assert_array_equal(banded, serial)
     np.testing.assert_array_equal(serial[known], values[known])
     assert np.isfinite(serial).all()

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from meshlab_vis.bake import kernels
+from meshlab_vis.bake.rays import n_threads
 
 
 #: Rows below which image kernels run on the calling thread alone.
@@ -26,17 +27,13 @@ def by_rows(kernel, h: int, *args, pool: ThreadPoolExecutor | None = None) -> li
     each band's result."""
     if pool is None or h < PARALLEL_ROWS:
         return [kernel(*args, 0, h)]
-    bands = np.linspace(0, h, _cores() + 1).astype(np.int64)
+    bands = np.linspace(0, h, n_threads() + 1).astype(np.int64)
     return list(pool.map(lambda ab: kernel(*args, ab[0], ab[1]), zip(bands[:-1], bands[1:])))
-
-
-def _cores() -> int:
-    return max(1, os.cpu_count() or 1)
 
 
 def image_pool() -> ThreadPoolExecutor:
     """A thread pool with one thread per core for ``by_rows``."""
-    return ThreadPoolExecutor(_cores())
+    return ThreadPoolExecutor(n_threads())
 
 
 def _dilate(out: np.ndarray, state: np.ndarray, texels: int, pool) -> None:

@@ -287,8 +287,7 @@ def expand_spans(face, j, first, length, at0, step, res, tile, texel_out, face_o
     Writes texel_out, face_out (k,) int32, bary_out (k, 3) float32 = (1 - b1 - b2,
     b1, b2) and band_start (bands + 1,) int64, the first sample of each band.
     """
-    across = (res + tile - 1) // tile
-    bands = (res + tile - 1) // tile
+    across = bands = (res + tile - 1) // tile  # a square grid of tiles
     start = np.zeros(bands * across + 1, np.int64)
     for r in range(face.shape[0]):
         if length[r] <= 0:

@@ -251,8 +251,8 @@ def nearest_one_ray_first(scene: RayScene, p: np.ndarray, n: np.ndarray, reach: 
     """
     k = p.shape[0]
     side = np.ascontiguousarray(side, np.float32)
+    result = _Nearest.empty(k)
     if scene.handle is not None:  # the same steps per sample, compiled
-        result = _Nearest.empty(k)
         scene.wait()
         scene.count(kernels.nearest_along(scene.handle, np.ascontiguousarray(p, np.float32),
                                           np.ascontiguousarray(n, np.float32), side, np.float32(reach),
@@ -261,7 +261,6 @@ def nearest_one_ray_first(scene: RayScene, p: np.ndarray, n: np.ndarray, reach: 
     o, sn = np.empty_like(p), np.empty_like(p)
     kernels.through_rays(p, n, side, np.float32(reach), o, sn)
     first = scene.intersect_serial(o, sn, 2.0 * reach)
-    result = _Nearest.empty(k)
     rest = np.empty(k, np.int64)
     rest = rest[:kernels.settle_through_hits(first.t, first.face, first.u, first.v, side, np.float32(reach),
                                              result.face, result.u, result.v, result.dist, rest)]

@@ -143,7 +143,7 @@ class RayScene:
         thread pool); counts its rays."""
         o, d, dist = _prepare(origins, directions, tfar)
         self.wait()
-        self._count(o.shape[0])
+        self.count(o.shape[0])
         return Hits(*self._trace(o, d, dist))
 
     def _trace(self, o, d, dist):
@@ -177,20 +177,17 @@ class RayScene:
         """:meth:`occluded` on the calling thread only; counts its rays."""
         o, d, dist = _prepare(origins, directions, tfar)
         self.wait()
-        self._count(o.shape[0])
+        self.count(o.shape[0])
         return self._scene.run(o, d, dists=dist.copy(), query="OCCLUDED") >= 0
 
     def count(self, k: int) -> None:
-        """Add ``k`` to ``rays_cast`` (for kernels that trace ``handle`` themselves)."""
-        self._count(k)
-
-    def _count(self, k: int) -> None:
+        """Add ``k`` to ``rays_cast`` (also for kernels that trace ``handle`` themselves)."""
         with self._count_lock:  # worker threads count concurrently
             self.rays_cast += k
 
     def _run(self, work, k: int) -> None:
         spans = self._chunks(k)
-        self._count(k)
+        self.count(k)
         if len(spans) <= 1 or n_threads() == 1:
             for span in spans:
                 work(span)
