@@ -502,10 +502,10 @@ class ReliefMaterial:
     def apply(self, actor) -> None:
         if not 1 <= self.min_steps <= self.max_steps:
             raise OptionError(f"relief steps need 1 <= min_steps <= max_steps, got {self.min_steps}, {self.max_steps}")
-        prog = _detail_program(self.tiles)
-        _height(prog, self.height, self.depth, self.world_per_uv, self.tiles, mipmap=False)
         if self.refine_steps < 0:
             raise OptionError(f"refine_steps must be >= 0, got {self.refine_steps}")
+        prog = _detail_program(self.tiles)
+        _height(prog, self.height, self.depth, self.world_per_uv, self.tiles, mipmap=False)
         prog.fs_uniforms.update(mlvMinSteps=float(self.min_steps), mlvMaxSteps=float(self.max_steps))
         prog.fs_defines.update(MLV_REFINE_STEPS=int(self.refine_steps), MLV_CLIP_UV=int(self.clip_uv))
         prog.fs_dec.append("relief.fs.dec")
@@ -519,7 +519,7 @@ class ReliefMaterial:
                                     # Tolerance for the hit's depth error: half the widest bracket
                                     # left by the bisections of the coarsest (min_steps) march
                                     # (the hit lies inside it, exactly where the map is planar).
-                                    mlvShadowBias=0.5 / (self.min_steps * 2.0 ** max(self.refine_steps, 0)))
+                                    mlvShadowBias=0.5 / (self.min_steps * 2.0 ** self.refine_steps))
             prog.fs_impl.append("relief_shadow.fs.impl")
         _albedo(prog, self.albedo, self.tiles)
         _normal_map(prog, self.normal_map, 1.0, self.tiles)

@@ -159,7 +159,5 @@ def _remove(path: Path) -> None:
             shutil.rmtree(path)
         else:
             path.unlink()
-    except FileNotFoundError:
-        pass
-    except OSError:
+    except OSError:  # already gone, or not ours to remove: the entry is recomputed anyway
         pass
