@@ -16,7 +16,7 @@ from meshlab_vis.geometry import packing as pk
 from meshlab_vis.geometry import parametrize as pz
 from meshlab_vis.geometry import uv_metrics as um
 from meshlab_vis.geometry.atlas import ATLAS_METHODS, build_atlas
-from meshlab_vis.geometry.uv_raster import coverage, segments_fill, segments_outline
+from meshlab_vis.geometry.uv_raster import coverage, footprint, segments_fill, segments_outline
 from meshlab_vis.mesh import as_mesh, load_mesh
 
 #: Supersampling of the independent gutter check (texel touched = any subsample covered).
@@ -145,14 +145,14 @@ def test_lscm_of_many_disks_in_one_solve_equals_libigls_per_disk():
     V, F, pins, pin_uv, boundary, start = [], [], [], [], [], 0
     for mesh in meshes:
         loop = pz.boundary_loop(mesh.F)
-        a, b = pz.farthest_boundary_pair(mesh.V, loop)
+        pinned, bc = pz.two_pins(mesh.V, loop)
         V.append(mesh.V)
         F.append(mesh.F + start)
-        pins += [loop[a] + start, loop[b] + start]
-        pin_uv += [[0.0, 0.0], [np.linalg.norm(mesh.V[loop[b]] - mesh.V[loop[a]]), 0.0]]
+        pins.append(pinned + start)
+        pin_uv.append(bc)
         boundary.append(np.column_stack([loop, np.roll(loop, -1)]) + start)
         start += mesh.n_vertices
-    uv = pz.lscm_charts(np.concatenate(V), np.concatenate(F), np.array(pins), np.array(pin_uv),
+    uv = pz.lscm_charts(np.concatenate(V), np.concatenate(F), np.concatenate(pins), np.concatenate(pin_uv),
                         np.concatenate(boundary))
     start = 0
     for mesh in meshes:
@@ -263,8 +263,7 @@ def test_quarter_turns_equal_a_fresh_raster(pad, cell):
             R = pk._QUARTER @ R
         points = 21.7 * uv @ R.T + (sx, sy)
         assert points.min() >= pad  # the turned frame keeps the padding
-        fresh = segments_fill(points[edges[:, 0]], points[edges[:, 1]], turned.shape)
-        fresh |= segments_outline(points[edges[:, 0]], points[edges[:, 1]], turned.shape)
+        fresh = footprint(points[edges[:, 0]], points[edges[:, 1]], turned.shape)
         if pad:
             fresh = ndimage.maximum_filter(fresh, size=2 * pad + 1, mode="constant", cval=False)
         np.testing.assert_array_equal(turned, fresh)
@@ -328,7 +327,7 @@ def test_canvas_index_and_placement_match_the_occupancy():
         t, k, x, y, shift = found
         placed = points @ (np.linalg.matrix_power(pk._QUARTER, k) @ turns[t]).T + shift + (x, y)
         p, q = placed[edges[:, 0]], placed[edges[:, 1]]
-        fresh = segments_fill(p, q, union.shape) | segments_outline(p, q, union.shape)
+        fresh = footprint(p, q, union.shape)
         fresh = ndimage.maximum_filter(fresh, size=5, mode="constant", cval=False)
         assert not (fresh & union).any()  # no overlap with the charts placed before
         union |= fresh

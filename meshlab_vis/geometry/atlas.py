@@ -22,8 +22,8 @@ from meshlab_vis.defaults import ATLAS, DEGENERATE_AREA_REL, MAX_TEXTURE_RES, MI
 from meshlab_vis.errors import MeshError, OptionError
 from meshlab_vis.geometry import charts as charting
 from meshlab_vis.geometry.packing import pack
-from meshlab_vis.geometry.parametrize import (UNFOLD_METHODS, boundary_loop, farthest_boundary_pair,
-                                              harmonic, lscm, lscm_charts, slim, unfold)
+from meshlab_vis.geometry.parametrize import (UNFOLD_METHODS, boundary_loop,
+                                              harmonic, lscm, lscm_charts, slim, two_pins, unfold)
 from meshlab_vis.geometry.uv_metrics import chart_l2_stretch, loop_self_intersects, signed_uv_areas
 from meshlab_vis.mesh import Mesh, face_areas
 from meshlab_vis.progress import Progress, silent
@@ -242,14 +242,14 @@ def _lscm_all(patches: list[charting.Patch], loops: list[np.ndarray]) -> list[np
     v0 = np.cumsum(nv) - nv
     pins, pin_uv, boundary = [], [], []
     for j, o in zip(small, v0):
-        patch, loop = patches[j], loops[j]
-        a, b = farthest_boundary_pair(patch.V, loop)
-        pins += [loop[a] + o, loop[b] + o]
-        pin_uv += [[0.0, 0.0], [float(np.linalg.norm(patch.V[loop[b]] - patch.V[loop[a]])), 0.0]]
+        loop = loops[j]
+        pinned, bc = two_pins(patches[j].V, loop)
+        pins.append(pinned + o)
+        pin_uv.append(bc)
         boundary.append(np.column_stack([loop, np.roll(loop, -1)]) + o)
     V = np.concatenate([p.V for p in group])
     F = np.concatenate([p.F + o for p, o in zip(group, v0)])
-    uv = _solve(lambda: lscm_charts(V, F, np.array(pins), np.array(pin_uv), np.concatenate(boundary)))
+    uv = _solve(lambda: lscm_charts(V, F, np.concatenate(pins), np.concatenate(pin_uv), np.concatenate(boundary)))
     if uv is None:  # some chart's system is singular: solve them one by one
         for j in small:
             out[j] = _solve(lambda: lscm(patches[j].V, patches[j].F))
@@ -337,7 +337,8 @@ def build_atlas(mesh: Mesh, *, method: str = "auto", resolution: int = ATLAS.res
         seed_chart[~usable] = -1
     else:
         seed_chart = charting.segment(graph, usable, _initial_charts(mesh, usable),
-                                      iterations=ATLAS.lloyd_iterations, smoothing=ATLAS.smoothing)
+                                      iterations=ATLAS.lloyd_iterations, smoothing=ATLAS.smoothing,
+                                      neighbour=neighbour)
     order = np.argsort(seed_chart, kind="stable")
     bounds = np.flatnonzero(np.diff(seed_chart[order])) + 1
     # Queue entries: (faces, whether to try the preset corner UVs first).

@@ -270,10 +270,11 @@ def smooth(neighbour: np.ndarray, label: np.ndarray, rounds: int) -> np.ndarray:
 
 
 def segment(graph: FaceGraph, usable: np.ndarray, n_charts: int, *, iterations: int,
-            smoothing: int = 0) -> np.ndarray:
+            smoothing: int = 0, neighbour: np.ndarray | None = None) -> np.ndarray:
     """Partition the usable faces into about ``n_charts`` compact connected charts.
 
-    Every connected component of the face graph gets at least one chart.
+    Every connected component of the face graph gets at least one chart. ``neighbour``
+    is :func:`neighbours` of the graph where the caller has it (used for smoothing).
 
     Returns
     -------
@@ -289,7 +290,7 @@ def segment(graph: FaceGraph, usable: np.ndarray, n_charts: int, *, iterations: 
     chart = np.full(graph.n_faces, -1, dtype=np.int64)
     chart[faces] = lloyd(A, seeds, iterations)
     if smoothing:
-        chart = smooth(neighbours(graph), chart, smoothing)
+        chart = smooth(neighbours(graph) if neighbour is None else neighbour, chart, smoothing)
     chart[faces] = split_components(A, chart[faces])
     return chart
 

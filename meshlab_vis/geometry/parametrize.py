@@ -249,13 +249,24 @@ def lscm(V: np.ndarray, F: np.ndarray, *, pins: str = "two") -> np.ndarray:
         raise OptionError(f"LSCM pins must be 'two' or 'free', got {pins!r}")
     import igl
 
-    loop = boundary_loop(F)
-    a, b = farthest_boundary_pair(V, loop)
-    d = float(np.linalg.norm(V[loop[b]] - V[loop[a]]))
-    pinned = np.array([loop[a], loop[b]], dtype=np.int64)
-    bc = np.array([[0.0, 0.0], [d, 0.0]])
+    pinned, bc = two_pins(V, boundary_loop(F))
     uv, _ = igl.lscm(V, F, pinned, bc)
     return np.asarray(uv, dtype=np.float64)
+
+
+def two_pins(V: np.ndarray, loop: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """LSCM's two pinned vertices of a disk: the farthest pair of its boundary ``loop``
+    (vertex indices in order), at (0, 0) and (d, 0), d their 3D distance (the map keeps
+    the chart's scale).
+
+    Returns
+    -------
+    pinned : (2,) int64 vertex indices
+    bc : (2, 2) float, their UVs
+    """
+    a, b = farthest_boundary_pair(V, loop)
+    d = float(np.linalg.norm(V[loop[b]] - V[loop[a]]))
+    return np.array([loop[a], loop[b]], dtype=np.int64), np.array([[0.0, 0.0], [d, 0.0]])
 
 
 def _conformal_energy(V: np.ndarray, F: np.ndarray) -> sp.csc_matrix:
