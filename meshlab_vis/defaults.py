@@ -84,10 +84,17 @@ class AtlasDefaults:
     #: Method "auto" refines with SLIM only charts whose LSCM map stretches at most this
     #: much (L2); others are split right away (SLIM seldom brings them under the bound).
     slim_max_start: float = 1.5
+    #: SLIM runs one iteration at a time: a chart that still stretches more than this
+    #: (L2) after an iteration is split instead of iterated on (later iterations lower
+    #: the stretch far less than the first; about 1 + 2 (max_chart_stretch - 1)).
+    slim_give_up: float = 1.03
     #: Charts of at most this many vertices get their LSCM maps from one block-diagonal
     #: solve per round (libigl's per-call cost exceeds such a solve); larger ones from
     #: libigl one by one (it factors big systems faster than SuperLU).
     lscm_batch_vertices: int = 2000
+    #: Charts of at most this many vertices get theirs from a dense solve each (in one
+    #: compiled pass): cheaper than assembling and factoring a sparse system that small.
+    lscm_dense_vertices: int = 64
     #: Inverse-iteration steps of the spectral (free-boundary) conformal map.
     spectral_iterations: int = 30
     #: Rotations tried per chart when packing (evenly spaced over 360 degrees after

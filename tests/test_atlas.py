@@ -108,6 +108,20 @@ def test_flat_square_unfolds_with_stretch_exactly_one():
         assert um.l2_stretch(plane.V, plane.F, uv, plane.F) == pytest.approx(1.0, abs=1e-9), method
 
 
+def test_slim_steps_are_slims_iterations_and_lower_the_stretch():
+    mesh = hemisphere(subdivisions=3)
+    start = pz.harmonic(mesh.V, mesh.F, weights="uniform")
+    steps = pz.slim_steps(mesh.V, mesh.F, start)
+    stretch = [um.l2_stretch(mesh.V, mesh.F, start, mesh.F)]
+    for k in range(1, 4):
+        uv = next(steps)
+        np.testing.assert_array_equal(uv, pz.slim(mesh.V, mesh.F, start, iterations=k))
+        stretch.append(um.l2_stretch(mesh.V, mesh.F, uv, mesh.F))
+    assert all(b < a for a, b in zip(stretch, stretch[1:])), stretch
+    with pytest.raises(MeshError, match="flip-free"):
+        pz.slim_steps(mesh.V, mesh.F, start * np.array([1.0, -1.0]))
+
+
 @pytest.mark.parametrize("weights", ["cotangent", "uniform"])
 def test_hemisphere_harmonic_map_is_flip_free(weights):
     mesh = hemisphere(subdivisions=3)
@@ -140,24 +154,29 @@ def test_lscm_is_flip_free_and_nearly_conformal_on_a_hemisphere():
     assert np.median(angle) < 1.1
 
 
-def test_lscm_of_many_disks_in_one_solve_equals_libigls_per_disk():
-    meshes = [hemisphere(subdivisions=3), cut_cylinder(n_around=24, n_along=6), hemisphere(subdivisions=2)]
-    V, F, pins, pin_uv, boundary, start = [], [], [], [], [], 0
-    for mesh in meshes:
-        loop = pz.boundary_loop(mesh.F)
-        pinned, bc = pz.two_pins(mesh.V, loop)
-        V.append(mesh.V)
-        F.append(mesh.F + start)
-        pins.append(pinned + start)
-        pin_uv.append(bc)
-        boundary.append(np.column_stack([loop, np.roll(loop, -1)]) + start)
-        start += mesh.n_vertices
-    uv = pz.lscm_charts(np.concatenate(V), np.concatenate(F), np.concatenate(pins), np.concatenate(pin_uv),
-                        np.concatenate(boundary))
-    start = 0
-    for mesh in meshes:
-        np.testing.assert_allclose(uv[start:start + mesh.n_vertices], pz.lscm(mesh.V, mesh.F), atol=1e-9)
-        start += mesh.n_vertices
+def test_lscm_of_many_disks_equals_libigls_per_disk_on_every_path(monkeypatch):
+    meshes = [hemisphere(subdivisions=1), hemisphere(subdivisions=3), cut_cylinder(n_around=24, n_along=6),
+              hemisphere(subdivisions=2), cut_cylinder(n_around=6, n_along=2)]
+    sizes = sorted(m.n_vertices for m in meshes)
+    # Thresholds that send the two smallest disks to the dense solves, the next two to
+    # the block-diagonal sparse solve and the largest to libigl.
+    monkeypatch.setattr(pz, "ATLAS", dataclasses.replace(pz.ATLAS, lscm_dense_vertices=sizes[1],
+                                                         lscm_batch_vertices=sizes[3]))
+    uvs = pz.lscm_charts([(m.V, m.F, pz.boundary_loop(m.F)) for m in meshes])
+    for mesh, uv in zip(meshes, uvs):
+        np.testing.assert_allclose(uv, pz.lscm(mesh.V, mesh.F), atol=1e-9)
+
+
+def test_lscm_of_many_disks_marks_only_the_unusable_one():
+    good = hemisphere(subdivisions=1)
+    bad = cut_cylinder(n_around=6, n_along=2)
+    V = bad.V.copy()
+    V[bad.F[0, 1]] = V[bad.F[0, 0]]  # a zero-area triangle: infinite cotangent weights
+    uvs = pz.lscm_charts([(good.V, good.F, pz.boundary_loop(good.F)), (V, bad.F, pz.boundary_loop(bad.F)),
+                          (good.V, good.F, pz.boundary_loop(good.F))])
+    assert uvs[1] is None
+    for uv in (uvs[0], uvs[2]):
+        np.testing.assert_allclose(uv, pz.lscm(good.V, good.F), atol=1e-9)
 
 
 def test_closed_surface_cannot_be_one_disk():

@@ -115,6 +115,51 @@ def test_loop_self_intersection():
     assert not um.loop_self_intersects(c_shape, np.arange(8))
 
 
+def test_many_loops_self_intersection_equals_all_pairs():
+    rng = np.random.default_rng(3)
+    loops, start, expected, points = [], [0], [], []
+    offset = 0
+    for trial in range(200):
+        n = int(rng.integers(3, 16))
+        # Star-shaped (simple) polygons, random (often crossing) ones, and snapped ones
+        # (touching and collinear edges).
+        angle = np.sort(rng.uniform(0.0, 2.0 * np.pi, n))
+        p = np.column_stack([np.cos(angle), np.sin(angle)]) * rng.uniform(0.5, 1.5, (n, 1))
+        if trial % 3 == 1:
+            p = rng.uniform(0.0, 1.0, (n, 2))
+        if trial % 4 == 2:
+            p = np.round(p * 3.0) / 3.0
+        points.append(p)
+        loops.append(np.arange(n) + offset)
+        start.append(start[-1] + n)
+        offset += n
+        expected.append(_crosses_all_pairs(p))
+    got = um.loops_self_intersect(np.concatenate(points), np.concatenate(loops), np.array(start))
+    np.testing.assert_array_equal(got, expected)
+    assert 20 < sum(expected) < 180  # both kinds are tested
+
+
+def _crosses_all_pairs(p: np.ndarray) -> bool:
+    """Every pair of non-adjacent edges of the closed polyline through ``p``."""
+    n = len(p)
+    if n < 4:
+        return False
+
+    def orient(a, b, c):
+        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+
+    for i in range(n):
+        for j in range(i + 2, n):
+            if i == 0 and j == n - 1:
+                continue
+            a, b, c, d = p[i], p[(i + 1) % n], p[j], p[(j + 1) % n]
+            boxes = (min(a[0], b[0]) <= max(c[0], d[0]) and min(c[0], d[0]) <= max(a[0], b[0])
+                     and min(a[1], b[1]) <= max(c[1], d[1]) and min(c[1], d[1]) <= max(a[1], b[1]))
+            if boxes and orient(a, b, c) * orient(a, b, d) <= 0 and orient(c, d, a) * orient(c, d, b) <= 0:
+                return True
+    return False
+
+
 def test_texel_density_spread_and_report():
     V, F, UV, FUV = _square_with_uv(4, lambda xy: (xy + 1.0) / 2.0)
     report = um.uv_report(as_mesh(V, F, UV=UV, FUV=FUV), resolution=128)

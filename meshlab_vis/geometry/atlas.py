@@ -23,8 +23,8 @@ from meshlab_vis.errors import MeshError, OptionError
 from meshlab_vis.geometry import charts as charting
 from meshlab_vis.geometry.packing import pack
 from meshlab_vis.geometry.parametrize import (UNFOLD_METHODS, boundary_loop,
-                                              harmonic, lscm, lscm_charts, slim, two_pins, unfold)
-from meshlab_vis.geometry.uv_metrics import chart_l2_stretch, loop_self_intersects, signed_uv_areas
+                                              harmonic, lscm_charts, slim_steps, unfold)
+from meshlab_vis.geometry.uv_metrics import chart_l2_stretch, loops_self_intersect, signed_uv_areas
 from meshlab_vis.mesh import Mesh, face_areas
 from meshlab_vis.progress import Progress, silent
 
@@ -125,10 +125,11 @@ def _check(patches: list[charting.Patch], loops: list[np.ndarray], uv: np.ndarra
     uv = np.where(finite[:, None], uv, 0.0)
     a2 = signed_uv_areas(uv, F)
     mean = np.add.reduceat(np.abs(a2), f0) / nf
-    valid = (np.logical_and.reduceat(finite, v0)
+    nb = np.array([loop.size for loop in loops])
+    crossed = loops_self_intersect(uv, np.concatenate([loop + o for loop, o in zip(loops, v0)]),
+                                   np.concatenate([[0], np.cumsum(nb)]))
+    valid = (np.logical_and.reduceat(finite, v0) & ~crossed
              & ~np.logical_or.reduceat(a2 <= ATLAS.fold_area_rel * mean[face_chart], f0))
-    for c in np.flatnonzero(valid):
-        valid[c] = not loop_self_intersects(uv[v0[c]:v0[c] + nv[c]], loops[c])
     sa2, sa3 = np.add.reduceat(a2, f0), np.add.reduceat(face_areas(V, F), f0)
     scale = np.ones(k)
     ok = (sa2 > 0) & (sa3 > 0)
@@ -182,24 +183,29 @@ def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | 
     group = [patches[i] for i in multi]
     loops = [boundary_loop(p.F) for p in group]
 
-    def accept(found: list[tuple[int, charting.Patch, np.ndarray, np.ndarray | None]], name: str):
+    def accept(found: list[tuple[int, charting.Patch, np.ndarray, np.ndarray | None]], name: str) -> np.ndarray:
         """Check the layouts ``(out index, patch, loop, uv or None)`` together and keep
-        the valid ones that stretch at most ``ATLAS.max_chart_stretch``."""
-        found = [f for f in found if f[3] is not None]
-        if not found:
-            return
-        valid, scaled, l2 = _check([f[1] for f in found], [f[2] for f in found],
-                                   np.concatenate([f[3] for f in found]), auto)
-        parts = np.split(scaled, np.cumsum([f[3].shape[0] for f in found])[:-1])
-        for (i, patch, _, _), ok, part, fit in zip(found, valid, parts, l2):
-            if ok and fit <= ATLAS.max_chart_stretch:
-                out[i] = _Chart(patch, part, name)
+        the valid ones that stretch at most ``ATLAS.max_chart_stretch``; the L2 stretch
+        of each (inf where invalid or None)."""
+        fit = np.full(len(found), np.inf)
+        have = [k for k, f in enumerate(found) if f[3] is not None]
+        if not have:
+            return fit
+        valid, scaled, l2 = _check([found[k][1] for k in have], [found[k][2] for k in have],
+                                   np.concatenate([found[k][3] for k in have]), auto)
+        parts = np.split(scaled, np.cumsum([found[k][3].shape[0] for k in have])[:-1])
+        for k, ok, part, stretch in zip(have, valid, parts, l2):
+            if ok:
+                fit[k] = stretch
+                if stretch <= ATLAS.max_chart_stretch:
+                    out[found[k][0]] = _Chart(found[k][1], part, name)
+        return fit
 
     if not auto and method != "pymeshlab-voronoi":
         accept([(i, patch, loop, _solve(lambda: unfold(patch.V, patch.F, method)))
                 for i, patch, loop in zip(multi, group, loops)], method)
         return out
-    starts = _lscm_all(group, loops)
+    starts = lscm_charts([(p.V, p.F, loop) for p, loop in zip(group, loops)])
     have = [j for j, start in enumerate(starts) if start is not None]
     valid, l2 = np.zeros(len(group), bool), np.full(len(group), np.inf)
     scaled: list[np.ndarray | None] = [None] * len(group)
@@ -220,42 +226,18 @@ def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | 
         start = starts[j]
         if start is None or (signed_uv_areas(start, patch.F) <= 0).any():
             start = _solve(lambda: harmonic(patch.V, patch.F, weights="uniform"))
-        if start is not None:
-            refined.append((i, patch, loop, _solve(lambda: slim(patch.V, patch.F, start))))
-    accept(refined, "slim")
-    return out
-
-
-def _lscm_all(patches: list[charting.Patch], loops: list[np.ndarray]) -> list[np.ndarray | None]:
-    """:func:`lscm` of every patch (pins: two far-apart boundary vertices at their 3D
-    distance), None where it is singular. Patches of at most ``ATLAS.lscm_batch_vertices``
-    vertices are solved together (one block-diagonal system: per call, libigl costs more
-    than such a solve), larger ones one by one with libigl (it factors them faster)."""
-    out: list[np.ndarray | None] = [None] * len(patches)
-    small = [j for j, p in enumerate(patches) if p.V.shape[0] <= ATLAS.lscm_batch_vertices]
-    for j in sorted(set(range(len(patches))) - set(small)):
-        out[j] = _solve(lambda: lscm(patches[j].V, patches[j].F))
-    if not small:
-        return out
-    group = [patches[j] for j in small]
-    nv = np.array([p.V.shape[0] for p in group])
-    v0 = np.cumsum(nv) - nv
-    pins, pin_uv, boundary = [], [], []
-    for j, o in zip(small, v0):
-        loop = loops[j]
-        pinned, bc = two_pins(patches[j].V, loop)
-        pins.append(pinned + o)
-        pin_uv.append(bc)
-        boundary.append(np.column_stack([loop, np.roll(loop, -1)]) + o)
-    V = np.concatenate([p.V for p in group])
-    F = np.concatenate([p.F + o for p, o in zip(group, v0)])
-    uv = _solve(lambda: lscm_charts(V, F, np.concatenate(pins), np.concatenate(pin_uv), np.concatenate(boundary)))
-    if uv is None:  # some chart's system is singular: solve them one by one
-        for j in small:
-            out[j] = _solve(lambda: lscm(patches[j].V, patches[j].F))
-        return out
-    for j, part in zip(small, np.split(uv, np.cumsum(nv)[:-1])):
-        out[j] = part
+        steps = None if start is None else _solve(lambda: slim_steps(patch.V, patch.F, start))
+        if steps is not None:
+            refined.append((i, patch, loop, steps))
+    # SLIM one iteration at a time: a chart leaves when it is good enough, or when it
+    # still stretches more than ATLAS.slim_give_up (later iterations lower the stretch
+    # much less than the first: splitting it is cheaper).
+    for _ in range(ATLAS.slim_iterations):
+        if not refined:
+            break
+        fit = accept([(i, patch, loop, _solve(lambda: next(steps))) for i, patch, loop, steps in refined], "slim")
+        refined = [r for r, stretch in zip(refined, fit)
+                   if out[r[0]] is None and stretch <= ATLAS.slim_give_up]
     return out
 
 

@@ -219,10 +219,32 @@ def harmonic(V: np.ndarray, F: np.ndarray, *, weights: str = "cotangent",
 
 def farthest_boundary_pair(V: np.ndarray, loop: np.ndarray) -> tuple[int, int]:
     """Two boundary vertices far apart (two sweeps of farthest point), as loop positions."""
-    p = V[loop]
-    a = int(np.argmax(np.linalg.norm(p - p[0], axis=1)))
-    b = int(np.argmax(np.linalg.norm(p - p[a], axis=1)))
-    return a, b
+    loop = np.asarray(loop, dtype=np.int64)
+    a, b = _farthest_pairs(np.ascontiguousarray(V, dtype=np.float64), loop, np.array([0, loop.size]))
+    return int(a[0]), int(b[0])
+
+
+@njit(cache=True)
+def _farthest_pairs(V, loops, start):  # pragma: no cover - compiled
+    """:func:`farthest_boundary_pair` of every loop ``loops[start[i]:start[i + 1]]``:
+    the loop positions ``(a (k,), b (k,))`` (the first farthest on ties)."""
+    k = start.size - 1
+    first = np.zeros(k, np.int64)
+    second = np.zeros(k, np.int64)
+    for c in range(k):
+        for sweep in range(2):
+            origin = V[loops[start[c] + (0 if sweep == 0 else first[c])]]
+            best, at = -1.0, 0
+            for i in range(start[c + 1] - start[c]):
+                d = V[loops[start[c] + i]] - origin
+                dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+                if dd > best:
+                    best, at = dd, i
+            if sweep == 0:
+                first[c] = at
+            else:
+                second[c] = at
+    return first, second
 
 
 def lscm(V: np.ndarray, F: np.ndarray, *, pins: str = "two") -> np.ndarray:
@@ -264,9 +286,20 @@ def two_pins(V: np.ndarray, loop: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     pinned : (2,) int64 vertex indices
     bc : (2, 2) float, their UVs
     """
-    a, b = farthest_boundary_pair(V, loop)
-    d = float(np.linalg.norm(V[loop[b]] - V[loop[a]]))
-    return np.array([loop[a], loop[b]], dtype=np.int64), np.array([[0.0, 0.0], [d, 0.0]])
+    loop = np.asarray(loop, dtype=np.int64)
+    pinned, bc = _two_pins_of(np.ascontiguousarray(V, dtype=np.float64), loop, np.array([0, loop.size]))
+    return pinned, bc
+
+
+def _two_pins_of(V: np.ndarray, loops: np.ndarray, start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`two_pins` of every loop ``loops[start[i]:start[i + 1]]`` (vertex ids of one
+    ``V``): pins (2k,) and their UVs (2k, 2), two per loop in order."""
+    a, b = _farthest_pairs(V, loops, start)
+    pinned = np.column_stack([loops[start[:-1] + a], loops[start[:-1] + b]]).ravel()
+    d = np.linalg.norm(V[pinned[1::2]] - V[pinned[::2]], axis=1)
+    bc = np.zeros((pinned.size, 2))
+    bc[1::2, 0] = d
+    return pinned, bc
 
 
 def _conformal_energy(V: np.ndarray, F: np.ndarray) -> sp.csc_matrix:
@@ -345,6 +378,26 @@ def slim(V: np.ndarray, F: np.ndarray, uv0: np.ndarray, *, iterations: int | Non
     -------
     uv : (n, 2) float
     """
+    iterations = ATLAS.slim_iterations if iterations is None else iterations
+    uv = np.array(uv0, dtype=np.float64)
+    steps = slim_steps(V, F, uv0, energy=energy)
+    for _ in range(iterations):
+        uv = next(steps)
+    return uv
+
+
+def slim_steps(V: np.ndarray, F: np.ndarray, uv0: np.ndarray, *, energy: str = "symmetric_dirichlet"):
+    """SLIM (see :func:`slim`) one iteration at a time: an endless iterator of the map
+    after each iteration, (n, 2) float each (k steps give exactly ``slim`` with k
+    iterations), so a caller can stop as soon as a map is good enough.
+
+    Raises
+    ------
+    OptionError
+        Unknown energy (at once).
+    MeshError
+        ``uv0`` is not flip-free (at once).
+    """
     import igl
 
     kinds = {
@@ -357,13 +410,16 @@ def slim(V: np.ndarray, F: np.ndarray, uv0: np.ndarray, *, iterations: int | Non
         raise OptionError(f"SLIM energy must be one of {sorted(kinds)}, got {energy!r}")
     if (_signed_areas(uv0, F) <= 0).any():
         raise MeshError("SLIM needs a flip-free start map; start from a uniform harmonic map")
-    iterations = ATLAS.slim_iterations if iterations is None else iterations
     data = igl.slim_precompute(
         np.asfortranarray(V), np.asfortranarray(F, dtype=np.int32), np.asfortranarray(uv0),
         kinds[energy], np.zeros(0, np.int32), np.zeros((0, 2), order="F"), 0.0,
     )
-    uv = igl.slim_solve(data, iterations)
-    return np.ascontiguousarray(uv, dtype=np.float64)
+
+    def iterate():
+        while True:
+            yield np.ascontiguousarray(igl.slim_solve(data, 1), dtype=np.float64)
+
+    return iterate()
 
 
 def pymeshlab_unfold(V: np.ndarray, F: np.ndarray, method: str = "lscm") -> np.ndarray:
@@ -421,54 +477,98 @@ def unfold(V: np.ndarray, F: np.ndarray, method: str = "lscm") -> np.ndarray:
     raise OptionError(f"unknown unfolding method {method!r}; use one of {', '.join(UNFOLD_METHODS)}")
 
 
-def lscm_charts(V: np.ndarray, F: np.ndarray, pins: np.ndarray, pin_uv: np.ndarray,
-                boundary: np.ndarray) -> np.ndarray:
-    """Least-squares conformal maps of many disks at once: one sparse solve of the
-    block-diagonal system (the minimizer of :func:`lscm`'s energy per disk).
+def lscm_charts(charts: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> list[np.ndarray | None]:
+    """:func:`lscm` (two pins, :func:`two_pins`) of many disks at once.
+
+    Disks of at most ``ATLAS.lscm_dense_vertices`` vertices are solved each as a dense
+    system, all in one compiled pass; up to ``ATLAS.lscm_batch_vertices`` together as one
+    block-diagonal sparse system (one SuperLU factorization: per call, libigl costs more
+    than such a solve); larger ones one by one with libigl (it factors them faster).
+    All three minimize the same energy (:func:`_lscm_triplets`).
 
     Parameters
     ----------
-    V : (n, 3) float
-    F : (m, 3) int
-        The disks as one mesh (no vertex shared between two of them).
-    pins : (p,) int
-        Pinned vertices (two per disk).
-    pin_uv : (p, 2) float
-    boundary : (e, 2) int
-        Every disk's boundary edges in the faces' direction.
+    charts : list of (V (n, 3) float, F (m, 3) int, loop (b,) int)
+        Each disk and its boundary loop (:func:`boundary_loop`).
 
     Returns
     -------
-    uv : (n, 2) float
+    list of (n, 2) float, or None where a disk's system is singular (or its input is
+    unusable: a degenerate triangle makes it non-finite).
     """
-    n = V.shape[0]
-    # Q = [[-L, 0], [0, -L]] - 2 A on (u, v) stacked as triplets: -L from the cotangent
-    # weights (the corner opposite an edge gives it half its cotangent), x^T A x the
-    # signed area of the boundary polygons.
-    P = V[F]
-    rows, cols, vals = [], [], []
-    for k in range(3):
-        a, b = F[:, (k + 1) % 3], F[:, (k + 2) % 3]
-        e1, e2 = P[:, (k + 1) % 3] - P[:, k], P[:, (k + 2) % 3] - P[:, k]
-        w = 0.5 * np.einsum("ij,ij->i", e1, e2) / np.linalg.norm(np.cross(e1, e2), axis=1)
-        for off in (0, n):
-            rows += [a + off, b + off, a + off, b + off]
-            cols += [b + off, a + off, a + off, b + off]
-            vals += [-w, -w, w, w]
-    i, j = boundary[:, 0], boundary[:, 1]
-    half = np.full(i.size, 0.5)
-    rows += [i, j + n, i + n, j]
-    cols += [j + n, i, j, i + n]
-    vals += [-half, -half, half, half]
-    rows, cols, vals = np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
-    # Pinned unknowns move to the right-hand side; the rest is one sparse solve.
+    out: list[np.ndarray | None] = [None] * len(charts)
+    sizes = np.array([V.shape[0] for V, _, _ in charts], dtype=np.int64)
+    dense = np.flatnonzero(sizes <= ATLAS.lscm_dense_vertices)
+    block = np.flatnonzero((sizes > ATLAS.lscm_dense_vertices) & (sizes <= ATLAS.lscm_batch_vertices))
+    for j in np.flatnonzero(sizes > ATLAS.lscm_batch_vertices):
+        out[j] = _finite(_try_solve(lambda: lscm(charts[j][0], charts[j][1])))
+    for group, solve in ((dense, _lscm_dense), (block, _lscm_block)):
+        if group.size == 0:
+            continue
+        V, F, pins, pin_uv, boundary, v0, f0, e0 = _stack_disks([charts[j] for j in group])
+        rows, cols, vals = _lscm_triplets(V, F, boundary)
+        uv = _try_solve(lambda: solve(rows, cols, vals, V.shape[0], pins, pin_uv, v0, f0, e0))
+        if uv is None:  # some disk's system is singular: solve them one by one
+            uv = np.concatenate([_nan_if_none(_try_solve(lambda: lscm(charts[j][0], charts[j][1])),
+                                              charts[j][0].shape[0]) for j in group])
+        for j, part in zip(group, np.split(uv, v0[1:-1])):
+            out[j] = _finite(part)
+    return out
+
+
+_SINGULAR = (RuntimeError, ValueError, np.linalg.LinAlgError, FloatingPointError, MeshError)
+
+
+def _try_solve(fn):
+    """``fn()``, or None where the system is singular or the input unusable."""
+    try:
+        return fn()
+    except _SINGULAR:
+        return None
+
+
+def _finite(uv: np.ndarray | None) -> np.ndarray | None:
+    return uv if uv is not None and np.isfinite(uv).all() else None
+
+
+def _nan_if_none(uv: np.ndarray | None, n: int) -> np.ndarray:
+    return np.full((n, 2), np.nan) if uv is None else uv
+
+
+def _stack_disks(charts):
+    """Disks ``(V, F, loop)`` as one mesh: ``V, F``, two pins per disk with their UVs,
+    the boundary edges in the faces' direction, and the offsets of every disk's
+    vertices, faces and boundary edges, (k + 1,) each."""
+    nv = np.array([V.shape[0] for V, _, _ in charts], dtype=np.int64)
+    nf = np.array([F.shape[0] for _, F, _ in charts], dtype=np.int64)
+    nb = np.array([loop.size for _, _, loop in charts], dtype=np.int64)
+    v0, f0, e0 = (np.concatenate([[0], np.cumsum(c)]) for c in (nv, nf, nb))
+    V = np.concatenate([V for V, _, _ in charts]).astype(np.float64)
+    F = np.concatenate([F for _, F, _ in charts]).astype(np.int64) + np.repeat(v0[:-1], nf)[:, None]
+    loops = np.concatenate([loop for _, _, loop in charts]).astype(np.int64) + np.repeat(v0[:-1], nb)
+    pins, pin_uv = _two_pins_of(V, loops, e0)
+    after = np.arange(1, loops.size + 1)
+    after[e0[1:] - 1] = e0[:-1]  # each loop's last vertex is followed by its first
+    return V, F, pins, pin_uv, np.column_stack([loops, loops[after]]), v0, f0, e0
+
+
+def _pinned(n: int, pins: np.ndarray, pin_uv: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Unknowns of ``[u; v]`` (2n): the fixed values ``x`` (zero where free), which are
+    free, and each free one's index among the free."""
     fixed = np.concatenate([pins, pins + n])
     x = np.zeros(2 * n)
     x[fixed] = np.concatenate([pin_uv[:, 0], pin_uv[:, 1]])
-    index = np.arange(2 * n)
     free = np.ones(2 * n, bool)
     free[fixed] = False
-    index[free] = np.arange(free.sum())
+    index = np.full(2 * n, -1, dtype=np.int64)
+    index[free] = np.arange(int(free.sum()))
+    return x, free, index
+
+
+def _lscm_block(rows, cols, vals, n, pins, pin_uv, v0, f0, e0) -> np.ndarray:
+    """Solve the LSCM energy (triplets on ``[u; v]``) of disks stacked in one mesh with
+    pinned unknowns moved to the right-hand side, as one sparse system, (n, 2)."""
+    x, free, index = _pinned(n, pins, pin_uv)
     both = free[rows] & free[cols]
     m = int(free.sum())
     Q = sp.csc_matrix((vals[both], (index[rows[both]], index[cols[both]])), shape=(m, m))
@@ -477,3 +577,92 @@ def lscm_charts(V: np.ndarray, F: np.ndarray, pins: np.ndarray, pin_uv: np.ndarr
     lu = spla.splu(Q, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
     x[free] = lu.solve(rhs)
     return np.column_stack([x[:n], x[n:]])
+
+
+def _lscm_dense(rows, cols, vals, n, pins, pin_uv, v0, f0, e0) -> np.ndarray:
+    """As :func:`_lscm_block`, each disk a dense system of its own (NaN rows where one
+    is singular), (n, 2)."""
+    x, free, index = _pinned(n, pins, pin_uv)
+    return _solve_dense_disks(rows, cols, vals, n, x, free, v0, f0, e0)
+
+
+@njit(cache=True, error_model="numpy")  # a degenerate triangle gives inf weights, not an exception
+def _lscm_triplets(V, F, boundary):  # pragma: no cover - compiled
+    """The LSCM energy ``Q = [[-L, 0], [0, -L]] - 2 A`` on ``[u; v]`` stacked (2n), as
+    ``(rows, cols, vals)`` (duplicates add up): -L from the cotangent weights (the corner
+    opposite an edge gives it half its cotangent), ``x^T A x`` the signed area of the
+    boundary polygons. Face ``f``'s 24 entries come at ``24 f``, boundary edge ``e``'s 4
+    at ``24 m + 4 e``."""
+    n, m, b = V.shape[0], F.shape[0], boundary.shape[0]
+    rows = np.empty(24 * m + 4 * b, np.int64)
+    cols = np.empty_like(rows)
+    vals = np.empty(rows.size)
+    t = 0
+    for f in range(m):
+        for k in range(3):
+            o, a, c = F[f, k], F[f, (k + 1) % 3], F[f, (k + 2) % 3]
+            e1 = V[a] - V[o]
+            e2 = V[c] - V[o]
+            cx = e1[1] * e2[2] - e1[2] * e2[1]
+            cy = e1[2] * e2[0] - e1[0] * e2[2]
+            cz = e1[0] * e2[1] - e1[1] * e2[0]
+            w = 0.5 * (e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2]) / np.sqrt(cx * cx + cy * cy + cz * cz)
+            for off in (0, n):
+                for r, s, val in ((a, c, -w), (c, a, -w), (a, a, w), (c, c, w)):
+                    rows[t], cols[t], vals[t] = r + off, s + off, val
+                    t += 1
+    for e in range(b):
+        i, j = boundary[e, 0], boundary[e, 1]
+        for r, s, val in ((i, j + n, -0.5), (j + n, i, -0.5), (i + n, j, 0.5), (j, i + n, 0.5)):
+            rows[t], cols[t], vals[t] = r, s, val
+            t += 1
+    return rows, cols, vals
+
+
+@njit(cache=True)
+def _solve_dense_disks(rows, cols, vals, n, x, free, v0, f0, e0):  # pragma: no cover - compiled
+    """Per disk: gather its triplets (faces then boundary edges, as
+    :func:`_lscm_triplets` orders them) into a dense matrix on its free unknowns, move
+    the fixed ones to the right-hand side and solve; NaN where the system is singular."""
+    m = f0[-1]
+    out = np.empty((n, 2))
+    for c in range(v0.size - 1):
+        lo, nv = v0[c], v0[c + 1] - v0[c]
+        # Local unknown of every global one of this disk (u then v), -1 where fixed.
+        local = np.full(2 * nv, -1, np.int64)
+        k = 0
+        for i in range(2 * nv):
+            g = lo + i if i < nv else n + lo + i - nv
+            if free[g]:
+                local[i] = k
+                k += 1
+        Q = np.zeros((k, k))
+        rhs = np.zeros(k)
+        for part in range(2):
+            t0 = 24 * f0[c] if part == 0 else 24 * m + 4 * e0[c]
+            t1 = 24 * f0[c + 1] if part == 0 else 24 * m + 4 * e0[c + 1]
+            for t in range(t0, t1):
+                r, s = rows[t], cols[t]
+                lr = local[r - lo] if r < n else local[nv + r - n - lo]
+                ls = local[s - lo] if s < n else local[nv + s - n - lo]
+                if lr < 0:
+                    continue
+                if ls < 0:
+                    rhs[lr] -= vals[t] * x[s]
+                else:
+                    Q[lr, ls] += vals[t]
+        ok = np.isfinite(Q).all() and np.isfinite(rhs).all()
+        y = np.full(k, np.nan)
+        if ok:
+            try:
+                y = np.linalg.solve(Q, rhs)
+            except Exception:
+                y = np.full(k, np.nan)
+        for i in range(2 * nv):
+            g = lo + i if i < nv else n + lo + i - nv
+            val = x[g] if local[i] < 0 else y[local[i]]
+            if i < nv:
+                out[lo + i, 0] = val
+            else:
+                out[lo + i - nv, 1] = val
+    return out

@@ -22,6 +22,7 @@ Faces of zero 3D area carry no weight. Percentiles and means are area-weighted (
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from meshlab_vis.geometry.uv_raster import coverage
 from meshlab_vis.mesh import Mesh, face_areas
@@ -233,7 +234,7 @@ def texel_density(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray,
     return resolution * out
 
 
-def loop_self_intersects(points: np.ndarray, loop: np.ndarray, *, chunk: int = 2048) -> bool:
+def loop_self_intersects(points: np.ndarray, loop: np.ndarray) -> bool:
     """Whether a closed polyline crosses or touches itself (non-adjacent edges meet).
 
     Parameters
@@ -242,36 +243,70 @@ def loop_self_intersects(points: np.ndarray, loop: np.ndarray, *, chunk: int = 2
     loop : (b,) int
         Vertex order of the closed polyline.
     """
-    a = points[loop]
-    b = np.roll(a, -1, axis=0)
-    n = a.shape[0]
-    if n < 4:
-        return False
-    lo, hi = np.minimum(a, b), np.maximum(a, b)
-    idx = np.arange(n)
-    for s in range(0, n, chunk):
-        i = idx[s:s + chunk]
-        # Candidate pairs: bounding boxes meet, j > i, and the edges are not neighbours.
-        box = ((lo[i, None, 0] <= hi[None, :, 0]) & (lo[None, :, 0] <= hi[i, None, 0])
-               & (lo[i, None, 1] <= hi[None, :, 1]) & (lo[None, :, 1] <= hi[i, None, 1]))
-        box &= idx[None, :] > i[:, None] + 1
-        box[i == 0, n - 1] = False
-        ii, jj = np.nonzero(box)
-        if ii.size == 0:
+    loop = np.asarray(loop, dtype=np.int64)
+    return bool(loops_self_intersect(points, loop, np.array([0, loop.size]))[0])
+
+
+def loops_self_intersect(points: np.ndarray, loops: np.ndarray, start: np.ndarray) -> np.ndarray:
+    """:func:`loop_self_intersects` of many closed polylines at once, (c,) bool.
+
+    Parameters
+    ----------
+    points : (k, 2) float
+    loops : (b,) int
+        The polylines' vertex orders, one after another.
+    start : (c + 1,) int
+        Polyline ``i`` is ``loops[start[i]:start[i + 1]]``.
+    """
+    return _loops_cross(np.ascontiguousarray(points, dtype=np.float64),
+                        np.ascontiguousarray(loops, dtype=np.int64),
+                        np.ascontiguousarray(start, dtype=np.int64))
+
+
+@njit(cache=True)
+def _loops_cross(points, loops, start):  # pragma: no cover - compiled
+    """Per polyline, whether two non-adjacent edges meet: a sweep over the edges sorted
+    by their lowest x, testing the pairs whose x ranges overlap (then their y ranges,
+    then the four orientations; collinear overlapping edges count as meeting)."""
+    out = np.zeros(start.size - 1, np.bool_)
+    for c in range(start.size - 1):
+        n = start[c + 1] - start[c]
+        if n < 4:
             continue
-        ii = i[ii]
-        p1, p2, q1, q2 = a[ii], b[ii], a[jj], b[jj]
-        d1 = _orient(p1, p2, q1)
-        d2 = _orient(p1, p2, q2)
-        d3 = _orient(q1, q2, p1)
-        d4 = _orient(q1, q2, p2)
-        if np.any((d1 * d2 <= 0) & (d3 * d4 <= 0)):
-            return True
-    return False
-
-
-def _orient(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:
-    return (q[:, 0] - p[:, 0]) * (r[:, 1] - p[:, 1]) - (q[:, 1] - p[:, 1]) * (r[:, 0] - p[:, 0])
+        ax = np.empty(n)
+        ay = np.empty(n)
+        bx = np.empty(n)
+        by = np.empty(n)
+        for i in range(n):
+            p, q = loops[start[c] + i], loops[start[c] + (i + 1) % n]
+            ax[i], ay[i], bx[i], by[i] = points[p, 0], points[p, 1], points[q, 0], points[q, 1]
+        lo = np.minimum(ax, bx)
+        order = np.argsort(lo)
+        found = False
+        for s in range(n):
+            i = order[s]
+            hi_x = max(ax[i], bx[i])
+            lo_y, hi_y = min(ay[i], by[i]), max(ay[i], by[i])
+            for t in range(s + 1, n):
+                j = order[t]
+                if lo[j] > hi_x:
+                    break
+                d = abs(i - j)
+                if d == 1 or d == n - 1:
+                    continue  # neighbours share a vertex
+                if min(ay[j], by[j]) > hi_y or max(ay[j], by[j]) < lo_y:
+                    continue
+                d1 = (bx[i] - ax[i]) * (ay[j] - ay[i]) - (by[i] - ay[i]) * (ax[j] - ax[i])
+                d2 = (bx[i] - ax[i]) * (by[j] - ay[i]) - (by[i] - ay[i]) * (bx[j] - ax[i])
+                d3 = (bx[j] - ax[j]) * (ay[i] - ay[j]) - (by[j] - ay[j]) * (ax[i] - ax[j])
+                d4 = (bx[j] - ax[j]) * (by[i] - ay[j]) - (by[j] - ay[j]) * (bx[i] - ax[j])
+                if d1 * d2 <= 0.0 and d3 * d4 <= 0.0:
+                    found = True
+                    break
+            if found:
+                break
+        out[c] = found
+    return out
 
 
 def uv_report(mesh: Mesh, *, resolution: int = 1024, chart: np.ndarray | None = None) -> dict:
