@@ -252,7 +252,12 @@ def face_areas(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     """Triangle areas, (m,) float."""
     e1 = V[F[:, 1]] - V[F[:, 0]]
     e2 = V[F[:, 2]] - V[F[:, 0]]
-    return 0.5 * np.linalg.norm(np.cross(e1, e2), axis=1)
+    # The cross product by components: np.cross costs more than the arithmetic on the
+    # small charts an atlas checks many times.
+    x = e1[:, 1] * e2[:, 2] - e1[:, 2] * e2[:, 1]
+    y = e1[:, 2] * e2[:, 0] - e1[:, 0] * e2[:, 2]
+    z = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+    return 0.5 * np.sqrt(x * x + y * y + z * z)
 
 
 def edge_topology(F: np.ndarray) -> dict:

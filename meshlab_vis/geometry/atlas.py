@@ -130,7 +130,8 @@ def _check(patches: list[charting.Patch], loops: list[np.ndarray], uv: np.ndarra
                                    np.concatenate([[0], np.cumsum(nb)]))
     valid = (np.logical_and.reduceat(finite, v0) & ~crossed
              & ~np.logical_or.reduceat(a2 <= ATLAS.fold_area_rel * mean[face_chart], f0))
-    sa2, sa3 = np.add.reduceat(a2, f0), np.add.reduceat(face_areas(V, F), f0)
+    a3 = face_areas(V, F)
+    sa2, sa3 = np.add.reduceat(a2, f0), np.add.reduceat(a3, f0)
     scale = np.ones(k)
     ok = (sa2 > 0) & (sa3 > 0)
     scale[ok] = np.sqrt(sa3[ok] / sa2[ok])
@@ -138,7 +139,7 @@ def _check(patches: list[charting.Patch], loops: list[np.ndarray], uv: np.ndarra
     l2 = np.ones(k)
     if stretch and valid.any():
         l2 = np.full(k, np.inf)
-        l2[valid] = chart_l2_stretch(V, F, scaled, F, face_chart, k)[valid]
+        l2[valid] = chart_l2_stretch(V, F, scaled, F, face_chart, k, areas=a3)[valid]
     return valid, scaled, l2
 
 
@@ -228,17 +229,27 @@ def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | 
             start = _solve(lambda: harmonic(patch.V, patch.F, weights="uniform"))
         steps = None if start is None else _solve(lambda: slim_steps(patch.V, patch.F, start))
         if steps is not None:
-            refined.append((i, patch, loop, steps))
+            refined.append((i, patch, loop, steps, np.inf))
     # SLIM one iteration at a time: a chart leaves when it is good enough, or when it
-    # still stretches more than ATLAS.slim_give_up (later iterations lower the stretch
-    # much less than the first: splitting it is cheaper).
-    for _ in range(ATLAS.slim_iterations):
+    # still stretches more than ATLAS.slim_give_up or would not reach the bound in the
+    # iterations left at its last iteration's rate (later iterations lower the stretch
+    # far less than the first: splitting such a chart is cheaper).
+    for iteration in range(ATLAS.slim_iterations):
         if not refined:
             break
-        fit = accept([(i, patch, loop, _solve(lambda: next(steps))) for i, patch, loop, steps in refined], "slim")
-        refined = [r for r, stretch in zip(refined, fit)
-                   if out[r[0]] is None and stretch <= ATLAS.slim_give_up]
+        fit = accept([(i, patch, loop, _solve(lambda: next(steps))) for i, patch, loop, steps, _ in refined], "slim")
+        left = ATLAS.slim_iterations - 1 - iteration
+        refined = [(*r[:4], stretch) for r, stretch in zip(refined, fit)
+                   if out[r[0]] is None and _slim_hopeful(r[4], stretch, left)]
     return out
+
+
+def _slim_hopeful(before: float, after: float, left: int) -> bool:
+    """Whether a chart whose SLIM stretch went from ``before`` to ``after`` in its last
+    iteration (``before`` inf after the first) is worth ``left`` more iterations."""
+    if left <= 0 or after > ATLAS.slim_give_up:
+        return False
+    return not np.isfinite(before) or after - left * max(before - after, 0.0) <= ATLAS.max_chart_stretch
 
 
 def _solve(fn):

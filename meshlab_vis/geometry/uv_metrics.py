@@ -122,14 +122,15 @@ def l2_stretch(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray) ->
 
 
 def chart_l2_stretch(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray,
-                     chart: np.ndarray, n_charts: int) -> np.ndarray:
+                     chart: np.ndarray, n_charts: int, areas: np.ndarray | None = None) -> np.ndarray:
     """:func:`l2_stretch` of each chart on its own (normalized by its own scale), (k,)
-    float (nan for a chart without area).
+    float (nan for a chart without area); ``areas`` the 3D face areas where the caller
+    has them.
 
     A face's squared L2 stretch is half the trace of its metric, ``(Gamma^2 + gamma^2) / 2
     = (|dP/ds|^2 + |dP/dt|^2) / 2``, so no singular values are needed.
     """
-    w = face_areas(V, F)
+    w = face_areas(V, F) if areas is None else areas
     Ss, St, good = _jacobian(V, F, UV, FUV)
     keep = w > 0
     ok = keep & good
