@@ -16,6 +16,7 @@ downstream are bisected with :func:`bisect`.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import heapq
 
@@ -49,18 +50,28 @@ class FaceGraph:
     weight: np.ndarray
     n_faces: int
 
+    @cached_property
+    def csr(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(indptr, indices, weight, edge)`` of the symmetric adjacency over all faces:
+        entry ``k`` of row ``f`` is the neighbour ``indices[k]`` across graph edge
+        ``edge[k]`` (a row of :attr:`pairs`) of weight ``weight[k]``; built once."""
+        e = self.pairs.shape[0]
+        indptr, indices, order = _pairs_csr(self.n_faces, self.pairs[:, 0], self.pairs[:, 1])
+        edge = order % e if e else order
+        return indptr, indices, self.weight[edge].astype(np.float64), edge
+
+    def subgraph(self, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(indptr, indices, weight)`` of the adjacency restricted to ``faces`` (sorted
+        global ids, local numbering), rows in the order of :meth:`matrix`."""
+        indptr, indices, weight, _ = self.csr
+        return _subgraph(indptr, indices, weight, np.asarray(faces, dtype=np.int64))
+
     def matrix(self, faces: np.ndarray | None = None) -> sp.csr_matrix:
         """Symmetric weighted adjacency, (m, m) or restricted to ``faces`` (sorted local
         numbering), as a sparse matrix for ``scipy.sparse.csgraph``."""
-        pairs, weight, n = self.pairs, self.weight, self.n_faces
-        if faces is not None:
-            local = np.full(self.n_faces, -1, dtype=np.int64)
-            local[faces] = np.arange(faces.size)
-            lp = local[pairs]
-            keep = (lp >= 0).all(axis=1)
-            pairs, weight, n = lp[keep], weight[keep], faces.size
-        indptr, indices, order = _pairs_csr(n, pairs[:, 0], pairs[:, 1])
-        return sp.csr_matrix((np.concatenate([weight, weight])[order], indices, indptr), shape=(n, n))
+        indptr, indices, weight = self.csr[:3] if faces is None else self.subgraph(faces)
+        n = indptr.size - 1
+        return sp.csr_matrix((weight, indices, indptr), shape=(n, n))
 
 
 def face_graph(V: np.ndarray, F: np.ndarray, usable: np.ndarray, *, crease_weight: float) -> FaceGraph:
@@ -138,24 +149,10 @@ def patch(V: np.ndarray, F: np.ndarray, graph: FaceGraph, faces: np.ndarray) -> 
     graph edges inside the chart; everywhere else (seams, non-manifold vertices) they stay
     apart, so the patch is a manifold surface.
     """
-    mc = faces.size
-    local = np.full(graph.n_faces, -1, dtype=np.int64)
-    local[faces] = np.arange(mc)
-    keep = (local[graph.pairs] >= 0).all(axis=1)
-    glued = graph.corners[keep].reshape(-1, 2)
-    glued = 3 * local[glued // 3] + glued % 3
-    n_corners = 3 * mc
-    label = _components(*_pairs_csr(n_corners, glued[:, 0], glued[:, 1])[:2], np.zeros(n_corners, np.int64))
-    k = int(label.max()) + 1
-    Fl = label.reshape(mc, 3)
-    vertex = np.empty(k, dtype=np.int64)
-    vertex[label] = F[faces].ravel()
-    e = np.concatenate([Fl[:, [0, 1]], Fl[:, [1, 2]], Fl[:, [2, 0]]])
-    n_edges = np.unique(np.minimum(e[:, 0], e[:, 1]) * k + np.maximum(e[:, 0], e[:, 1])).size
-    lp = local[graph.pairs[keep]]
-    n_face_parts = int(_components(*_pairs_csr(mc, lp[:, 0], lp[:, 1])[:2], np.zeros(mc, np.int64)).max()) + 1
-    is_disk = n_face_parts == 1 and (k - n_edges + mc) == 1
-    return Patch(faces, V[vertex], Fl, vertex, bool(is_disk))
+    indptr, indices, _, edge = graph.csr
+    faces = np.asarray(faces, dtype=np.int64)
+    label, vertex, is_disk = _patch(indptr, indices, edge, graph.corners, F, faces)
+    return Patch(faces, V[vertex], label.reshape(faces.size, 3), vertex, bool(is_disk))
 
 
 def grow(adjacency: sp.csr_matrix, seeds: np.ndarray) -> np.ndarray:
@@ -165,44 +162,19 @@ def grow(adjacency: sp.csr_matrix, seeds: np.ndarray) -> np.ndarray:
 
 
 def centers(adjacency: sp.csr_matrix, label: np.ndarray, k: int) -> np.ndarray:
-    """Per region the node farthest from the region's border, (k,) int64.
+    """Per region the node farthest from the region's border, (k,) int64 (-1 for a region
+    without nodes; of equally deep nodes the last).
 
     Border nodes have a neighbour in another region or fewer than the typical number of
     neighbours (they lie on a mesh boundary or a cut).
     """
-    indptr, indices, weight = _csr(adjacency)
-    label = np.asarray(label, dtype=np.int64)
-    degree_all = np.diff(indptr)
-    rows = np.repeat(np.arange(degree_all.size), degree_all)
-    degree_in = np.bincount(rows[label[rows] == label[indices]], minlength=degree_all.size)
-    full = degree_all.max() if degree_all.size else 0
-    border = np.flatnonzero((degree_in < degree_all) | (degree_all < full))
-    if border.size == 0:
-        border = np.array([0])
-    depth = _dijkstra(indptr, indices, weight, border, label)[0]
-    depth[~np.isfinite(depth)] = 0.0
-    # Deepest node per region: sort by (region, depth) and take each region's last.
-    order = np.lexsort((depth, label))
-    last = np.flatnonzero(np.diff(np.append(label[order], k + 1)) != 0)
-    best = np.full(k, -1, dtype=np.int64)
-    regions = label[order][last]
-    ok = regions >= 0
-    best[regions[ok]] = order[last][ok]
-    return best
+    return _centers(*_csr(adjacency), np.asarray(label, dtype=np.int64), k)
 
 
 def lloyd(adjacency: sp.csr_matrix, seeds: np.ndarray, iterations: int) -> np.ndarray:
     """Geodesic Lloyd relaxation: grow regions, move seeds to their centers, repeat.
     Returns the region label of every node, (n,) int64."""
-    label = grow(adjacency, seeds)
-    for _ in range(iterations):
-        moved = centers(adjacency, label, seeds.size)
-        moved = np.where(moved >= 0, moved, seeds)
-        if np.array_equal(moved, seeds):
-            break
-        seeds = moved
-        label = grow(adjacency, seeds)
-    return label
+    return _lloyd(*_csr(adjacency), np.asarray(seeds, dtype=np.int64), iterations)
 
 
 def farthest_seeds(adjacency: sp.csr_matrix, k: int, first: np.ndarray) -> np.ndarray:
@@ -255,18 +227,7 @@ def smooth(neighbour: np.ndarray, label: np.ndarray, rounds: int) -> np.ndarray:
     -------
     (m,) int64 labels; a chart may come out disconnected (see :func:`split_components`).
     """
-    label = np.asarray(label, dtype=np.int64).copy()
-    has = neighbour >= 0
-    for _ in range(rounds):
-        L = np.where(has, label[np.maximum(neighbour, 0)], -1)
-        own = (L == label[:, None]).sum(axis=1)
-        a, b, c = L[:, 0], L[:, 1], L[:, 2]
-        pair = np.where((a == b) | (a == c), a, np.where(b == c, b, -1))
-        move = (label >= 0) & (own <= 1) & (pair >= 0) & (pair != label)
-        if not move.any():
-            break
-        label[move] = pair[move]
-    return label
+    return _smooth(np.asarray(neighbour, dtype=np.int64), np.asarray(label, dtype=np.int64), rounds)
 
 
 def segment(graph: FaceGraph, usable: np.ndarray, n_charts: int, *, iterations: int,
@@ -306,30 +267,20 @@ def bisect(graph: FaceGraph, faces: np.ndarray, *, iterations: int = 2, smoothin
     """
     if faces.size < 2:
         return [faces]
-    A = graph.matrix(faces)
-    csr, region = _csr(A), _NO_REGION(A)
-    d0 = _dijkstra(*csr, np.array([0]), region)[0]
-    if not np.isfinite(d0).all():  # already disconnected: its components are the parts
-        label = _components(csr[0], csr[1], region)
-    else:
-        a = int(np.argmax(d0))
-        b = int(np.argmax(_dijkstra(*csr, np.array([a]), region)[0]))
-        if a == b:
-            b = (a + 1) % faces.size
-        label = lloyd(A, np.array([a, b]), iterations)
-        if smoothing and neighbour is not None:
-            local = np.full(graph.n_faces + 1, -1, dtype=np.int64)
-            local[faces] = np.arange(faces.size)
-            smoothed = smooth(local[neighbour[faces]], label, smoothing)
-            if np.unique(smoothed).size > 1:  # smoothing may swallow a small part
-                label = smoothed
-        label = split_components(A, label)
-    return [faces[label == r] for r in np.unique(label)]
+    indptr, indices, weight, _ = graph.csr
+    if neighbour is None:
+        smoothing, neighbour = 0, np.empty((0, 3), dtype=np.int64)
+    label, count = _bisect(indptr, indices, weight, np.asarray(faces, dtype=np.int64),
+                           np.asarray(neighbour, dtype=np.int64), iterations, smoothing)
+    return [faces[label == r] for r in range(count)]
 
 
 # --------------------------------------------------------------------------- compiled loops
-# Shortest paths and components on the small graphs of charts: scipy's csgraph validates
-# and converts its input on every call, which costs more than the search itself here.
+# Shortest paths, components, Lloyd steps and cuts on the small graphs of charts: scipy's
+# csgraph validates and converts its input on every call, and building a sparse matrix per
+# chart costs more than the search itself here. Charts are sorted global face ids; a
+# chart's subgraph is read off the whole graph's rows (``FaceGraph.csr``), so the work per
+# chart does not grow with the mesh.
 
 
 def _csr(adjacency: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -409,3 +360,215 @@ def _components(indptr, indices, region):  # pragma: no cover - compiled
                     stack[top] = v
         count += 1
     return label
+
+
+@njit(cache=True)
+def _local(faces, g):  # pragma: no cover - compiled
+    """Position of face ``g`` in the sorted ``faces``, -1 if it is not there."""
+    i = np.searchsorted(faces, g)
+    if i < faces.size and faces[i] == g:
+        return i
+    return -1
+
+
+@njit(cache=True)
+def _subgraph(indptr, indices, weight, faces):  # pragma: no cover - compiled
+    """Rows of ``faces`` (sorted) keeping the entries to other faces of ``faces``, in
+    local numbering: ``(indptr, indices, weight)``."""
+    n = faces.size
+    size = 0
+    for i in range(n):
+        size += indptr[faces[i] + 1] - indptr[faces[i]]
+    sub_indptr = np.zeros(n + 1, np.int64)
+    sub_indices = np.empty(size, np.int64)
+    sub_weight = np.empty(size)
+    k = 0
+    for i in range(n):
+        for e in range(indptr[faces[i]], indptr[faces[i] + 1]):
+            j = _local(faces, indices[e])
+            if j >= 0:
+                sub_indices[k] = j
+                sub_weight[k] = weight[e]
+                k += 1
+        sub_indptr[i + 1] = k
+    return sub_indptr, sub_indices[:k], sub_weight[:k]
+
+
+@njit(cache=True)
+def _find(parent, x):  # pragma: no cover - compiled
+    """Root of ``x`` in a union-find forest (with path halving)."""
+    while parent[x] != x:
+        parent[x] = parent[parent[x]]
+        x = parent[x]
+    return x
+
+
+@njit(cache=True)
+def _union(parent, x, y):  # pragma: no cover - compiled
+    x, y = _find(parent, x), _find(parent, y)
+    if x != y:
+        parent[max(x, y)] = min(x, y)
+
+
+@njit(cache=True)
+def _roots(parent):  # pragma: no cover - compiled
+    """Union-find sets as labels 0..r-1 in the order of their lowest member, and r."""
+    label = np.full(parent.size, -1, np.int64)
+    count = 0
+    for x in range(parent.size):
+        r = _find(parent, x)
+        if label[r] < 0:
+            label[r] = count
+            count += 1
+        label[x] = label[r]
+    return label, count
+
+
+@njit(cache=True)
+def _patch(indptr, indices, edge, corners, F, faces):  # pragma: no cover - compiled
+    """UV vertex per chart corner ((3 mc,) labels in the order of their lowest corner),
+    the mesh vertex of each UV vertex, and whether the chart is a disk (see :class:`Patch`)."""
+    mc = faces.size
+    corner = np.arange(3 * mc)
+    face = np.arange(mc)
+    for i in range(mc):
+        f = faces[i]
+        for e in range(indptr[f], indptr[f + 1]):
+            j = _local(faces, indices[e])
+            if j <= i:  # outside the chart, or this edge was seen from face j
+                continue
+            _union(face, i, j)
+            p = edge[e]
+            for end in range(2):
+                a, b = corners[p, end, 0], corners[p, end, 1]
+                la = i if a // 3 == f else j
+                lb = i if b // 3 == f else j
+                _union(corner, 3 * la + a % 3, 3 * lb + b % 3)
+    label, k = _roots(corner)
+    vertex = np.empty(k, np.int64)
+    keys = np.empty(3 * mc, np.int64)
+    for i in range(mc):
+        for s in range(3):
+            vertex[label[3 * i + s]] = F[faces[i], s]
+            a, b = label[3 * i + s], label[3 * i + (s + 1) % 3]
+            keys[3 * i + s] = min(a, b) * k + max(a, b)
+    keys.sort()
+    n_edges = 0
+    for x in range(keys.size):
+        if x == 0 or keys[x] != keys[x - 1]:
+            n_edges += 1
+    n_face_parts = _roots(face)[1]
+    return label, vertex, n_face_parts == 1 and k - n_edges + mc == 1
+
+
+@njit(cache=True)
+def _centers(indptr, indices, weight, label, k):  # pragma: no cover - compiled
+    """:func:`centers` on ``(indptr, indices, weight)``."""
+    n = indptr.size - 1
+    best = np.full(k, -1, np.int64)
+    if n == 0:
+        return best
+    full = 0
+    for u in range(n):
+        full = max(full, indptr[u + 1] - indptr[u])
+    border = np.empty(n, np.int64)
+    n_border = 0
+    for u in range(n):
+        inside = 0
+        for e in range(indptr[u], indptr[u + 1]):
+            if label[indices[e]] == label[u]:
+                inside += 1
+        degree = indptr[u + 1] - indptr[u]
+        if inside < degree or degree < full:
+            border[n_border] = u
+            n_border += 1
+    if n_border == 0:
+        border[0] = 0
+        n_border = 1
+    depth = _dijkstra(indptr, indices, weight, border[:n_border], label)[0]
+    for u in range(n):
+        if not np.isfinite(depth[u]):
+            depth[u] = 0.0
+        r = label[u]
+        if r >= 0 and (best[r] < 0 or depth[u] >= depth[best[r]]):
+            best[r] = u
+    return best
+
+
+@njit(cache=True)
+def _lloyd(indptr, indices, weight, seeds, iterations):  # pragma: no cover - compiled
+    """:func:`lloyd` on ``(indptr, indices, weight)``."""
+    seeds = seeds.copy()
+    one = np.zeros(indptr.size - 1, np.int64)
+    label = _dijkstra(indptr, indices, weight, seeds, one)[1]
+    for _ in range(iterations):
+        moved = _centers(indptr, indices, weight, label, seeds.size)
+        same = True
+        for i in range(seeds.size):
+            if moved[i] < 0:
+                moved[i] = seeds[i]
+            same = same and moved[i] == seeds[i]
+        if same:
+            break
+        seeds = moved
+        label = _dijkstra(indptr, indices, weight, seeds, one)[1]
+    return label
+
+
+@njit(cache=True)
+def _smooth(neighbour, label, rounds):  # pragma: no cover - compiled
+    """:func:`smooth`: every round reads the labels of the round before."""
+    label = label.copy()
+    join = np.empty(label.size, np.int64)
+    for _ in range(rounds):
+        moved = False
+        for u in range(label.size):
+            a = label[neighbour[u, 0]] if neighbour[u, 0] >= 0 else -1
+            b = label[neighbour[u, 1]] if neighbour[u, 1] >= 0 else -1
+            c = label[neighbour[u, 2]] if neighbour[u, 2] >= 0 else -1
+            own = (a == label[u]) + (b == label[u]) + (c == label[u])
+            pair = a if (a == b or a == c) else (b if b == c else -1)
+            join[u] = -1
+            if label[u] >= 0 and own <= 1 and pair >= 0 and pair != label[u]:
+                join[u] = pair
+                moved = True
+        if not moved:
+            break
+        for u in range(label.size):
+            if join[u] >= 0:
+                label[u] = join[u]
+    return label
+
+
+@njit(cache=True)
+def _bisect(indptr, indices, weight, faces, neighbour, iterations, smoothing):  # pragma: no cover - compiled
+    """:func:`bisect` of the sorted ``faces`` on the whole graph's ``(indptr, indices,
+    weight)``: the part of every face (labels 0..r-1) and r. ``neighbour`` is used when
+    ``smoothing > 0``."""
+    indptr, indices, weight = _subgraph(indptr, indices, weight, faces)
+    n = faces.size
+    one = np.zeros(n, np.int64)
+    seeds = np.zeros(1, np.int64)
+    d0 = _dijkstra(indptr, indices, weight, seeds, one)[0]
+    if not np.isfinite(d0).all():  # already disconnected: its components are the parts
+        label = _components(indptr, indices, one)
+    else:
+        a = np.argmax(d0)
+        seeds[0] = a
+        b = np.argmax(_dijkstra(indptr, indices, weight, seeds, one)[0])
+        if a == b:
+            b = (a + 1) % n
+        pair = np.empty(2, np.int64)
+        pair[0], pair[1] = a, b
+        label = _lloyd(indptr, indices, weight, pair, iterations)
+        if smoothing > 0:
+            local = np.full((n, 3), -1, np.int64)
+            for i in range(n):
+                for s in range(3):
+                    if neighbour[faces[i], s] >= 0:
+                        local[i, s] = _local(faces, neighbour[faces[i], s])
+            smoothed = _smooth(local, label, smoothing)
+            if (smoothed != smoothed[0]).any():  # smoothing may swallow a small part
+                label = smoothed
+        label = _components(indptr, indices, label)
+    return label, label.max() + 1
