@@ -334,3 +334,12 @@ def test_bisect_keeps_a_part_that_smoothing_would_swallow():
         parts = charts.bisect(graph, faces, smoothing=smoothing, neighbour=nb)
         assert [p.tolist() for p in parts] == [[0], [1, 2]]
         assert [p.tolist() for p in _ref_bisect(graph, faces, 2, smoothing, nb)] == [[0], [1, 2]]
+
+
+def test_grow_breaks_distance_ties_by_the_lower_node():
+    # A path 0-1-2-...-6 of unit edges: with seeds 6 and 0, node 3 is 3 from both; of its
+    # neighbours at distance 2, node 2 is settled first (the lower), relaxes it first and
+    # keeps it. With seeds 4 and 0 the same holds for node 2 between nodes 1 and 3.
+    path = sp.diags([np.ones(6), np.ones(6)], [-1, 1], format="csr")
+    assert charts.grow(path, np.array([6, 0])).tolist() == [1, 1, 1, 1, 0, 0, 0]
+    assert charts.grow(path, np.array([4, 0])).tolist() == [1, 1, 1, 0, 0, 0, 0]

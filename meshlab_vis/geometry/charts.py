@@ -18,8 +18,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 
-import heapq
-
 import numpy as np
 import scipy.sparse as sp
 from numba import njit
@@ -308,19 +306,26 @@ def _NO_REGION(adjacency: sp.csr_matrix) -> np.ndarray:
 @njit(cache=True)
 def _dijkstra(indptr, indices, weight, seeds, region):  # pragma: no cover - compiled
     """Distance to the nearest seed and its index in ``seeds``, ((n,) float, (n,) int64;
-    inf and -1 where none is reachable), along edges between nodes of one region."""
+    inf and -1 where none is reachable), along edges between nodes of one region.
+
+    Nodes leave the heap in the order of ``(distance, node)``: ties go to the lower node."""
     n = indptr.size - 1
     dist = np.full(n, np.inf)
     source = np.full(n, -1, np.int64)
-    heap = [(0.0, np.int64(0)) for _ in range(0)]
+    # Every node is settled once and relaxes each of its edges once: at most one entry
+    # per seed and per edge.
+    key = np.empty(seeds.size + indices.size)
+    node = np.empty(seeds.size + indices.size, np.int64)
+    size = 0
     for i in range(seeds.size):
         s = seeds[i]
         if dist[s] > 0.0:
             dist[s] = 0.0
             source[s] = i
-            heapq.heappush(heap, (0.0, s))
-    while heap:
-        d, u = heapq.heappop(heap)
+            size = _push(key, node, size, 0.0, s)
+    while size > 0:
+        d, u = key[0], node[0]
+        size = _pop(key, node, size)
         if d > dist[u]:
             continue
         for e in range(indptr[u], indptr[u + 1]):
@@ -331,8 +336,44 @@ def _dijkstra(indptr, indices, weight, seeds, region):  # pragma: no cover - com
             if nd < dist[v]:
                 dist[v] = nd
                 source[v] = source[u]
-                heapq.heappush(heap, (nd, v))
+                size = _push(key, node, size, nd, v)
     return dist, source
+
+
+@njit(cache=True)
+def _push(key, node, size, k, v):  # pragma: no cover - compiled
+    """Add ``(k, v)`` to the binary heap in the first ``size`` entries of ``key`` and
+    ``node`` (ordered by key, then node); returns the new size."""
+    i = size
+    while i > 0:
+        parent = (i - 1) >> 1
+        if key[parent] < k or (key[parent] == k and node[parent] < v):
+            break
+        key[i], node[i] = key[parent], node[parent]
+        i = parent
+    key[i], node[i] = k, v
+    return size + 1
+
+
+@njit(cache=True)
+def _pop(key, node, size):  # pragma: no cover - compiled
+    """Drop the first entry of the binary heap of :func:`_push`; returns the new size."""
+    size -= 1
+    k, v = key[size], node[size]
+    i = 0
+    while True:
+        child = 2 * i + 1
+        if child >= size:
+            break
+        if child + 1 < size and (key[child + 1] < key[child]
+                                 or (key[child + 1] == key[child] and node[child + 1] < node[child])):
+            child += 1
+        if k < key[child] or (k == key[child] and v < node[child]):
+            break
+        key[i], node[i] = key[child], node[child]
+        i = child
+    key[i], node[i] = k, v
+    return size
 
 
 @njit(cache=True)
