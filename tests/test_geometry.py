@@ -192,6 +192,30 @@ def _ref_smooth(neighbour, label, rounds):
     return label
 
 
+def _ref_farthest(A, k, first):
+    seeds = list(first)
+    dist = csgraph.dijkstra(A, indices=seeds, min_only=True)
+    while len(seeds) < k:
+        far = int(np.argmax(np.where(np.isfinite(dist), dist, -1.0)))
+        if not dist[far] > 0:
+            break
+        seeds.append(far)
+        dist = np.minimum(dist, csgraph.dijkstra(A, indices=far))
+    return np.array(seeds)
+
+
+def _ref_segment(graph, usable, n_charts, iterations, smoothing, neighbour):
+    faces = np.flatnonzero(usable)
+    A = _ref_adjacency(graph, faces)
+    comp = _ref_components(A, np.zeros(faces.size, dtype=np.int64))
+    first = np.unique(comp, return_index=True)[1]
+    chart = np.full(graph.n_faces, -1)
+    chart[faces] = _ref_lloyd(A, _ref_farthest(A, max(n_charts, first.size), first), iterations)
+    chart = _ref_smooth(neighbour, chart, smoothing)
+    chart[faces] = _ref_components(A, chart[faces])
+    return chart
+
+
 def _ref_bisect(graph, faces, iterations, smoothing, neighbour):
     A = _ref_adjacency(graph, faces)
     one = np.zeros(faces.size, dtype=np.int64)
@@ -287,6 +311,13 @@ def test_chart_loops_match_reference(mesh):
         label = rng.integers(0, 3, faces.size)
         np.testing.assert_array_equal(charts.centers(M, label, 4), _ref_centers(A, label, 4))
         np.testing.assert_array_equal(charts.split_components(M, label), _ref_components(A, label))
+    usable = rng.random(F.shape[0]) > 0.05  # holes, maybe more than one component
+    for n_charts, iterations, smoothing in [(5, 3, 2), (30, 1, 0)]:
+        got = charts.segment(graph, usable, n_charts, iterations=iterations, smoothing=smoothing, neighbour=nb)
+        np.testing.assert_array_equal(got, _ref_segment(graph, usable, n_charts, iterations, smoothing, nb))
+        assert got.max() + 1 >= n_charts and (got[~usable] == -1).all() and (got[usable] >= 0).all()
+    A, M = _ref_adjacency(graph, sets[0]), graph.matrix()
+    np.testing.assert_array_equal(charts.farthest_seeds(M, 12, [4]), _ref_farthest(A, 12, [4]))
     label = np.where(rng.random(F.shape[0]) < 0.1, -1, rng.integers(0, 4, F.shape[0]))
     smoothed = charts.smooth(nb, label, 5)
     np.testing.assert_array_equal(smoothed, _ref_smooth(nb, label, 5))

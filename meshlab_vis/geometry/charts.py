@@ -21,7 +21,6 @@ from functools import cached_property
 import numpy as np
 import scipy.sparse as sp
 from numba import njit
-from scipy.sparse import csgraph
 
 from meshlab_vis.geometry.normals import face_normals
 
@@ -177,16 +176,7 @@ def lloyd(adjacency: sp.csr_matrix, seeds: np.ndarray, iterations: int) -> np.nd
 
 def farthest_seeds(adjacency: sp.csr_matrix, k: int, first: np.ndarray) -> np.ndarray:
     """``first`` seeds plus farthest-point samples up to ``k`` seeds, (k',) int64."""
-    graph, region = _csr(adjacency), _NO_REGION(adjacency)
-    seeds = list(np.asarray(first, dtype=np.int64))
-    dist = _dijkstra(*graph, np.array(seeds, dtype=np.int64), region)[0]
-    while len(seeds) < k:
-        far = int(np.argmax(np.where(np.isfinite(dist), dist, -1.0)))
-        if not dist[far] > 0:
-            break
-        seeds.append(far)
-        dist = np.minimum(dist, _dijkstra(*graph, np.array([far]), region)[0])
-    return np.array(seeds, dtype=np.int64)
+    return _farthest_seeds(*_csr(adjacency), k, np.asarray(first, dtype=np.int64))
 
 
 def split_components(adjacency: sp.csr_matrix, label: np.ndarray) -> np.ndarray:
@@ -240,17 +230,16 @@ def segment(graph: FaceGraph, usable: np.ndarray, n_charts: int, *, iterations: 
     chart : (m,) int64
         Chart id per face, 0..c-1 for usable faces, -1 for the others.
     """
-    A = graph.matrix()
     faces = np.flatnonzero(usable)
-    A = A[faces][:, faces].tocsr()
-    n_comp, comp = csgraph.connected_components(A, directed=False)
+    A = graph.subgraph(faces)
+    comp = _components(*A[:2], np.zeros(faces.size, dtype=np.int64))
     first = np.unique(comp, return_index=True)[1]
-    seeds = farthest_seeds(A, max(n_charts, n_comp), first)
+    seeds = _farthest_seeds(*A, max(n_charts, first.size), first)
     chart = np.full(graph.n_faces, -1, dtype=np.int64)
-    chart[faces] = lloyd(A, seeds, iterations)
+    chart[faces] = _lloyd(*A, seeds, iterations)
     if smoothing:
         chart = smooth(neighbours(graph) if neighbour is None else neighbour, chart, smoothing)
-    chart[faces] = split_components(A, chart[faces])
+    chart[faces] = _components(*A[:2], chart[faces])
     return chart
 
 
@@ -554,6 +543,29 @@ def _lloyd(indptr, indices, weight, seeds, iterations):  # pragma: no cover - co
         seeds = moved
         label = _dijkstra(indptr, indices, weight, seeds, one)[1]
     return label
+
+
+@njit(cache=True)
+def _farthest_seeds(indptr, indices, weight, k, first):  # pragma: no cover - compiled
+    """:func:`farthest_seeds` on ``(indptr, indices, weight)``."""
+    n = indptr.size - 1
+    one = np.zeros(n, np.int64)
+    seeds = np.empty(max(k, first.size), np.int64)
+    seeds[:first.size] = first
+    count = first.size
+    dist = _dijkstra(indptr, indices, weight, first, one)[0]
+    while count < k:
+        far, most = 0, -1.0
+        for u in range(n):  # the first farthest reachable node
+            if np.isfinite(dist[u]) and dist[u] > most:
+                far, most = u, dist[u]
+        if not most > 0:
+            break
+        seeds[count] = far
+        count += 1
+        near = _dijkstra(indptr, indices, weight, seeds[count - 1:count], one)[0]
+        dist = np.minimum(dist, near)
+    return seeds[:count].copy()
 
 
 @njit(cache=True)
