@@ -275,11 +275,14 @@ def test_quarter_turns_equal_a_fresh_raster(pad, cell):
     edges = pk.boundary_edges(tris)
     mask, shift = pk.chart_mask(21.7 * uv, edges, pad, cell)
     assert mask.shape[0] % cell == 0 and mask.shape[1] % cell == 0
-    turned, sx, sy, R = mask, shift[0], shift[1], np.eye(2)
+    *runs, sx, sy = pk._raster(21.7 * uv, edges, pad, cell)
+    np.testing.assert_array_equal(pk._paint(*runs), mask)
+    R = np.eye(2)
     for k in range(4):
         if k:
-            turned, sx, sy = pk._turn_frame(turned, sx, sy)
+            *runs, sx, sy = pk._turn_frame(*runs, sx, sy)
             R = pk._QUARTER @ R
+        turned = pk._paint(*runs)
         points = 21.7 * uv @ R.T + (sx, sy)
         assert points.min() >= pad  # the turned frame keeps the padding
         fresh = footprint(points[edges[:, 0]], points[edges[:, 1]], turned.shape)
@@ -287,7 +290,7 @@ def test_quarter_turns_equal_a_fresh_raster(pad, cell):
             fresh = ndimage.maximum_filter(fresh, size=2 * pad + 1, mode="constant", cval=False)
         np.testing.assert_array_equal(turned, fresh)
         blocks = turned.reshape(turned.shape[0] // cell, cell, turned.shape[1] // cell, cell)
-        np.testing.assert_array_equal(pk._cells(turned, cell), blocks.any(axis=(1, 3)))
+        np.testing.assert_array_equal(pk._paint(*pk._cells(*runs, cell)), blocks.any(axis=(1, 3)))
         assert abs(np.linalg.det(R) - 1.0) < 1e-12
 
 

@@ -108,7 +108,7 @@ def boundary_edges(tris: np.ndarray) -> np.ndarray:
 def chart_mask(points: np.ndarray, edges: np.ndarray, pad: int, multiple: int = 1) -> tuple[np.ndarray, np.ndarray]:
     """The texels a chart touches, grown by ``pad`` texels (Chebyshev), in its own frame:
     :func:`meshlab_vis.geometry.uv_raster.footprint` then a maximum filter of size
-    ``2 pad + 1``, as one compiled pass.
+    ``2 pad + 1``, compiled, built as runs of texels per row (as the packer uses it).
 
     Parameters
     ----------
@@ -128,9 +128,10 @@ def chart_mask(points: np.ndarray, edges: np.ndarray, pad: int, multiple: int = 
     shift : (2,) float
         Translation from ``points`` to the mask's frame.
     """
-    mask, sx, sy = _raster(np.ascontiguousarray(points, dtype=np.float64),
-                           np.ascontiguousarray(edges, dtype=np.int64), int(pad), int(multiple))
-    return mask, np.array([sx, sy])
+    start, lo, hi, w, sx, sy = _raster(np.ascontiguousarray(points, dtype=np.float64),
+                                       np.ascontiguousarray(edges, dtype=np.int64), int(pad),
+                                       int(multiple))
+    return _paint(start, lo, hi, w), np.array([sx, sy])
 
 
 _QUARTER = np.array([[0.0, -1.0], [1.0, 0.0]])
@@ -350,10 +351,13 @@ def _calipers(points):  # pragma: no cover - compiled
     return best_angle, best_wide
 
 
-# Each is the loop form of a numpy expression: ``_raster`` of :func:`chart_mask` built
-# from ``uv_raster.footprint`` and a maximum filter, ``_turn`` of ``mask.T[:, ::-1]``,
-# ``_cells`` of the block ``any``, ``_outline`` of ``np.unique`` and
-# :func:`boundary_edges`; the tests compare them.
+# Masks are handled as runs: ``(start (h + 1,), lo (s,), hi (s,), w)``, the set texels of
+# row ``r`` being ``lo[i]..hi[i]`` (inclusive) for ``i`` in ``start[r]..start[r + 1] - 1``,
+# in increasing order, maximal (runs of a row neither overlap nor touch), in a frame of
+# ``h = start.size - 1`` rows and ``w`` columns. Each function is the run form of a numpy
+# expression: ``_raster`` of :func:`chart_mask` built from ``uv_raster.footprint`` and a
+# maximum filter, ``_turn_runs`` of ``mask.T[:, ::-1]``, ``_cells`` of the block ``any``,
+# ``_outline`` of ``np.unique`` and :func:`boundary_edges`; the tests compare them.
 
 
 @njit(cache=True)
@@ -400,134 +404,289 @@ def _outline(t, uv):  # pragma: no cover - compiled
 @njit(cache=True)
 def _raster(p, edges, pad, multiple):  # pragma: no cover - compiled
     """Texels the region bounded by ``edges`` of ``p`` (k, 2) touches, grown by ``pad``:
-    ``(mask (h, w) bool, shift x, shift y)`` as :func:`chart_mask` returns them."""
+    ``(start, lo, hi, w, shift x, shift y)``, the runs of the mask :func:`chart_mask`
+    returns (its sides rounded up to a multiple of ``multiple``)."""
     sx = pad + _MARGIN - p[:, 0].min()
     sy = pad + _MARGIN - p[:, 1].min()
     w = int(np.ceil(p[:, 0].max() + sx + pad)) + 1
     h = int(np.ceil(p[:, 1].max() + sy + pad)) + 1
     w = -(-w // multiple) * multiple
     h = -(-h // multiple) * multiple
-    mask = np.zeros((h, w), np.bool_)
-    toggle = np.zeros((h, w + 1), np.bool_)
-    for e in range(edges.shape[0]):
-        px, py = p[edges[e, 0], 0] + sx, p[edges[e, 0], 1] + sy
-        qx, qy = p[edges[e, 1], 0] + sx, p[edges[e, 1], 1] + sy
-        # Outline: per texel column the piece of the segment in it covers rows r0..r1.
-        x0, x1 = min(px, qx), max(px, qx)
-        dx = qx - px
+    start, lo, hi = _touch(p[:, 0] + sx, p[:, 1] + sy, edges, h, w)
+    if pad > 0:
+        start, lo, hi = _union(start, lo, hi, h, 1, pad, pad, pad, 1, w)
+    return start, lo, hi, w, sx, sy
+
+
+@njit(cache=True)
+def _touch(px, py, edges, h, w):  # pragma: no cover - compiled
+    """Runs of the texels (``h`` x ``w``) the region bounded by ``edges`` of the points
+    ``(px, py)`` touches: those its outline crosses (per texel column, the rows between
+    the low and the high end of the piece of an edge in it) and those whose center is
+    inside (even-odd: per row, between the 1st and 2nd crossing of the row's center line,
+    the 3rd and 4th...), as ``(start, lo, hi)``."""
+    ne = edges.shape[0]
+    # Room: an edge touches at most (its columns + its rows + 2) texels, each one item.
+    cap_o = 0
+    cap_x = 0
+    for e in range(ne):
+        a, b = edges[e, 0], edges[e, 1]
+        cap_o += (int(np.floor(max(px[a], px[b]))) - int(np.floor(min(px[a], px[b])))
+                  + abs(int(np.floor(py[b])) - int(np.floor(py[a]))) + 3)
+        cap_x += abs(int(np.ceil(py[b] - 0.5)) - int(np.ceil(py[a] - 0.5)))
+    o_row = np.empty(cap_o, np.int64)
+    o_lo = np.empty(cap_o, np.int64)
+    o_hi = np.empty(cap_o, np.int64)
+    o_count = np.zeros(h + 1, np.int64)
+    x_row = np.empty(cap_x, np.int64)
+    x_col = np.empty(cap_x, np.int64)
+    x_count = np.zeros(h + 1, np.int64)
+    n_o = 0
+    n_x = 0
+    for e in range(ne):
+        ax, ay = px[edges[e, 0]], py[edges[e, 0]]
+        bx, by = px[edges[e, 1]], py[edges[e, 1]]
+        # Outline: per texel column the piece of the edge in it covers rows lo..hi. The
+        # piece of one column starts where the previous one ends: the row they share
+        # extends the previous column's item.
+        x0, x1 = min(ax, bx), max(ax, bx)
+        dx = bx - ax
+        shared, shared_item = -1, -1
         for col in range(int(np.floor(x0)), int(np.floor(x1)) + 1):
             if dx != 0.0:
-                slope = (qy - py) / dx
-                ya = py + slope * (max(float(col), x0) - px)
-                yb = py + slope * (min(col + 1.0, x1) - px)
+                slope = (by - ay) / dx
+                ya = ay + slope * (max(float(col), x0) - ax)
+                yb = ay + slope * (min(col + 1.0, x1) - ax)
             else:
-                ya, yb = py, qy
-            for row in range(int(np.floor(min(ya, yb))), int(np.floor(max(ya, yb))) + 1):
-                if 0 <= row < h and 0 <= col < w:
-                    mask[row, col] = True
-        # Fill: the segment crosses the centers' rows in [y0, y1) (even-odd parity).
-        y0, y1 = min(py, qy), max(py, qy)
+                ya, yb = ay, by
+            end = int(np.floor(yb))
+            end_item = -1
+            if 0 <= col < w:
+                for row in range(max(int(np.floor(min(ya, yb))), 0), min(int(np.floor(max(ya, yb))), h - 1) + 1):
+                    if row == shared and shared_item >= 0:
+                        item = shared_item
+                        o_hi[item] = col
+                    else:
+                        item = n_o
+                        o_row[item], o_lo[item], o_hi[item] = row, col, col
+                        o_count[row + 1] += 1
+                        n_o += 1
+                    if row == end:
+                        end_item = item
+            shared, shared_item = end, end_item
+        # Fill: the edge crosses the centers' rows in [y0, y1) (half-open: a vertex once).
+        y0, y1 = min(ay, by), max(ay, by)
         r0 = min(max(int(np.ceil(y0 - 0.5)), 0), h)
         r1 = min(max(int(np.ceil(y1 - 0.5)), 0), h)
         for row in range(r0, r1):
-            t = (row + 0.5 - py) / (qy - py)
-            xc = px + t * (qx - px)
-            c = min(max(int(np.ceil(xc - 0.5)), 0), w)
-            toggle[row, c] = not toggle[row, c]
-    for row in range(h):
-        inside = False
-        for col in range(w):
-            inside ^= toggle[row, col]
-            if inside:
-                mask[row, col] = True
-    if pad > 0:
-        mask = _grow(mask, pad)
-    return mask, sx, sy
-
-
-@njit(cache=True)
-def _grow(mask, pad):  # pragma: no cover - compiled
-    """Maximum filter of size ``2 pad + 1`` (zeros outside), as two running counts."""
-    h, w = mask.shape
-    across = np.empty((h, w), np.bool_)
+            t = (row + 0.5 - ay) / (by - ay)
+            xc = ax + t * (bx - ax)
+            x_row[n_x] = row
+            x_col[n_x] = min(max(int(np.ceil(xc - 0.5)), 0), w)
+            x_count[row + 1] += 1
+            n_x += 1
+    # Bucket both by row.
+    o_start = np.cumsum(o_count)
+    x_start = np.cumsum(x_count)
+    o_at = o_start[:-1].copy()
+    x_at = x_start[:-1].copy()
+    b_lo = np.empty(n_o, np.int64)
+    b_hi = np.empty(n_o, np.int64)
+    for i in range(n_o):
+        j = o_at[o_row[i]]
+        b_lo[j], b_hi[j] = o_lo[i], o_hi[i]
+        o_at[o_row[i]] += 1
+    cross = np.empty(n_x, np.int64)
+    for i in range(n_x):
+        cross[x_at[x_row[i]]] = x_col[i]
+        x_at[x_row[i]] += 1
+    # Per row: the fill's intervals and the outline's items, sorted and merged.
+    most = 1
     for r in range(h):
-        count = 0
-        for c in range(min(pad, w)):
-            count += mask[r, c]
-        for c in range(w):
-            if c + pad < w:
-                count += mask[r, c + pad]
-            if c - pad - 1 >= 0:
-                count -= mask[r, c - pad - 1]
-            across[r, c] = count > 0
-    out = np.empty((h, w), np.bool_)
-    count = np.zeros(w, np.int64)
-    for r in range(min(pad, h)):
-        for c in range(w):
-            count[c] += across[r, c]
-    for r in range(h):
-        for c in range(w):
-            if r + pad < h:
-                count[c] += across[r + pad, c]
-            if r - pad - 1 >= 0:
-                count[c] -= across[r - pad - 1, c]
-            out[r, c] = count[c] > 0
-    return out
-
-
-@njit(cache=True)
-def _turn(mask):  # pragma: no cover - compiled
-    """``mask.T[:, ::-1]``: the raster turned by 90 degrees counter-clockwise."""
-    h, w = mask.shape
-    out = np.empty((w, h), np.bool_)
-    for i in range(w):
-        for j in range(h):
-            out[i, j] = mask[h - 1 - j, i]
-    return out
-
-
-@njit(cache=True)
-def _turn_frame(mask, sx, sy):  # pragma: no cover - compiled
-    """A mask from :func:`_raster` and its shift turned by 90 degrees, exactly (the texel
-    grid maps onto itself): ``texel = _QUARTER @ p + shift`` in the turned frame."""
-    return _turn(mask), mask.shape[0] - sy, sx
-
-
-@njit(cache=True)
-def _cells(mask, cell):  # pragma: no cover - compiled
-    """Cells of ``cell`` x ``cell`` texels that hold any texel of ``mask`` (its sides a
-    multiple of ``cell``), from its runs."""
-    h, w = mask.shape
-    start, lo, hi = _spans(mask)
-    out = np.zeros((h // cell, w // cell), np.bool_)
-    for r in range(h):
-        for s in range(start[r], start[r + 1]):
-            for c in range(lo[s] // cell, hi[s] // cell + 1):
-                out[r // cell, c] = True
-    return out
-
-
-@njit(cache=True)
-def _spans(mask):  # pragma: no cover - compiled
-    """Runs of set texels per row: ``(start (h + 1,), lo (s,), hi (s,))``, row ``r``'s
-    runs ``lo[start[r]:start[r + 1]]`` to ``hi`` (inclusive)."""
-    h, w = mask.shape
+        most = max(most, x_count[r + 1] // 2 + 1 + o_count[r + 1])
+    t_lo = np.empty(most, np.int64)
+    t_hi = np.empty(most, np.int64)
     start = np.zeros(h + 1, np.int64)
-    lo = np.empty(h * (w // 2 + 1), np.int64)
-    hi = np.empty(h * (w // 2 + 1), np.int64)
+    lo = np.empty(n_x // 2 + h + n_o, np.int64)
+    hi = np.empty(n_x // 2 + h + n_o, np.int64)
     s = 0
     for r in range(h):
-        c = 0
-        while c < w:
-            if mask[r, c]:
-                lo[s] = c
-                while c + 1 < w and mask[r, c + 1]:
-                    c += 1
-                hi[s] = c
+        c0, c1 = x_start[r], x_start[r + 1]
+        for i in range(c0 + 1, c1):  # insertion sort: a few crossings
+            c, j = cross[i], i - 1
+            while j >= c0 and cross[j] > c:
+                cross[j + 1] = cross[j]
+                j -= 1
+            cross[j + 1] = c
+        m = 0
+        for i in range(c0, c1, 2):
+            stop = cross[i + 1] if i + 1 < c1 else w  # an unpaired crossing fills to the end
+            if stop > cross[i]:
+                t_lo[m], t_hi[m] = cross[i], stop - 1
+                m += 1
+        for i in range(o_start[r], o_start[r + 1]):
+            t_lo[m], t_hi[m] = b_lo[i], b_hi[i]
+            m += 1
+        _sort(t_lo, t_hi, m)
+        for i in range(m):
+            if s > start[r] and t_lo[i] <= hi[s - 1] + 1:
+                hi[s - 1] = max(hi[s - 1], t_hi[i])
+            else:
+                lo[s], hi[s] = t_lo[i], t_hi[i]
                 s += 1
-            c += 1
         start[r + 1] = s
     return start, lo[:s], hi[:s]
+
+
+@njit(cache=True)
+def _sort(key, other, n):  # pragma: no cover - compiled
+    """Sort ``key[:n]`` in place, ``other`` along with it (insertion sort: a few items)."""
+    for i in range(1, n):
+        k, o = key[i], other[i]
+        j = i - 1
+        while j >= 0 and key[j] > k:
+            key[j + 1], other[j + 1] = key[j], other[j]
+            j -= 1
+        key[j + 1], other[j + 1] = k, o
+
+
+@njit(cache=True)
+def _union(start, lo, hi, rows, step, before, after, widen, div, limit):  # pragma: no cover - compiled
+    """Runs of a mask of ``rows`` rows made from runs ``(start, lo, hi)`` (in each row
+    sorted by ``lo``; they may overlap): row ``R`` is the union of the rows
+    ``R * step - before .. R * step + after`` that exist, each run widened by ``widen``
+    on both sides, then divided by ``div`` and clipped to ``0 .. limit - 1``. The
+    maximum filter of size ``2 pad + 1`` is ``(h, 1, pad, pad, pad, 1, w)``; the cells of
+    :func:`_cells` are ``(h // cell, cell, 0, cell - 1, 0, cell, w // cell)``."""
+    h = start.size - 1
+    k = before + after + 1
+    out_start = np.zeros(rows + 1, np.int64)
+    cap = lo.size * ((k - 1) // step + 1) + 1  # a run lands in that many rows at most
+    out_lo = np.empty(cap, np.int64)
+    out_hi = np.empty(cap, np.int64)
+    at = np.empty(k, np.int64)
+    m = 0
+    for R in range(rows):
+        r0, r1 = max(R * step - before, 0), min(R * step + after, h - 1)
+        for r in range(r0, r1 + 1):
+            at[r - r0] = start[r]
+        first = m
+        while True:  # merge the rows' runs in order of lo
+            pick = -1
+            for r in range(r0, r1 + 1):
+                i = at[r - r0]
+                if i < start[r + 1] and (pick < 0 or lo[i] < lo[at[pick - r0]]):
+                    pick = r
+            if pick < 0:
+                break
+            i = at[pick - r0]
+            at[pick - r0] = i + 1
+            u = max((lo[i] - widen) // div, 0)
+            v = min((hi[i] + widen) // div, limit - 1)
+            if m > first and u <= out_hi[m - 1] + 1:
+                out_hi[m - 1] = max(out_hi[m - 1], v)
+            else:
+                out_lo[m], out_hi[m] = u, v
+                m += 1
+        out_start[R + 1] = m
+    return out_start, out_lo[:m], out_hi[:m]
+
+
+@njit(cache=True)
+def _cells(start, lo, hi, w, cell):  # pragma: no cover - compiled
+    """Runs of the cells of ``cell`` x ``cell`` texels that hold any texel of the mask of
+    runs ``(start, lo, hi, w)`` (its sides a multiple of ``cell``), and their width."""
+    c_start, c_lo, c_hi = _union(start, lo, hi, (start.size - 1) // cell, cell, 0, cell - 1,
+                                 0, cell, w // cell)
+    return c_start, c_lo, c_hi, w // cell
+
+
+@njit(cache=True)
+def _minus(start, lo, hi, r, q, out_lo, out_hi, n):  # pragma: no cover - compiled
+    """Write the runs of row ``r`` less the texels of row ``q`` (none where ``q`` is no
+    row) to ``out_lo/out_hi`` from ``n`` on; returns the new count (at most the two
+    rows' runs together more)."""
+    j, j1 = 0, 0
+    if 0 <= q < start.size - 1:
+        j, j1 = start[q], start[q + 1]
+    for s in range(start[r], start[r + 1]):
+        cur, end = lo[s], hi[s]
+        while j < j1 and hi[j] < cur:
+            j += 1
+        while cur <= end:
+            if j >= j1 or lo[j] > end:
+                out_lo[n], out_hi[n] = cur, end
+                n += 1
+                break
+            if lo[j] > cur:
+                out_lo[n], out_hi[n] = cur, lo[j] - 1
+                n += 1
+            cur = max(cur, hi[j] + 1)
+            if hi[j] <= end:
+                j += 1
+    return n
+
+
+@njit(cache=True)
+def _turn_runs(start, lo, hi, w):  # pragma: no cover - compiled
+    """Runs of ``mask.T[:, ::-1]`` (the mask turned by 90 degrees counter-clockwise) and
+    their width (the mask's height): row ``c`` of the turned mask is column ``c`` read
+    upwards, whose runs begin at the texels with none above and end at those with none
+    below (found per row as differences of runs, so the work follows the runs)."""
+    h = start.size - 1
+    cap = 2 * lo.size + 1
+    b_row = np.empty(cap, np.int64)
+    b_lo = np.empty(cap, np.int64)
+    b_hi = np.empty(cap, np.int64)
+    e_row = np.empty(cap, np.int64)
+    e_lo = np.empty(cap, np.int64)
+    e_hi = np.empty(cap, np.int64)
+    count = np.zeros(w + 1, np.int64)
+    nb = ne = 0
+    for r in range(h - 1, -1, -1):  # turned column j = h - 1 - r, increasing
+        n0 = nb
+        nb = _minus(start, lo, hi, r, r + 1, b_lo, b_hi, nb)
+        for i in range(n0, nb):
+            b_row[i] = h - 1 - r
+            for c in range(b_lo[i], b_hi[i] + 1):
+                count[c + 1] += 1
+        n0 = ne
+        ne = _minus(start, lo, hi, r, r - 1, e_lo, e_hi, ne)
+        for i in range(n0, ne):
+            e_row[i] = h - 1 - r
+    out_start = np.cumsum(count)
+    out_lo = np.empty(out_start[w], np.int64)
+    out_hi = np.empty(out_start[w], np.int64)
+    at = out_start[:-1].copy()
+    for i in range(nb):
+        for c in range(b_lo[i], b_hi[i] + 1):
+            out_lo[at[c]] = b_row[i]
+            at[c] += 1
+    at[:] = out_start[:-1]
+    for i in range(ne):
+        for c in range(e_lo[i], e_hi[i] + 1):
+            out_hi[at[c]] = e_row[i]
+            at[c] += 1
+    return out_start, out_lo, out_hi, h
+
+
+@njit(cache=True)
+def _turn_frame(start, lo, hi, w, sx, sy):  # pragma: no cover - compiled
+    """Runs from :func:`_raster` and their shift turned by 90 degrees, exactly (the texel
+    grid maps onto itself): ``texel = _QUARTER @ p + shift`` in the turned frame."""
+    t_start, t_lo, t_hi, t_w = _turn_runs(start, lo, hi, w)
+    return t_start, t_lo, t_hi, t_w, (start.size - 1) - sy, sx
+
+
+@njit(cache=True)
+def _paint(start, lo, hi, w):  # pragma: no cover - compiled
+    """The (h, w) bool mask of runs."""
+    h = start.size - 1
+    mask = np.zeros((h, w), np.bool_)
+    for r in range(h):
+        for s in range(start[r], start[r + 1]):
+            mask[r, lo[s]:hi[s] + 1] = True
+    return mask
 
 
 @njit(cache=True)
@@ -561,7 +720,7 @@ def _index_row(occ, nxt_occ, nxt_free, used, longest, r, c0, c1):  # pragma: no 
 
 @njit(cache=True)
 def _clear_at(nxt_occ, nxt_free, used, start, lo, hi, x, y):  # pragma: no cover - compiled
-    """0 where the runs (from :func:`_spans`) at offset (x, y) meet nothing occupied;
+    """0 where the runs (of a mask of cells) at offset (x, y) meet nothing occupied;
     else, for the first run that does, ``-1 -`` the least ``x`` that clears it."""
     for r in range(start.size - 1):
         if not used[y + r]:
@@ -610,50 +769,54 @@ def _place(points, edges, turns, pad, texels, cells, c_occ, c_free, c_used, c_lo
     G = cells.shape[0]
     cell = texels.shape[0] // G
     best, best_t, best_k = G * G, -1, 0
-    best_mask = np.zeros((1, 1), np.bool_)
+    empty = np.zeros(1, np.int64)
+    best_start, best_lo, best_hi, best_w = empty, empty[:0], empty[:0], 0
     best_sx = best_sy = 0.0
     p = np.empty_like(points)
     for t in range(turns.shape[0]):
         for i in range(points.shape[0]):
             p[i, 0] = turns[t, 0, 0] * points[i, 0] + turns[t, 0, 1] * points[i, 1]
             p[i, 1] = turns[t, 1, 0] * points[i, 0] + turns[t, 1, 1] * points[i, 1]
-        mask, sx, sy = _raster(p, edges, pad, cell)
-        cm = _cells(mask, cell)
+        start, lo, hi, w, sx, sy = _raster(p, edges, pad, cell)
+        c_start, c_lo, c_hi, wc = _cells(start, lo, hi, w, cell)
         for k in range(4):
             if k:
-                cm = _turn(cm)
-            hc, wc = cm.shape
+                c_start, c_lo, c_hi, wc = _turn_runs(c_start, c_lo, c_hi, wc)
+            hc = c_start.size - 1
             if hc <= G and wc <= G:
-                start, lo, hi = _spans(cm)
-                key = _lowest(c_occ, c_free, c_used, c_longest, start, lo, hi, wc,
+                key = _lowest(c_occ, c_free, c_used, c_longest, c_start, c_lo, c_hi, wc,
                               min(G - hc, top[0]) + 1, best)
                 if key < best:
-                    best, best_t, best_k, best_mask, best_sx, best_sy = key, t, k, mask, sx, sy
+                    best, best_t, best_k = key, t, k
+                    best_start, best_lo, best_hi, best_w, best_sx, best_sy = start, lo, hi, w, sx, sy
     if best_t < 0:
         return -1, 0, 0, 0, 0.0, 0.0
-    mask, sx, sy = best_mask, best_sx, best_sy
+    start, lo, hi, w, sx, sy = best_start, best_lo, best_hi, best_w, best_sx, best_sy
     for _ in range(best_k):
-        mask, sx, sy = _turn_frame(mask, sx, sy)
-    start, lo, hi = _spans(mask)
-    h, w = mask.shape
+        start, lo, hi, w, sx, sy = _turn_frame(start, lo, hi, w, sx, sy)
+    h = start.size - 1
     x, y = (best % G) * cell, (best // G) * cell
     # The cells overlap none: nor do the texels. Slide down, then left, texel by texel
     # (up to two cells) while nothing is hit: a step from a clear position can only hit
-    # what the leading texels (the low end of each column's and each row's runs) enter.
-    lead_r = np.empty(h * w // 2 + w, np.int64)
-    lead_c = np.empty(h * w // 2 + w, np.int64)
+    # what the leading texels (those with none below in each column, and the low end of
+    # each row's runs) enter.
+    lead_row = np.empty(2 * lo.size + 1, np.int64)
+    lead_lo = np.empty(2 * lo.size + 1, np.int64)
+    lead_hi = np.empty(2 * lo.size + 1, np.int64)
     n_lead = 0
     for r in range(h):
-        for c in range(w):
-            if mask[r, c] and (r == 0 or not mask[r - 1, c]):
-                lead_r[n_lead], lead_c[n_lead] = r, c
-                n_lead += 1
+        n0 = n_lead
+        n_lead = _minus(start, lo, hi, r, r - 1, lead_lo, lead_hi, n_lead)
+        lead_row[n0:n_lead] = r
     for step in range(2 * cell):
         hit = y == 0
         for i in range(n_lead):
             if hit:
                 break
-            hit = texels[y + lead_r[i] - 1, x + lead_c[i]]
+            for c in range(x + lead_lo[i], x + lead_hi[i] + 1):
+                if texels[y + lead_row[i] - 1, c]:
+                    hit = True
+                    break
         if hit:
             break
         y -= 1
