@@ -475,3 +475,99 @@ def test_pack_enough_keeps_the_first_density_that_fits():
     full = pk.pack([(uv, tris)], resolution=128, gutter=2, precision=0.002)
     assert first.density == pytest.approx(128.0 * np.sqrt(0.77), rel=1e-12)
     assert 125.0 / 1.002 <= full.density <= 125.0
+
+
+# --------------------------------------------------------------------------- packing: masks as runs
+# The packer keeps every mask as runs of texels per row (see ``packing._raster``); these
+# compare each run function with the numpy expression it stands for.
+
+
+def _runs_of(mask: np.ndarray):
+    """Runs of a bool mask, ``(start, lo, hi, w)`` as the packer keeps them (numpy)."""
+    h, w = mask.shape
+    d = np.diff(np.pad(mask.astype(np.int8), ((0, 0), (1, 1))), axis=1)
+    rows_lo, lo = np.nonzero(d == 1)
+    _, hi = np.nonzero(d == -1)
+    start = np.concatenate([[0], np.cumsum(np.bincount(rows_lo, minlength=h))])
+    return start.astype(np.int64), lo.astype(np.int64), (hi - 1).astype(np.int64), w
+
+
+def _grown_footprint(points, edges, pad, shape):
+    fresh = footprint(points[edges[:, 0]], points[edges[:, 1]], shape)
+    return ndimage.maximum_filter(fresh, size=2 * pad + 1, mode="constant", cval=False) if pad else fresh
+
+
+def _assert_raster_is_grown_footprint(points, edges, pad, cell):
+    start, lo, hi, w, sx, sy = pk._raster(np.ascontiguousarray(points), edges, pad, cell)
+    h = start.size - 1
+    assert h % cell == 0 and w % cell == 0
+    assert (np.diff(start) >= 0).all() and (lo <= hi).all()
+    # Maximal runs: increasing, neither overlapping nor touching within a row.
+    inner = np.ones(lo.size, bool)
+    inner[start[:-1][start[:-1] < lo.size]] = False
+    assert (lo[1:][inner[1:]] > hi[:-1][inner[1:]] + 1).all()
+    fresh = _grown_footprint(points + (sx, sy), edges, pad, (h, w))
+    np.testing.assert_array_equal(pk._paint(start, lo, hi, w), fresh)
+
+
+def test_run_raster_equals_the_grown_footprint_of_random_polygons():
+    """Random parts of random triangulations (concave outlines, holes, several pieces),
+    turned and scaled at random, and one whose vertices lie on a quarter-texel lattice
+    (crossings on texel borders and centers): the runs paint exactly footprint + maximum
+    filter, for pads 0 to 3 and cells 1, 2, 4."""
+    rng = np.random.default_rng(21)
+    for seed in range(24):
+        uv, tris = _random_chart(100 + seed, n=int(rng.integers(8, 60)))
+        keep = rng.permutation(tris.shape[0])[: max(1, int(rng.uniform(0.4, 1.0) * tris.shape[0]))]
+        edges = pk.boundary_edges(tris[keep])
+        points = uv @ pk._rotation(rng.uniform(0, 2 * np.pi)).T * rng.uniform(3.0, 60.0)
+        _assert_raster_is_grown_footprint(points, edges, seed % 4, (1, 2, 4)[seed % 3])
+    grid = np.stack(np.meshgrid(np.arange(6), np.arange(5)), axis=-1).reshape(-1, 2) * 2.25
+    tris = Delaunay(grid + rng.normal(0, 1e-3, grid.shape)).simplices.astype(np.int64)
+    edges = pk.boundary_edges(tris[rng.permutation(tris.shape[0])[: 2 * tris.shape[0] // 3]])
+    for pad, cell in [(0, 1), (1, 2), (2, 4)]:
+        _assert_raster_is_grown_footprint(grid, edges, pad, cell)
+
+
+def test_run_raster_equals_the_grown_footprint_of_the_lod_charts(lod):
+    """The LOD's packed charts at 1024 texels (their layout's own angles): exact."""
+    atlas = build_atlas(lod)
+    uv, fuv = atlas.mesh.UV, atlas.mesh.FUV
+    for c in range(atlas.n_charts):
+        tris = fuv[atlas.chart == c]
+        verts, local = np.unique(tris, return_inverse=True)
+        edges = pk.boundary_edges(local.reshape(tris.shape))
+        _assert_raster_is_grown_footprint(uv[verts] * atlas.resolution, edges, 2, 4)
+
+
+def test_run_turns_growth_cells_and_differences_match_numpy():
+    """On random masks (noise at several densities, empty rows and columns): the turned
+    runs are ``mask.T[:, ::-1]``, the grown ones the maximum filter, the cells the
+    blocks' ``any``, a row less another ``mask[r] & ~mask[q]``."""
+    rng = np.random.default_rng(8)
+    for density in (0.05, 0.3, 0.6, 0.95):
+        for cell in (1, 2, 4):
+            h, w = cell * rng.integers(1, 12, size=2)
+            mask = rng.random((h, w)) < density
+            mask[rng.integers(0, h)] = False
+            runs = _runs_of(mask)
+            np.testing.assert_array_equal(pk._paint(*runs), mask)
+            start, lo, hi, tw = pk._turn_runs(*runs)
+            np.testing.assert_array_equal(pk._paint(start, lo, hi, tw), mask.T[:, ::-1])
+            np.testing.assert_array_equal(pk._paint(*pk._turn_runs(start, lo, hi, tw)), mask[::-1, ::-1])
+            for pad in (1, 2, 3):
+                grown = pk._union(*runs[:3], h, 1, pad, pad, pad, 1, w)
+                ref = ndimage.maximum_filter(mask, size=2 * pad + 1, mode="constant", cval=False)
+                np.testing.assert_array_equal(pk._paint(*grown, w), ref)
+            blocks = mask.reshape(h // cell, cell, w // cell, cell).any(axis=(1, 3))
+            np.testing.assert_array_equal(pk._paint(*pk._cells(*runs, cell)), blocks)
+            out_lo, out_hi = np.empty(w + 1, np.int64), np.empty(w + 1, np.int64)
+            for r in range(h):
+                for q in (r - 1, r + 1, int(rng.integers(0, h))):
+                    n = pk._minus(*runs[:3], r, q, out_lo, out_hi, 0)
+                    got = np.zeros(w, bool)
+                    for a, b in zip(out_lo[:n], out_hi[:n]):
+                        assert not got[a:b + 1].any()
+                        got[a:b + 1] = True
+                    other = mask[q] if 0 <= q < h else np.zeros(w, bool)
+                    np.testing.assert_array_equal(got, mask[r] & ~other)
