@@ -571,3 +571,44 @@ def test_run_turns_growth_cells_and_differences_match_numpy():
                         got[a:b + 1] = True
                     other = mask[q] if 0 <= q < h else np.zeros(w, bool)
                     np.testing.assert_array_equal(got, mask[r] & ~other)
+
+
+def test_lowest_is_the_first_free_position_in_row_order():
+    """Random occupancy of a cell grid (blocks and noise) and random masks: the row scan
+    (jumps over occupied runs, rows too short skipped, the last obstacle tested first)
+    finds the lowest, then leftmost position where the mask meets no occupied cell, as
+    a brute force over every position does."""
+    rng = np.random.default_rng(17)
+    for trial in range(400):
+        G = int(rng.integers(6, 30))
+        occ = np.zeros((G, G), bool)
+        for _ in range(int(rng.integers(0, 12))):
+            y0, x0 = rng.integers(0, G, 2)
+            occ[y0:y0 + rng.integers(1, G // 2), x0:x0 + rng.integers(1, G // 2)] = True
+        occ |= rng.random((G, G)) < rng.choice([0.0, 0.02, 0.1])
+        canvas = pk._Canvas(G, 1)
+        canvas.cells[:] = occ
+        for r in np.flatnonzero(occ.any(axis=1)):
+            pk._index_row(canvas.cells, *canvas.c_index, canvas.c_used, canvas.c_longest, r, 0, G)
+        h, w = rng.integers(1, G // 2 + 2, 2)
+        mask = rng.random((h, w)) < rng.choice([0.5, 0.9, 1.0, 1.0])
+        mask[0, 0] = mask[-1, -1] = True
+        start, lo, hi, _ = _runs_of(mask)
+        got = pk._lowest(*canvas.c_index, canvas.c_used, canvas.c_longest, start, lo, hi, w,
+                         G - h + 1, G * G)
+        windows = np.lib.stride_tricks.sliding_window_view(occ, (h, w))
+        free = np.flatnonzero(~(windows & mask).any(axis=(2, 3)).ravel())
+        y, x = np.divmod(free, G - w + 1)
+        assert got == (y[0] * G + x[0] if free.size else G * G), trial
+    # A row found too short for one mask row while testing a position exactly fits the
+    # (narrower) mask row that lands on it from the next position: that one is taken.
+    occ = np.zeros((6, 6), bool)
+    occ[0] = True
+    occ[1, 3:] = True
+    occ[2] = [True, True, False, False, True, True]
+    canvas = pk._Canvas(6, 1)
+    canvas.cells[:] = occ
+    for r in range(3):
+        pk._index_row(canvas.cells, *canvas.c_index, canvas.c_used, canvas.c_longest, r, 0, 6)
+    start, lo, hi, w = _runs_of(np.array([[True, True, False], [True, True, True]]))
+    assert pk._lowest(*canvas.c_index, canvas.c_used, canvas.c_longest, start, lo, hi, w, 5, 36) == 2 * 6 + 2

@@ -719,46 +719,57 @@ def _index_row(occ, nxt_occ, nxt_free, used, longest, r, c0, c1):  # pragma: no 
 
 
 @njit(cache=True)
-def _clear_at(nxt_occ, nxt_free, used, start, lo, hi, x, y):  # pragma: no cover - compiled
-    """0 where the runs (of a mask of cells) at offset (x, y) meet nothing occupied;
-    else, for the first run that does, ``-1 -`` the least ``x`` that clears it."""
-    for r in range(start.size - 1):
+def _clear_at(nxt_occ, nxt_free, used, start, lo, hi, x, y, first):  # pragma: no cover - compiled
+    """``(x, -1)`` where the runs (of a mask of cells) at offset (x, y) meet nothing
+    occupied; else, for the first run that does (mask rows tested from ``first`` on,
+    then from 0), the least ``x`` that clears it and its mask row: every position in
+    between still meets the occupied run it meets."""
+    h = start.size - 1
+    for i in range(h):
+        r = first + i if first + i < h else first + i - h
         if not used[y + r]:
             continue
         for s in range(start[r], start[r + 1]):
             o = nxt_occ[y + r, x + lo[s]]
             if o <= x + hi[s]:
-                return -1 - (nxt_free[y + r, o] - lo[s])
-    return 0
+                return nxt_free[y + r, o] - lo[s], r
+    return x, -1
 
 
 @njit(cache=True)
 def _lowest(nxt_occ, nxt_free, used, longest, start, lo, hi, w, rows, best):  # pragma: no cover - compiled
     """Lowest, then leftmost position ``y * n + x`` (rows ``0..rows-1``) where the runs
-    fit, if below ``best``; else ``best``. A position whose rows do not all have a free
-    run as long as the mask's longest run in that row is skipped at once."""
+    fit, if below ``best``; else ``best``. Each row is scanned left to right by jumps
+    past the occupied run a mask row meets; a position whose rows do not all have a
+    free run as long as the mask's longest run in that row is skipped at once. The grid
+    row (``blocked``) and the mask row (``meets``) that last stopped the scan are tested
+    first: the next positions mostly meet the same obstacle."""
     n = nxt_occ.shape[1] - 1
     h = start.size - 1
     wide = np.zeros(h, np.int64)
     for r in range(h):
         for s in range(start[r], start[r + 1]):
             wide[r] = max(wide[r], hi[s] - lo[s] + 1)
+    blocked = -1
+    meets = 0
     for y in range(rows):
         if y * n >= best:
             break
+        if y <= blocked and used[blocked] and longest[blocked] < wide[blocked - y]:
+            continue
         short = False
         for r in range(h):
             if used[y + r] and longest[y + r] < wide[r]:
-                short = True
+                short, blocked = True, y + r
                 break
         if short:
             continue
         x = 0
         while x <= n - w and y * n + x < best:
-            res = _clear_at(nxt_occ, nxt_free, used, start, lo, hi, x, y)
-            if res == 0:
+            x, r = _clear_at(nxt_occ, nxt_free, used, start, lo, hi, x, y, meets)
+            if r < 0:
                 return y * n + x
-            x = -1 - res
+            meets = r
     return best
 
 
