@@ -275,14 +275,14 @@ def test_quarter_turns_equal_a_fresh_raster(pad, cell):
     edges = pk.boundary_edges(tris)
     mask, shift = pk.chart_mask(21.7 * uv, edges, pad, cell)
     assert mask.shape[0] % cell == 0 and mask.shape[1] % cell == 0
-    *runs, sx, sy = pk._raster(21.7 * uv, edges, pad, cell)
+    *runs, sx0, sy0 = pk._raster(21.7 * uv, edges, pad, cell)
     np.testing.assert_array_equal(pk._paint(*runs), mask)
     R = np.eye(2)
     for k in range(4):
         if k:
-            *runs, sx, sy = pk._turn_frame(*runs, sx, sy)
             R = pk._QUARTER @ R
-        turned = pk._paint(*runs)
+        *turned_runs, sx, sy = pk._turn_frame(*runs, sx0, sy0, k)
+        turned = pk._paint(*turned_runs)
         points = 21.7 * uv @ R.T + (sx, sy)
         assert points.min() >= pad  # the turned frame keeps the padding
         fresh = footprint(points[edges[:, 0]], points[edges[:, 1]], turned.shape)
@@ -290,7 +290,7 @@ def test_quarter_turns_equal_a_fresh_raster(pad, cell):
             fresh = ndimage.maximum_filter(fresh, size=2 * pad + 1, mode="constant", cval=False)
         np.testing.assert_array_equal(turned, fresh)
         blocks = turned.reshape(turned.shape[0] // cell, cell, turned.shape[1] // cell, cell)
-        np.testing.assert_array_equal(pk._paint(*pk._cells(*runs, cell)), blocks.any(axis=(1, 3)))
+        np.testing.assert_array_equal(pk._paint(*pk._cells(*turned_runs, cell)), blocks.any(axis=(1, 3)))
         assert abs(np.linalg.det(R) - 1.0) < 1e-12
 
 
@@ -555,6 +555,9 @@ def test_run_turns_growth_cells_and_differences_match_numpy():
             start, lo, hi, tw = pk._turn_runs(*runs)
             np.testing.assert_array_equal(pk._paint(start, lo, hi, tw), mask.T[:, ::-1])
             np.testing.assert_array_equal(pk._paint(*pk._turn_runs(start, lo, hi, tw)), mask[::-1, ::-1])
+            np.testing.assert_array_equal(pk._paint(*pk._half_turn(*runs)), mask[::-1, ::-1])
+            for k in range(4):
+                np.testing.assert_array_equal(pk._paint(*pk._turned(*runs, k)), np.rot90(mask, k, axes=(1, 0)))
             for pad in (1, 2, 3):
                 grown = pk._union(*runs[:3], h, 1, pad, pad, pad, 1, w)
                 ref = ndimage.maximum_filter(mask, size=2 * pad + 1, mode="constant", cval=False)

@@ -671,11 +671,44 @@ def _turn_runs(start, lo, hi, w):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _turn_frame(start, lo, hi, w, sx, sy):  # pragma: no cover - compiled
-    """Runs from :func:`_raster` and their shift turned by 90 degrees, exactly (the texel
-    grid maps onto itself): ``texel = _QUARTER @ p + shift`` in the turned frame."""
-    t_start, t_lo, t_hi, t_w = _turn_runs(start, lo, hi, w)
-    return t_start, t_lo, t_hi, t_w, (start.size - 1) - sy, sx
+def _half_turn(start, lo, hi, w):  # pragma: no cover - compiled
+    """Runs of ``mask[::-1, ::-1]`` (the mask turned by 180 degrees) and their width."""
+    h = start.size - 1
+    n = lo.size
+    out_start = np.empty(h + 1, np.int64)
+    out_lo = np.empty(n, np.int64)
+    out_hi = np.empty(n, np.int64)
+    for r in range(h + 1):
+        out_start[r] = n - start[h - r]
+    for i in range(n):
+        out_lo[n - 1 - i] = w - 1 - hi[i]
+        out_hi[n - 1 - i] = w - 1 - lo[i]
+    return out_start, out_lo, out_hi, w
+
+
+@njit(cache=True)
+def _turned(start, lo, hi, w, k):  # pragma: no cover - compiled
+    """Runs turned by ``k`` (0..3) quarter turns counter-clockwise: a quarter turn where
+    ``k`` is odd, then a half turn where ``k >= 2``."""
+    if k % 2:
+        start, lo, hi, w = _turn_runs(start, lo, hi, w)
+    if k >= 2:
+        start, lo, hi, w = _half_turn(start, lo, hi, w)
+    return start, lo, hi, w
+
+
+@njit(cache=True)
+def _turn_frame(start, lo, hi, w, sx, sy, k):  # pragma: no cover - compiled
+    """Runs from :func:`_raster` and their shift turned by ``k`` quarter turns, exactly
+    (the texel grid maps onto itself): ``texel = _QUARTER^k @ p + shift`` in the turned
+    frame. The shift turns one quarter at a time: ``(h - sy, sx)``, ``h`` the height
+    of the frame before that quarter turn."""
+    rows, cols = start.size - 1, w
+    for _ in range(k):
+        sx, sy = rows - sy, sx
+        rows, cols = cols, rows
+    t_start, t_lo, t_hi, t_w = _turned(start, lo, hi, w, k)
+    return t_start, t_lo, t_hi, t_w, sx, sy
 
 
 @njit(cache=True)
@@ -789,10 +822,12 @@ def _place(points, edges, turns, pad, texels, cells, c_occ, c_free, c_used, c_lo
             p[i, 0] = turns[t, 0, 0] * points[i, 0] + turns[t, 0, 1] * points[i, 1]
             p[i, 1] = turns[t, 1, 0] * points[i, 0] + turns[t, 1, 1] * points[i, 1]
         start, lo, hi, w, sx, sy = _raster(p, edges, pad, cell)
-        c_start, c_lo, c_hi, wc = _cells(start, lo, hi, w, cell)
-        for k in range(4):
-            if k:
-                c_start, c_lo, c_hi, wc = _turn_runs(c_start, c_lo, c_hi, wc)
+        upright = _cells(start, lo, hi, w, cell)
+        quarter = _turn_runs(*upright)
+        for k in range(4):  # k quarter turns: a quarter turn where odd, a half turn after
+            c_start, c_lo, c_hi, wc = quarter if k % 2 else upright
+            if k >= 2:
+                c_start, c_lo, c_hi, wc = _half_turn(c_start, c_lo, c_hi, wc)
             hc = c_start.size - 1
             if hc <= G and wc <= G:
                 key = _lowest(c_occ, c_free, c_used, c_longest, c_start, c_lo, c_hi, wc,
@@ -803,8 +838,7 @@ def _place(points, edges, turns, pad, texels, cells, c_occ, c_free, c_used, c_lo
     if best_t < 0:
         return -1, 0, 0, 0, 0.0, 0.0
     start, lo, hi, w, sx, sy = best_start, best_lo, best_hi, best_w, best_sx, best_sy
-    for _ in range(best_k):
-        start, lo, hi, w, sx, sy = _turn_frame(start, lo, hi, w, sx, sy)
+    start, lo, hi, w, sx, sy = _turn_frame(start, lo, hi, w, sx, sy, best_k)
     h = start.size - 1
     x, y = (best % G) * cell, (best // G) * cell
     # The cells overlap none: nor do the texels. Slide down, then left, texel by texel
