@@ -542,8 +542,8 @@ def test_run_raster_equals_the_grown_footprint_of_the_lod_charts(lod):
 
 def test_run_turns_growth_cells_and_differences_match_numpy():
     """On random masks (noise at several densities, empty rows and columns): the turned
-    runs are ``mask.T[:, ::-1]``, the grown ones the maximum filter, the cells the
-    blocks' ``any``, a row less another ``mask[r] & ~mask[q]``."""
+    runs are ``mask.T[:, ::-1]`` (and ``np.rot90``), the union of two rows their ``|``,
+    the cells the blocks' ``any``, a row less another ``mask[r] & ~mask[q]``."""
     rng = np.random.default_rng(8)
     for density in (0.05, 0.3, 0.6, 0.95):
         for cell in (1, 2, 4):
@@ -558,10 +558,11 @@ def test_run_turns_growth_cells_and_differences_match_numpy():
             np.testing.assert_array_equal(pk._paint(*pk._half_turn(*runs)), mask[::-1, ::-1])
             for k in range(4):
                 np.testing.assert_array_equal(pk._paint(*pk._turned(*runs, k)), np.rot90(mask, k, axes=(1, 0)))
-            for pad in (1, 2, 3):
-                grown = pk._union(*runs[:3], h, 1, pad, pad, pad, 1, w)
-                ref = ndimage.maximum_filter(mask, size=2 * pad + 1, mode="constant", cval=False)
-                np.testing.assert_array_equal(pk._paint(*grown, w), ref)
+            padded = np.pad(mask, ((h, 2 * h), (0, 0)))
+            for first, apart in ((0, 1), (-2, 1), (0, 2), (-3, 4), (1, 3)):
+                rows = h + abs(first)
+                both = padded[h + first:h + first + rows] | padded[h + first + apart:h + first + apart + rows]
+                np.testing.assert_array_equal(pk._paint(*pk._pair_union(*runs[:3], first, apart, rows), w), both)
             blocks = mask.reshape(h // cell, cell, w // cell, cell).any(axis=(1, 3))
             np.testing.assert_array_equal(pk._paint(*pk._cells(*runs, cell)), blocks)
             out_lo, out_hi = np.empty(w + 1, np.int64), np.empty(w + 1, np.int64)

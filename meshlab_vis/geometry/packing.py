@@ -412,19 +412,27 @@ def _raster(p, edges, pad, multiple):  # pragma: no cover - compiled
     h = int(np.ceil(p[:, 1].max() + sy + pad)) + 1
     w = -(-w // multiple) * multiple
     h = -(-h // multiple) * multiple
-    start, lo, hi = _touch(p[:, 0] + sx, p[:, 1] + sy, edges, h, w)
-    if pad > 0:
-        start, lo, hi = _union(start, lo, hi, h, 1, pad, pad, pad, 1, w)
+    start, lo, hi = _touch(p[:, 0] + sx, p[:, 1] + sy, edges, h, w, pad)
+    # Growing rows: row r is the union of rows r - pad .. r + pad, from unions of pairs
+    # of rows 1, 2, 4... apart (row r' of those covers span rows from r' - pad on), the
+    # last pair overlapping.
+    span, first = 1, -pad
+    while 2 * span <= 2 * pad + 1:
+        start, lo, hi = _pair_union(start, lo, hi, first, span, h + pad)
+        span, first = 2 * span, 0
+    if span < 2 * pad + 1:
+        start, lo, hi = _pair_union(start, lo, hi, 0, 2 * pad + 1 - span, h)
     return start, lo, hi, w, sx, sy
 
 
 @njit(cache=True)
-def _touch(px, py, edges, h, w):  # pragma: no cover - compiled
+def _touch(px, py, edges, h, w, pad):  # pragma: no cover - compiled
     """Runs of the texels (``h`` x ``w``) the region bounded by ``edges`` of the points
     ``(px, py)`` touches: those its outline crosses (per texel column, the rows between
     the low and the high end of the piece of an edge in it) and those whose center is
     inside (even-odd: per row, between the 1st and 2nd crossing of the row's center line,
-    the 3rd and 4th...), as ``(start, lo, hi)``."""
+    the 3rd and 4th...), as ``(start, lo, hi)``, each run widened by ``pad`` (clipped to
+    the frame)."""
     ne = edges.shape[0]
     # Room: an edge touches at most (its columns + its rows + 2) texels, each one item.
     cap_o = 0
@@ -529,10 +537,11 @@ def _touch(px, py, edges, h, w):  # pragma: no cover - compiled
             m += 1
         _sort(t_lo, t_hi, m)
         for i in range(m):
-            if s > start[r] and t_lo[i] <= hi[s - 1] + 1:
-                hi[s - 1] = max(hi[s - 1], t_hi[i])
+            a, b = max(t_lo[i] - pad, 0), min(t_hi[i] + pad, w - 1)
+            if s > start[r] and a <= hi[s - 1] + 1:
+                hi[s - 1] = max(hi[s - 1], b)
             else:
-                lo[s], hi[s] = t_lo[i], t_hi[i]
+                lo[s], hi[s] = a, b
                 s += 1
         start[r + 1] = s
     return start, lo[:s], hi[:s]
@@ -551,39 +560,30 @@ def _sort(key, other, n):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _union(start, lo, hi, rows, step, before, after, widen, div, limit):  # pragma: no cover - compiled
-    """Runs of a mask of ``rows`` rows made from runs ``(start, lo, hi)`` (in each row
-    sorted by ``lo``; they may overlap): row ``R`` is the union of the rows
-    ``R * step - before .. R * step + after`` that exist, each run widened by ``widen``
-    on both sides, then divided by ``div`` and clipped to ``0 .. limit - 1``. The
-    maximum filter of size ``2 pad + 1`` is ``(h, 1, pad, pad, pad, 1, w)``; the cells of
-    :func:`_cells` are ``(h // cell, cell, 0, cell - 1, 0, cell, w // cell)``."""
+def _pair_union(start, lo, hi, first, apart, rows):  # pragma: no cover - compiled
+    """Runs of a mask of ``rows`` rows whose row ``R`` is the union of rows ``R + first``
+    and ``R + first + apart`` of the runs ``(start, lo, hi)`` (those that exist)."""
     h = start.size - 1
-    k = before + after + 1
     out_start = np.zeros(rows + 1, np.int64)
-    cap = lo.size * ((k - 1) // step + 1) + 1  # a run lands in that many rows at most
-    out_lo = np.empty(cap, np.int64)
-    out_hi = np.empty(cap, np.int64)
-    at = np.empty(k, np.int64)
+    out_lo = np.empty(2 * lo.size, np.int64)  # each row is in two unions at most
+    out_hi = np.empty(2 * lo.size, np.int64)
     m = 0
     for R in range(rows):
-        r0, r1 = max(R * step - before, 0), min(R * step + after, h - 1)
-        for r in range(r0, r1 + 1):
-            at[r - r0] = start[r]
-        first = m
-        while True:  # merge the rows' runs in order of lo
-            pick = -1
-            for r in range(r0, r1 + 1):
-                i = at[r - r0]
-                if i < start[r + 1] and (pick < 0 or lo[i] < lo[at[pick - r0]]):
-                    pick = r
-            if pick < 0:
-                break
-            i = at[pick - r0]
-            at[pick - r0] = i + 1
-            u = max((lo[i] - widen) // div, 0)
-            v = min((hi[i] + widen) // div, limit - 1)
-            if m > first and u <= out_hi[m - 1] + 1:
+        a, b = R + first, R + first + apart
+        i = i1 = j = j1 = 0
+        if 0 <= a < h:
+            i, i1 = start[a], start[a + 1]
+        if 0 <= b < h:
+            j, j1 = start[b], start[b + 1]
+        row = m
+        while i < i1 or j < j1:  # merge in order of lo
+            if j >= j1 or (i < i1 and lo[i] <= lo[j]):
+                u, v = lo[i], hi[i]
+                i += 1
+            else:
+                u, v = lo[j], hi[j]
+                j += 1
+            if m > row and u <= out_hi[m - 1] + 1:
                 out_hi[m - 1] = max(out_hi[m - 1], v)
             else:
                 out_lo[m], out_hi[m] = u, v
@@ -595,10 +595,38 @@ def _union(start, lo, hi, rows, step, before, after, widen, div, limit):  # prag
 @njit(cache=True)
 def _cells(start, lo, hi, w, cell):  # pragma: no cover - compiled
     """Runs of the cells of ``cell`` x ``cell`` texels that hold any texel of the mask of
-    runs ``(start, lo, hi, w)`` (its sides a multiple of ``cell``), and their width."""
-    c_start, c_lo, c_hi = _union(start, lo, hi, (start.size - 1) // cell, cell, 0, cell - 1,
-                                 0, cell, w // cell)
-    return c_start, c_lo, c_hi, w // cell
+    runs ``(start, lo, hi, w)`` (its sides a multiple of ``cell``), and their width: per
+    row of cells the union of its texel rows' runs, divided by ``cell``."""
+    h = start.size - 1
+    rows = h // cell
+    out_start = np.zeros(rows + 1, np.int64)
+    out_lo = np.empty(lo.size, np.int64)
+    out_hi = np.empty(lo.size, np.int64)
+    at = np.empty(cell, np.int64)
+    m = 0
+    for R in range(rows):
+        r0 = R * cell
+        for r in range(cell):
+            at[r] = start[r0 + r]
+        row = m
+        while True:  # merge the texel rows' runs in order of lo
+            pick = -1
+            for r in range(cell):
+                i = at[r]
+                if i < start[r0 + r + 1] and (pick < 0 or lo[i] < lo[at[pick]]):
+                    pick = r
+            if pick < 0:
+                break
+            i = at[pick]
+            at[pick] = i + 1
+            u, v = lo[i] // cell, hi[i] // cell
+            if m > row and u <= out_hi[m - 1] + 1:
+                out_hi[m - 1] = max(out_hi[m - 1], v)
+            else:
+                out_lo[m], out_hi[m] = u, v
+                m += 1
+        out_start[R + 1] = m
+    return out_start, out_lo[:m], out_hi[:m], w // cell
 
 
 @njit(cache=True)
