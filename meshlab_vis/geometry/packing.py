@@ -135,6 +135,8 @@ def chart_mask(points: np.ndarray, edges: np.ndarray, pad: int, multiple: int = 
 
 
 _QUARTER = np.array([[0.0, -1.0], [1.0, 0.0]])
+#: Its powers 0..3 (exact: their entries are 0 and +-1).
+_QUARTERS = np.array([np.linalg.matrix_power(_QUARTER, k) for k in range(4)])
 
 
 class _Item:
@@ -203,7 +205,7 @@ def _attempt(items: list[_Item], density: float, resolution: int, pad: int, cell
             queue.sort(key=lambda it: -it.area)
             continue
         t, k, x, y, shift = found
-        R = np.linalg.matrix_power(_QUARTER, k) @ turns[t] @ item.base
+        R = _QUARTERS[k] @ turns[t] @ item.base
         pieces.append(Piece(item.chart, item.faces, R, shift + (x, y)))
     return pieces
 
