@@ -14,7 +14,10 @@ row of the grid is scanned left to right by jumps over occupied runs (every row 
 grid keeps, per cell, its next occupied and next free cell), so a position costs a few
 run tests (a chart is rasterized once per angle; its quarter turns are exact turns of
 that raster); the chart then slides down and left texel by texel as far as the exact
-occupancy allows. The loops are compiled (numba, cached on disk). A chart that fits nowhere
+occupancy allows. Masks are kept as runs of texels per row from the raster on (built
+from the outline's crossings, grown, reduced to cells, turned and placed run by run), so
+the work follows a chart's outline and rows rather than its area. The loops are compiled
+(numba, cached on disk). A chart that fits nowhere
 is split into parts (a callback returns them; each keeps the chart's unfolding, so its
 stretch does not change) that are packed in its place, up to ``max_splits`` splits. The
 density is the largest found, by steps from a typical utilization and then bisection,
