@@ -361,8 +361,11 @@ def _calipers(points):  # pragma: no cover - compiled
 # in increasing order, maximal (runs of a row neither overlap nor touch), in a frame of
 # ``h = start.size - 1`` rows and ``w`` columns. Each function is the run form of a numpy
 # expression: ``_raster`` of :func:`chart_mask` built from ``uv_raster.footprint`` and a
-# maximum filter, ``_turn_runs`` of ``mask.T[:, ::-1]``, ``_cells`` of the block ``any``,
-# ``_outline`` of ``np.unique`` and :func:`boundary_edges`; the tests compare them.
+# maximum filter, ``_turn_runs`` of ``mask.T[:, ::-1]``, ``_half_turn`` of
+# ``mask[::-1, ::-1]``, ``_pair_union`` of two rows' ``|``, ``_minus`` of
+# ``mask[r] & ~mask[q]``, ``_cells`` of the block ``any``, ``_outline`` of ``np.unique``
+# and :func:`boundary_edges`, ``_lowest`` of a search over every position; the tests
+# compare them.
 
 
 @njit(cache=True)
