@@ -463,22 +463,19 @@ def _touch(px, py, edges, h, w, pad):  # pragma: no cover - compiled
         ax, ay = px[edges[e, 0]], py[edges[e, 0]]
         bx, by = px[edges[e, 1]], py[edges[e, 1]]
         # Outline: per texel column the piece of the edge in it covers rows lo..hi. The
-        # piece of one column starts where the previous one ends: the row they share
-        # extends the previous column's item.
+        # piece of one column starts where the previous one ends (at the same y, the
+        # same expression): the row they share extends the previous column's item.
         x0, x1 = min(ax, bx), max(ax, bx)
         dx = bx - ax
-        shared, shared_item = -1, -1
+        slope = (by - ay) / dx if dx != 0.0 else 0.0
+        ya = ay + slope * (x0 - ax) if dx != 0.0 else ay
+        shared, shared_item = int(np.floor(ya)), -1
         for col in range(int(np.floor(x0)), int(np.floor(x1)) + 1):
-            if dx != 0.0:
-                slope = (by - ay) / dx
-                ya = ay + slope * (max(float(col), x0) - ax)
-                yb = ay + slope * (min(col + 1.0, x1) - ax)
-            else:
-                ya, yb = ay, by
+            yb = ay + slope * (min(col + 1.0, x1) - ax) if dx != 0.0 else by
             end = int(np.floor(yb))
             end_item = -1
             if 0 <= col < w:
-                for row in range(max(int(np.floor(min(ya, yb))), 0), min(int(np.floor(max(ya, yb))), h - 1) + 1):
+                for row in range(max(min(shared, end), 0), min(max(shared, end), h - 1) + 1):
                     if row == shared and shared_item >= 0:
                         item = shared_item
                         o_hi[item] = col
