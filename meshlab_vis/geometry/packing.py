@@ -767,11 +767,12 @@ def _index_row(occ, nxt_occ, nxt_free, used, longest, r, c0, c1):  # pragma: no 
         c0, c1 = 0, n
         nxt_occ[r, n] = n
         nxt_free[r, n] = n
+    o, f = nxt_occ[r, c1], nxt_free[r, c1]  # those of column c + 1, kept as the sweep goes
     for c in range(c1 - 1, -1, -1):
         if occ[r, c]:
-            o, f = c, nxt_free[r, c + 1]
+            o = c
         else:
-            o, f = nxt_occ[r, c + 1], c
+            f = c
         if c < c0 and nxt_occ[r, c] == o and nxt_free[r, c] == f:
             break
         nxt_occ[r, c] = o
