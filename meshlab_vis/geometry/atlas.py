@@ -167,7 +167,7 @@ def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | 
     otherwise SLIM refines the LSCM map (or a uniform harmonic map where LSCM folds),
     unless LSCM stretched more than ``ATLAS.slim_max_start``: SLIM seldom brings such a
     chart under the bound, and splitting it is cheaper. The LSCM maps of all patches come
-    from one block-diagonal solve and are checked together.
+    from :func:`lscm_charts` and are checked together, as are each SLIM iteration's.
     """
     out: list[_Chart | None] = [None] * len(patches)
     multi = []
@@ -207,23 +207,11 @@ def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | 
                 for i, patch, loop in zip(multi, group, loops)], method)
         return out
     starts = lscm_charts([(p.V, p.F, loop) for p, loop in zip(group, loops)])
-    have = [j for j, start in enumerate(starts) if start is not None]
-    valid, l2 = np.zeros(len(group), bool), np.full(len(group), np.inf)
-    scaled: list[np.ndarray | None] = [None] * len(group)
-    if have:
-        ok, stacked, fit = _check([group[j] for j in have], [loops[j] for j in have],
-                                  np.concatenate([starts[j] for j in have]), auto)
-        valid[have], l2[have] = ok, fit
-        parts = np.split(stacked, np.cumsum([starts[j].shape[0] for j in have])[:-1])
-        for j, part in zip(have, parts):
-            scaled[j] = part
+    fit = accept([(i, patch, loop, start) for i, patch, loop, start in zip(multi, group, loops, starts)], "lscm")
     refined = []
     for j, (i, patch, loop) in enumerate(zip(multi, group, loops)):
-        if valid[j] and l2[j] <= ATLAS.max_chart_stretch:
-            out[i] = _Chart(patch, scaled[j], "lscm")
-            continue
-        if valid[j] and l2[j] > ATLAS.slim_max_start:
-            continue
+        if out[i] is not None or ATLAS.slim_max_start < fit[j] < np.inf:
+            continue  # LSCM fits, or is valid but too far off for SLIM to be worth it
         start = starts[j]
         if start is None or (signed_uv_areas(start, patch.F) <= 0).any():
             start = _solve(lambda: harmonic(patch.V, patch.F, weights="uniform"))
