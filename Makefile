@@ -11,7 +11,7 @@ SYS_PKGS := xvfb xauth libgl1 libegl1 libglx-mesa0 libgl1-mesa-dri libxcb-cursor
             libfontconfig1
 PYTEST_ARGS ?=
 
-.PHONY: demo test venv test-venv sysdeps bench clean
+.PHONY: demo test venv test-venv compiled sysdeps bench clean
 
 $(VENV)/.stamp-base: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -23,10 +23,18 @@ $(VENV)/.stamp-test: $(VENV)/.stamp-base pyproject.toml
 	$(PIP) install -q -e '.[test]'
 	touch $@
 
+# The compiled (numba) loops, once per install and after their sources change, on both
+# cores: later processes load them from numba's on-disk cache.
+NUMBA_SRCS := $(shell grep -rl --include=*.py njit meshlab_vis)
+$(VENV)/.stamp-compiled: $(VENV)/.stamp-base $(NUMBA_SRCS)
+	$(PY) -m meshlab_vis.precompile
+	touch $@
+
 venv: $(VENV)/.stamp-base
 test-venv: $(VENV)/.stamp-test
+compiled: $(VENV)/.stamp-compiled
 
-demo: venv
+demo: venv compiled
 	$(VENV)/bin/meshlab-vis demo
 
 sysdeps:
@@ -45,10 +53,10 @@ sysdeps:
 	  fi; \
 	fi
 
-test: test-venv sysdeps
+test: test-venv compiled sysdeps
 	xvfb-run -a -s "-screen 0 1920x1080x24" $(PY) -m pytest $(PYTEST_ARGS)
 
-bench: venv
+bench: venv compiled
 	$(PY) benchmarks/bench_pipeline.py
 
 clean:

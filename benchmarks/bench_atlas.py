@@ -130,7 +130,8 @@ def disk_timings(repeats: int) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser()
-    parser.add_argument("--repeats", type=int, default=3, help="runs per timing (the fastest counts)")
+    parser.add_argument("--repeats", type=int, default=3,
+                        help="runs per timing (the fastest counts); the LOD's atlases run 5x as often")
     parser.add_argument("--skip-disk", action="store_true")
     args = parser.parse_args()
 
@@ -144,7 +145,9 @@ def main() -> None:
     print(f"== first build_atlas call in this process (imports, compiled loops loaded or "
           f"compiled): {time.perf_counter() - start:.3f} s")
     for name, mesh in ((f"{lod.n_faces}-face bunny LOD", lod), (f"{bunny.n_faces:,}-face bunny", bunny)):
-        repeats = args.repeats if mesh.n_faces < 10_000 else 1
+        # A 500-face atlas takes tens of milliseconds: more runs keep the best of them
+        # clear of scheduling noise.
+        repeats = 5 * args.repeats if mesh.n_faces < 10_000 else 1
         rows = {
             "meshlab_vis": run_ours(mesh, repeats),
             "xatlas default": run_xatlas(mesh, repeats, sized=False),
