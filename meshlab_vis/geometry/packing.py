@@ -542,14 +542,21 @@ def _touch(px, py, edges, h, w, pad):  # pragma: no cover - compiled
             m += 1
         _sort(t_lo, t_hi, m)
         for i in range(m):
-            a, b = max(t_lo[i] - pad, 0), min(t_hi[i] + pad, w - 1)
-            if s > start[r] and a <= hi[s - 1] + 1:
-                hi[s - 1] = max(hi[s - 1], b)
-            else:
-                lo[s], hi[s] = a, b
-                s += 1
+            s = _append_run(lo, hi, start[r], s, max(t_lo[i] - pad, 0), min(t_hi[i] + pad, w - 1))
         start[r + 1] = s
     return start, lo[:s], hi[:s]
+
+
+@njit(cache=True)
+def _append_run(lo, hi, row, n, u, v):  # pragma: no cover - compiled
+    """Append the run ``u..v`` (runs arrive in order of ``u``) to a row whose runs start
+    at ``row`` and end before ``n``, merged into the row's last run where they touch or
+    overlap; returns the new count."""
+    if n > row and u <= hi[n - 1] + 1:
+        hi[n - 1] = max(hi[n - 1], v)
+        return n
+    lo[n], hi[n] = u, v
+    return n + 1
 
 
 @njit(cache=True)
@@ -588,11 +595,7 @@ def _pair_union(start, lo, hi, first, apart, rows):  # pragma: no cover - compil
             else:
                 u, v = lo[j], hi[j]
                 j += 1
-            if m > row and u <= out_hi[m - 1] + 1:
-                out_hi[m - 1] = max(out_hi[m - 1], v)
-            else:
-                out_lo[m], out_hi[m] = u, v
-                m += 1
+            m = _append_run(out_lo, out_hi, row, m, u, v)
         out_start[R + 1] = m
     return out_start, out_lo[:m], out_hi[:m]
 
@@ -624,12 +627,7 @@ def _cells(start, lo, hi, w, cell):  # pragma: no cover - compiled
                 break
             i = at[pick]
             at[pick] = i + 1
-            u, v = lo[i] // cell, hi[i] // cell
-            if m > row and u <= out_hi[m - 1] + 1:
-                out_hi[m - 1] = max(out_hi[m - 1], v)
-            else:
-                out_lo[m], out_hi[m] = u, v
-                m += 1
+            m = _append_run(out_lo, out_hi, row, m, lo[i] // cell, hi[i] // cell)
         out_start[R + 1] = m
     return out_start, out_lo[:m], out_hi[:m], w // cell
 
