@@ -4,11 +4,11 @@
 borders smoothed, see :mod:`meshlab_vis.geometry.charts`), unfolds every chart
 (:mod:`meshlab_vis.geometry.parametrize`), bisects any chart that is not a disk, folds,
 overlaps itself or (method ``"auto"``) stretches more than ``ATLAS.max_chart_stretch``
-(in rounds: all pending charts are unfolded and checked together, the small ones' LSCM
-maps from one block-diagonal solve), and packs the charts at one texel density with a gutter in texels
-(:mod:`meshlab_vis.geometry.packing`); a chart that fits nowhere in the layout is bisected
-there and its parts packed with the chart's own unfolding (stretch unchanged, one more
-seam). The result is valid by construction: every face in a chart, every UV triangle
+(in rounds: all pending charts are unfolded and checked together, their LSCM maps from
+:func:`~meshlab_vis.geometry.parametrize.lscm_charts`), and packs the charts at one texel
+density with a gutter in texels (:mod:`meshlab_vis.geometry.packing`); a chart that fits
+nowhere in the layout is bisected there and its parts packed with the chart's own
+unfolding (stretch unchanged, one more seam). The result is valid by construction: every face in a chart, every UV triangle
 counter-clockwise, no two charts closer than the gutter.
 """
 
@@ -23,7 +23,8 @@ from meshlab_vis.errors import MeshError, OptionError
 from meshlab_vis.geometry import charts as charting
 from meshlab_vis.geometry.packing import pack
 from meshlab_vis.geometry.parametrize import (UNFOLD_METHODS, boundary_loop,
-                                              harmonic, lscm_charts, slim_steps, unfold)
+                                              harmonic, lscm_charts, slim_steps, solved_or_none,
+                                              unfold)
 from meshlab_vis.geometry.uv_metrics import chart_l2_stretch, loops_self_intersect, signed_uv_areas
 from meshlab_vis.mesh import Mesh, face_areas
 from meshlab_vis.progress import Progress, silent
@@ -155,9 +156,6 @@ def _preset_chart(patch: charting.Patch, corner_uv: np.ndarray) -> _Chart | None
     return _Chart(patch, scaled, "pymeshlab-voronoi") if valid[0] else None
 
 
-_SOLVE_ERRORS = (MeshError, RuntimeError, ValueError, np.linalg.LinAlgError, FloatingPointError)
-
-
 def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | None]:
     """Unfold disk patches; None for those where no candidate is valid (or, for "auto",
     where all stretch too much).
@@ -203,7 +201,7 @@ def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | 
         return fit
 
     if not auto and method != "pymeshlab-voronoi":
-        accept([(i, patch, loop, _solve(lambda: unfold(patch.V, patch.F, method)))
+        accept([(i, patch, loop, solved_or_none(lambda: unfold(patch.V, patch.F, method)))
                 for i, patch, loop in zip(multi, group, loops)], method)
         return out
     starts = lscm_charts([(p.V, p.F, loop) for p, loop in zip(group, loops)])
@@ -214,8 +212,8 @@ def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | 
             continue  # LSCM fits, or is valid but too far off for SLIM to be worth it
         start = starts[j]
         if start is None or (signed_uv_areas(start, patch.F) <= 0).any():
-            start = _solve(lambda: harmonic(patch.V, patch.F, weights="uniform"))
-        steps = None if start is None else _solve(lambda: slim_steps(patch.V, patch.F, start))
+            start = solved_or_none(lambda: harmonic(patch.V, patch.F, weights="uniform"))
+        steps = None if start is None else solved_or_none(lambda: slim_steps(patch.V, patch.F, start))
         if steps is not None:
             refined.append((i, patch, loop, steps, np.inf))
     # SLIM one iteration at a time: a chart leaves when it is good enough, or when it
@@ -225,7 +223,7 @@ def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | 
     for iteration in range(ATLAS.slim_iterations):
         if not refined:
             break
-        fit = accept([(i, patch, loop, _solve(lambda: next(steps))) for i, patch, loop, steps, _ in refined], "slim")
+        fit = accept([(i, patch, loop, solved_or_none(lambda: next(steps))) for i, patch, loop, steps, _ in refined], "slim")
         left = ATLAS.slim_iterations - 1 - iteration
         refined = [(*r[:4], stretch) for r, stretch in zip(refined, fit)
                    if out[r[0]] is None and _slim_hopeful(r[4], stretch, left)]
@@ -238,14 +236,6 @@ def _slim_hopeful(before: float, after: float, left: int) -> bool:
     if left <= 0 or after > ATLAS.slim_give_up:
         return False
     return not np.isfinite(before) or after - left * max(before - after, 0.0) <= ATLAS.max_chart_stretch
-
-
-def _solve(fn):
-    """``fn()``, or None where the solve is singular or the input unusable."""
-    try:
-        return fn()
-    except _SOLVE_ERRORS:
-        return None
 
 
 def _initial_charts(mesh: Mesh, usable: np.ndarray) -> int:

@@ -10,8 +10,9 @@ unfolding keeps lengths). libigl does the solves:
 - :func:`lscm`: least-squares conformal map (Levy et al. 2002) with two pinned boundary
   vertices, or with the whole boundary free (the spectral variant of Mullen et al. 2008:
   the minimizer of the conformal energy under a boundary-norm constraint);
-  :func:`lscm_charts` solves the pinned LSCM of many disks in one block-diagonal system
-  (assembled here, one SuperLU factorization) for atlases of many small charts.
+  :func:`lscm_charts` solves the pinned LSCM of many disks at once for atlases of many
+  charts (small ones as dense systems in one compiled pass, mid-sized ones as one
+  block-diagonal sparse system, large ones with libigl).
 - :func:`slim`: scalable locally injective maps (Rabinovich et al. 2017) minimizing the
   symmetric Dirichlet energy from a flip-free start; it keeps the map flip-free and drives
   it toward an isometry (the lowest stretch).
@@ -501,15 +502,15 @@ def lscm_charts(charts: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> list
     dense = np.flatnonzero(sizes <= ATLAS.lscm_dense_vertices)
     block = np.flatnonzero((sizes > ATLAS.lscm_dense_vertices) & (sizes <= ATLAS.lscm_batch_vertices))
     for j in np.flatnonzero(sizes > ATLAS.lscm_batch_vertices):
-        out[j] = _finite(_try_solve(lambda: lscm(charts[j][0], charts[j][1])))
+        out[j] = _finite(solved_or_none(lambda: lscm(charts[j][0], charts[j][1])))
     for group, solve in ((dense, _lscm_dense), (block, _lscm_block)):
         if group.size == 0:
             continue
         V, F, pins, pin_uv, boundary, v0, f0, e0 = _stack_disks([charts[j] for j in group])
         rows, cols, vals = _lscm_triplets(V, F, boundary)
-        uv = _try_solve(lambda: solve(rows, cols, vals, V.shape[0], pins, pin_uv, v0, f0, e0))
+        uv = solved_or_none(lambda: solve(rows, cols, vals, V.shape[0], pins, pin_uv, v0, f0, e0))
         if uv is None:  # some disk's system is singular: solve them one by one
-            uv = np.concatenate([_nan_if_none(_try_solve(lambda: lscm(charts[j][0], charts[j][1])),
+            uv = np.concatenate([_nan_if_none(solved_or_none(lambda: lscm(charts[j][0], charts[j][1])),
                                               charts[j][0].shape[0]) for j in group])
         for j, part in zip(group, np.split(uv, v0[1:-1])):
             out[j] = _finite(part)
@@ -519,8 +520,9 @@ def lscm_charts(charts: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> list
 _SINGULAR = (RuntimeError, ValueError, np.linalg.LinAlgError, FloatingPointError, MeshError)
 
 
-def _try_solve(fn):
-    """``fn()``, or None where the system is singular or the input unusable."""
+def solved_or_none(fn):
+    """``fn()`` (an unfolding or solve), or None where the system is singular or the
+    input unusable."""
     try:
         return fn()
     except _SINGULAR:
