@@ -52,13 +52,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _timed_atlas(mesh, method: str, res: int, gutter: int, progress):
-    """``build_atlas`` and its time without start-up: a build of a small closed
-    cylinder first imports the solvers and loads the compiled loops (from numba's disk
-    cache, or compiles them on a fresh install), which the timed build then finds."""
-    from data_gen.uv_shapes import closed_cylinder
+    """``build_atlas`` and its time without start-up: a build of a small mesh first
+    imports the solvers and loads the compiled loops (from numba's disk cache, or
+    compiles them on a fresh install), which the timed build then finds."""
     from meshlab_vis.geometry.atlas import build_atlas
+    from meshlab_vis.precompile import warm_atlas
 
-    build_atlas(closed_cylinder(n_around=12, n_along=3), method=method, resolution=res, gutter=gutter)
+    warm_atlas(method=method, resolution=res, gutter=gutter)
     start = time.perf_counter()
     atlas = build_atlas(mesh, method=method, resolution=res, gutter=gutter, progress=progress)
     return atlas, time.perf_counter() - start

@@ -16,12 +16,15 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 
 
-def _atlas_loops() -> float:
+def warm_atlas(**options) -> float:
+    """Build the atlas of a small closed cylinder (``options`` as for ``build_atlas``):
+    imports the solvers and loads (or compiles) the loops that method uses. Returns the
+    seconds it took."""
     from data_gen.uv_shapes import closed_cylinder
     from meshlab_vis.geometry.atlas import build_atlas
 
     start = time.perf_counter()
-    build_atlas(closed_cylinder(n_around=12, n_along=3))
+    build_atlas(closed_cylinder(n_around=12, n_along=3), **options)
     return time.perf_counter() - start
 
 
@@ -46,7 +49,7 @@ def _packing_and_bake_loops() -> float:
 def main() -> int:
     start = time.perf_counter()
     with ProcessPoolExecutor(max_workers=2) as pool:
-        jobs = {"atlas": pool.submit(_atlas_loops), "packing + bake": pool.submit(_packing_and_bake_loops)}
+        jobs = {"atlas": pool.submit(warm_atlas), "packing + bake": pool.submit(_packing_and_bake_loops)}
         times = {name: job.result() for name, job in jobs.items()}
     print("compiled loops ready: " + ", ".join(f"{name} {t:.1f} s" for name, t in times.items())
           + f" ({time.perf_counter() - start:.1f} s)")
