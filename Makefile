@@ -27,7 +27,7 @@ $(VENV)/.stamp-test: $(VENV)/.stamp-base pyproject.toml
 # cores: later processes load them from numba's on-disk cache.
 NUMBA_SRCS := $(shell grep -rl --include=*.py njit meshlab_vis)
 $(VENV)/.stamp-compiled: $(VENV)/.stamp-base $(NUMBA_SRCS)
-	$(PY) -m meshlab_vis.precompile
+	$(PY) -m meshlab_vis.commands.precompile
 	touch $@
 
 venv: $(VENV)/.stamp-base

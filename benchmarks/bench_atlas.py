@@ -25,9 +25,8 @@ from data_gen.uv_shapes import disk_grid
 from meshlab_vis.geometry import parametrize as pz
 from meshlab_vis.geometry.atlas import build_atlas
 from meshlab_vis.geometry.simplify import simplify
-from meshlab_vis.geometry.uv_metrics import (clockwise_faces, folded_faces, l2_stretch, overlap_area,
-                                             utilization)
-from meshlab_vis.mesh import load_mesh
+from meshlab_vis.geometry.uv_metrics import clockwise_faces, folded_faces, l2_stretch, overlap_area, utilization
+from meshlab_vis.io.read import load_mesh
 from meshlab_vis.progress import Progress
 
 RES = 1024

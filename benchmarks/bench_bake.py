@@ -25,9 +25,9 @@ from data_gen import default_model, displaced_sphere
 from meshlab_vis.bake.images import decode_normals
 from meshlab_vis.bake.maps import bake_maps, default_cage
 from meshlab_vis.bake.raster import rasterize_uv
-from meshlab_vis.bake.rays import RayScene
 from meshlab_vis.geometry.atlas import build_atlas
 from meshlab_vis.geometry.distance import hausdorff
+from meshlab_vis.geometry.rays import RayScene
 from meshlab_vis.geometry.simplify import simplify
 from meshlab_vis.geometry.tangents import compute_tangents
 

@@ -17,7 +17,8 @@ from data_gen import default_model
 from meshlab_vis.geometry.distance import hausdorff
 from meshlab_vis.geometry.simplify import _qec, simplify
 from meshlab_vis.mesh import as_mesh
-from meshlab_vis.pipeline import DemoOptions, run_demo
+from meshlab_vis.pipeline.demo import run_demo
+from meshlab_vis.pipeline.options import Options
 from meshlab_vis.progress import Progress
 
 
@@ -27,11 +28,13 @@ def main() -> None:
     parser.add_argument("--skip-single-pass", action="store_true")
     args = parser.parse_args()
 
-    default_model()  # build the cache outside the timings
+    default_model()  # build the cache outside the timings (loaded again below, as the demo does)
     print("== meshlab-vis demo stages (default options, cached default model)")
     progress = Progress(stream=None)
     start = time.perf_counter()
-    result = run_demo(DemoOptions(faces=args.faces), progress)
+    with progress.stage("load"):
+        high, path = default_model()
+    result = run_demo(high, path, Options(faces=args.faces), progress)
     wall = time.perf_counter() - start
     for name, seconds in progress.timings.items():
         print(f"  {name:<14s} {seconds:7.2f} s")

@@ -139,9 +139,9 @@ def startup_child(cache_dir: str, res: int) -> int:
     from PySide6.QtCore import QSettings, QTimer
     from PySide6.QtWidgets import QApplication
 
+    from meshlab_vis.commands.view import add_arguments, make_window
     from meshlab_vis.defaults import VIEWER
-    from meshlab_vis.viewer.command import add_arguments, make_window
-    from meshlab_vis.viewer.disk_cache import DiskCache
+    from meshlab_vis.pipeline.disk_cache import DiskCache
 
     app = QApplication(sys.argv[:1])
     parser = argparse.ArgumentParser()
@@ -199,10 +199,10 @@ def main() -> int:
     from PySide6.QtCore import QSettings
     from PySide6.QtWidgets import QApplication
 
+    from meshlab_vis.commands.view import check_display
     from meshlab_vis.defaults import VIEWER
-    from meshlab_vis.viewer.command import check_display
-    from meshlab_vis.viewer.disk_cache import DiskCache
-    from meshlab_vis.viewer.stages import LodOptions
+    from meshlab_vis.pipeline.disk_cache import DiskCache
+    from meshlab_vis.pipeline.options import Options
     from meshlab_vis.viewer.window import MainWindow
 
     check_display()
@@ -216,7 +216,7 @@ def main() -> int:
     win.job_failed.connect(lambda m: print("error:", m))
     if not wait_for(win.loaded, 300):
         return 1
-    win.pipeline.set_options(LodOptions(faces=VIEWER.faces, res=args.res, samples=1))
+    win.pipeline.set_options(Options(faces=VIEWER.faces, res=args.res, samples=1))
     t = time.perf_counter()
     win.run_pipeline()
     if not wait_for(win.lod_ready, 600) or win.lod is None:

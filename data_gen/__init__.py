@@ -6,7 +6,7 @@ with pymeshlab, Loop-refined past 3.5M triangles, with seeded procedural scales)
 """
 
 from data_gen.analytic import displaced_plane, displaced_sphere, flat_plane
-from data_gen.default_model import default_model, default_model_path, bunny_path
+from data_gen.default_model import bunny_path, default_model, default_model_path
 
 __all__ = [
     "displaced_plane",

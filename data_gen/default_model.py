@@ -22,8 +22,12 @@ from pathlib import Path
 
 import numpy as np
 
+from meshlab_vis.errors import MeshError
 from meshlab_vis.geometry.normals import vertex_normals
-from meshlab_vis.mesh import Mesh, as_mesh, face_areas, load_mesh, save_npz
+from meshlab_vis.io.npz import save_npz
+from meshlab_vis.io.read import load_mesh
+from meshlab_vis.mesh import Mesh, as_mesh, face_areas
+from meshlab_vis.pipeline.disk_cache import cache_dir
 from meshlab_vis.progress import Progress, silent
 
 #: Bump when the recipe changes so stale caches are not reused.
@@ -40,23 +44,11 @@ def bunny_path() -> Path:
 
     path = Path(pymeshlab.__file__).parent / "tests" / "sample_meshes" / "bunny.obj"
     if not path.exists():
-        from meshlab_vis.errors import MeshError
-
         raise MeshError(
             f"the Stanford bunny is missing from the installed pymeshlab ({path}); "
             "reinstall pymeshlab or pass --input with your own mesh"
         )
     return path
-
-
-def cache_dir() -> Path:
-    """Directory for generated models: ``$MESHLAB_VIS_CACHE`` or the user cache dir."""
-    env = os.environ.get("MESHLAB_VIS_CACHE")
-    if env:
-        return Path(env)
-    import platformdirs
-
-    return Path(platformdirs.user_cache_dir("meshlab_vis"))
 
 
 def default_model_path() -> Path:

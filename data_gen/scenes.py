@@ -17,7 +17,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from meshlab_vis.mesh import Mesh, as_mesh, load_mesh
+from data_gen.default_model import bunny_path
+from meshlab_vis.analysis.shadow_reference import surface_hits
+from meshlab_vis.io.read import load_mesh
+from meshlab_vis.mesh import Mesh, as_mesh
 from meshlab_vis.render.shadow_scene import Camera, Light, SceneMesh, ShadowScene
 
 GROUND_COLOR = (0.85, 0.85, 0.80)
@@ -79,8 +82,6 @@ def fence(x0: float, x1: float, y: float, height: float, bars: int = 9, bar: flo
 
 def bunny(size: float = 1.0, position=(0.0, 0.0)) -> Mesh:
     """The Stanford bunny (56k faces, closed), z up, ``size`` tall, standing at z = 0."""
-    from data_gen.default_model import bunny_path
-
     m = load_mesh(bunny_path())
     # The file is y-up: rotate +90 degrees about x so that y becomes z.
     R = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
@@ -276,7 +277,6 @@ def sphere_penumbra_image(scene: ShadowScene, size: tuple[int, int]):
     truth : (h, w) float
         :func:`sphere_penumbra` there, 0 elsewhere.
     """
-    from meshlab_vis.analysis.shadow_reference import surface_hits
 
     hits = surface_hits(scene, size)
     ground_px = hits.owner == 0

@@ -7,6 +7,9 @@ MAX_FACES = 50_000_000
 MAX_FILE_BYTES = 4 * 1024**3
 MAX_TEXTURE_RES = 16384
 MIN_TEXTURE_RES = 16
+#: Rendered views, pixels per side.
+MIN_VIEW_SIZE = 64
+MAX_VIEW_SIZE = 8192
 
 #: Geometric tolerances (relative to the bounding-box diagonal unless noted).
 DEGENERATE_AREA_REL = 1e-14
@@ -18,16 +21,34 @@ class DemoDefaults:
     res: int = 2048
     samples: int = 4
     view_size: int = 1024
-    out: str = "out/demo"
     gutter: int = 4
     #: Most timed frames per view (timing stops after one second; the median is kept).
     frame_repeats: int = 10
     #: MSAA samples per pixel of the demo's views (the same for all three). Off: on
     #: llvmpipe 4x MSAA doubles the 3.6M-triangle view's frame time, and FLIP is the same.
     multi_samples: int = 0
+    #: The demo's goals: FLIP of the mapped view at most this fraction of the plain
+    #: LOD's (both against the original), and its frame at most this fraction of the
+    #: original's frame time.
+    goal_flip_ratio: float = 0.6
+    goal_frame_time_ratio: float = 0.05
 
 
 DEMO = DemoDefaults()
+
+
+@dataclass(frozen=True)
+class OutputDefaults:
+    """Each command's output directory (``--out``)."""
+
+    demo: str = "out/demo"
+    bake: str = "out/bake"
+    atlas: str = "out/atlas"
+    shadows: str = "out/shadows"
+    gallery: str = "out/gallery"
+
+
+OUT = OutputDefaults()
 
 
 @dataclass(frozen=True)
@@ -150,7 +171,6 @@ class ShadowDefaults:
     edge_band: int = 3
     #: Image size of the report's renders, pixels.
     view_size: int = 512
-    out: str = "out/shadows"
 
 
 SHADOWS = ShadowDefaults()
@@ -225,7 +245,6 @@ class MaterialDefaults:
     #: Grid of the dense reference geometry (quads per side) for the full run and --quick.
     reference_grid: int = 384
     reference_quick_grid: int = 128
-    out: str = "out/gallery"
 
 
 MATERIALS = MaterialDefaults()

@@ -1,22 +1,17 @@
-"""The Mesh type, validation at the boundary, and file I/O.
+"""The Mesh type, its validation at the boundary (:func:`as_mesh`) and its statistics.
 
-Files are read with trimesh (pure Python/numpy readers: a malformed file raises an
-exception instead of crashing the process, as some native readers do) after a sniff of
-the file itself; every array is then validated by :func:`as_mesh` before any native
-library sees it.
+Files are read and written by :mod:`meshlab_vis.io`; every array a reader produces goes
+through :func:`as_mesh` before any native library sees it.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import os
-import warnings
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from meshlab_vis.defaults import DEGENERATE_AREA_REL, MAX_FACES, MAX_FILE_BYTES
+from meshlab_vis.defaults import DEGENERATE_AREA_REL, MAX_FACES
 from meshlab_vis.errors import MeshError
 
 SUPPORTED_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".npz")
@@ -146,105 +141,6 @@ def as_mesh(V, F, N=None, UV=None, FUV=None, tangents=None) -> Mesh:
     return Mesh(V=V, F=F, N=N, UV=UV, FUV=FUV, tangents=tangents)
 
 
-# --------------------------------------------------------------------------- loading
-
-
-def _sniff(path: Path) -> str:
-    """Check the file exists, is not empty or huge, and has a known format; return suffix."""
-    if not path.exists():
-        raise MeshError(f"{path}: no such file")
-    if path.is_dir():
-        raise MeshError(f"{path}: is a directory, not a mesh file")
-    suffix = path.suffix.lower()
-    if suffix not in SUPPORTED_SUFFIXES:
-        raise MeshError(
-            f"{path}: unsupported format '{suffix or '(none)'}'; use one of "
-            + ", ".join(s.lstrip(".").upper() for s in SUPPORTED_SUFFIXES)
-        )
-    size = path.stat().st_size
-    if size == 0:
-        raise MeshError(f"{path}: the file is empty")
-    if size > MAX_FILE_BYTES:
-        raise MeshError(f"{path}: {size / 1024**3:.1f} GiB is larger than the supported 4 GiB")
-    try:
-        with open(path, "rb") as fh:
-            head = fh.read(512)
-    except OSError as exc:
-        raise MeshError(f"{path}: cannot be read ({exc.strerror})") from None
-    if suffix == ".ply" and not head.startswith(b"ply"):
-        raise MeshError(f"{path}: not a PLY file (it does not start with 'ply')")
-    if suffix == ".off" and not head.lstrip().upper().startswith((b"OFF", b"NOFF", b"COFF", b"CNOFF")):
-        raise MeshError(f"{path}: not an OFF file (it does not start with 'OFF')")
-    if suffix == ".stl" and not head.lstrip().startswith(b"solid"):
-        # Binary STL: the size must match the triangle count exactly.
-        if size < 84:
-            raise MeshError(f"{path}: truncated binary STL ({size} bytes, the header alone is 84)")
-        count = int(np.frombuffer(head[80:84], dtype="<u4")[0])
-        if size != 84 + 50 * count:
-            raise MeshError(
-                f"{path}: binary STL declares {count:,} triangles ({84 + 50 * count:,} bytes) "
-                f"but the file has {size:,} bytes; it is truncated or not an STL file"
-            )
-    if suffix in (".obj", ".off") and b"\x00" in head:
-        raise MeshError(f"{path}: binary data in a text {suffix[1:].upper()} file")
-    return suffix
-
-
-def _load_npz(path: Path) -> Mesh:
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {k: data[k] for k in data.files}
-    except Exception as exc:  # zipfile / pickle / value errors from a corrupt archive
-        raise MeshError(f"{path}: not a readable .npz mesh ({exc})") from None
-    if "V" not in arrays or "F" not in arrays:
-        raise MeshError(f"{path}: a mesh .npz needs arrays 'V' and 'F', found {sorted(arrays)}")
-    return as_mesh(**{k: arrays.get(k) for k in ("V", "F", "N", "UV", "FUV", "tangents")})
-
-
-def load_mesh(path: str | os.PathLike) -> Mesh:
-    """Read an OBJ, PLY, STL, OFF or mesh ``.npz`` file and validate it.
-
-    Polygons are triangulated (fan). Raises :class:`MeshError` with the reason for any
-    unreadable, empty, non-triangle, non-finite or out-of-range input.
-    """
-    path = Path(path)
-    suffix = _sniff(path)
-    if suffix == ".npz":
-        return _load_npz(path)
-    import trimesh  # deferred: import cost only when a file is read
-
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            loaded = trimesh.load(str(path), file_type=suffix[1:], process=False, force="mesh")
-    except MeshError:
-        raise
-    except Exception as exc:  # trimesh raises many exception types for malformed input
-        raise MeshError(f"{path}: cannot parse as {suffix[1:].upper()} ({type(exc).__name__}: {exc})") from None
-    faces = getattr(loaded, "faces", None)
-    verts = getattr(loaded, "vertices", None)
-    if faces is None or verts is None or len(faces) == 0:
-        raise MeshError(f"{path}: contains no triangles (a point cloud or lines only?); a triangle mesh is needed")
-    V, F = np.asarray(verts), np.asarray(faces)
-    uv = getattr(getattr(loaded, "visual", None), "uv", None)
-    try:
-        if uv is not None and len(uv) == len(V) and np.isfinite(np.asarray(uv, float)).all():
-            # trimesh splits vertices along UV seams; weld positions back so shading
-            # normals stay smooth across seams, and keep the UVs per corner.
-            welded, remap = np.unique(np.asarray(V, np.float64), axis=0, return_inverse=True)
-            F_int = np.asarray(F, np.int64)
-            return as_mesh(welded, remap.ravel()[F_int], UV=np.asarray(uv, np.float64), FUV=F_int)
-        return as_mesh(V, F)
-    except MeshError as exc:
-        raise MeshError(f"{path}: {exc}") from None
-
-
-def save_npz(mesh: Mesh, path: str | os.PathLike) -> None:
-    """Write the mesh and its attributes to ``path`` (``.npz``, uncompressed for speed)."""
-    arrays = {k: getattr(mesh, k) for k in ("V", "F", "N", "UV", "FUV", "tangents")}
-    np.savez(path, **{k: v for k, v in arrays.items() if v is not None})
-
-
 # --------------------------------------------------------------------------- statistics
 
 
@@ -300,35 +196,3 @@ def mesh_stats(mesh: Mesh) -> dict:
         "has_uv": mesh.has_uv,
     }
     return stats
-
-
-def save_obj(mesh: Mesh, path: str | os.PathLike, *, mtllib: str | None = None, material: str | None = None) -> None:
-    """Write a Wavefront OBJ with positions, vertex normals and per-corner UVs.
-
-    Faces are written as ``f v/vt/vn`` (1-based) so UV seams survive. ``mtllib`` and
-    ``material`` reference a companion ``.mtl``. The caller is responsible for atomicity
-    (``report`` writes into a staging directory).
-    """
-    with open(path, "w", encoding="ascii") as fh:
-        fh.write("# written by meshlab_vis\n")
-        if mtllib:
-            fh.write(f"mtllib {mtllib}\n")
-        np.savetxt(fh, mesh.V, fmt="v %.8g %.8g %.8g")
-        if mesh.has_uv:
-            np.savetxt(fh, mesh.UV, fmt="vt %.8g %.8g")
-        if mesh.N is not None:
-            np.savetxt(fh, mesh.N, fmt="vn %.6g %.6g %.6g")
-        if material:
-            fh.write(f"usemtl {material}\n")
-        F = mesh.F + 1
-        if mesh.has_uv and mesh.N is not None:
-            idx = np.stack([F, mesh.FUV + 1, F], axis=2).reshape(-1, 9)
-            np.savetxt(fh, idx, fmt="f %d/%d/%d %d/%d/%d %d/%d/%d")
-        elif mesh.has_uv:
-            idx = np.stack([F, mesh.FUV + 1], axis=2).reshape(-1, 6)
-            np.savetxt(fh, idx, fmt="f %d/%d %d/%d %d/%d")
-        elif mesh.N is not None:
-            idx = np.stack([F, F], axis=2).reshape(-1, 6)
-            np.savetxt(fh, idx, fmt="f %d//%d %d//%d %d//%d")
-        else:
-            np.savetxt(fh, F, fmt="f %d %d %d")

@@ -14,9 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from meshlab_vis.bake.rays import RayScene
 from meshlab_vis.defaults import SHADOWS
 from meshlab_vis.geometry.normals import face_normals
+from meshlab_vis.geometry.rays import RayScene
 from meshlab_vis.progress import Progress, silent
 from meshlab_vis.render.shadow_scene import ShadowScene
 

@@ -12,7 +12,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from meshlab_vis.bake.images import fill_gutter
+from meshlab_vis.bake.raster import rasterize_uv
 from meshlab_vis.mesh import Mesh
+from meshlab_vis.render.materials import PhongMaterial, Surface, texture_from_array
+from meshlab_vis.render.offscreen import render_view
+from meshlab_vis.render.scene import framing, make_actor
 
 #: Checkerboard cells across the unit square.
 CHECKER_CELLS = 32
@@ -22,8 +27,6 @@ STRETCH_SCALE_MAX = 1.25
 
 def face_raster(UV: np.ndarray, FUV: np.ndarray, res: int) -> np.ndarray:
     """The face covering each texel center, -1 where none, (res, res) int64 ``[y, x]``."""
-    from meshlab_vis.bake.raster import rasterize_uv
-
     samples = rasterize_uv(UV, FUV, res, 1)
     face_of = np.full(res * res, -1, np.int64)
     face_of[samples.texel] = samples.face
@@ -66,8 +69,6 @@ def checker_texture(face_of: np.ndarray, cells: int = CHECKER_CELLS) -> tuple[np
 def filled(texture: np.ndarray, covered: np.ndarray) -> np.ndarray:
     """The texture with the gutter filled (dilation, then pull-push), so filtering at
     chart borders reads chart colours."""
-    from meshlab_vis.bake.images import fill_gutter
-
     return fill_gutter(texture, covered)
 
 
@@ -120,8 +121,6 @@ class TexturedMaterial:
     name: str = "textured"
 
     def apply(self, actor) -> None:
-        from meshlab_vis.render.materials import PhongMaterial, Surface, texture_from_array
-
         PhongMaterial(Surface(color=(1.0, 1.0, 1.0), specular=0.1)).apply(actor)
         actor.SetTexture(texture_from_array(self.texels))
 
@@ -130,10 +129,6 @@ def render_views(mesh: Mesh, texture: np.ndarray | None, *, size: int,
                  azimuths: tuple[float, ...] = (30.0, 210.0)) -> list[np.ndarray]:
     """The mesh rendered off-screen from each azimuth, textured when ``texture`` is given
     (plain Phong otherwise), (size, size, 3) uint8 each."""
-    from meshlab_vis.render.materials import PhongMaterial
-    from meshlab_vis.render.offscreen import render_view
-    from meshlab_vis.render.scene import framing, make_actor
-
     material = PhongMaterial() if texture is None else TexturedMaterial(texture)
     views = []
     for azimuth in azimuths:
@@ -141,3 +136,14 @@ def render_views(mesh: Mesh, texture: np.ndarray | None, *, size: int,
         actor = make_actor(mesh, material)
         views.append(render_view([actor], camera, light, size=size, shadows=False, repeats=0).image)
     return views
+
+
+def atlas_image(UV: np.ndarray, FUV: np.ndarray, chart: np.ndarray, res: int = 1024) -> np.ndarray:
+    """The UV layout: charts in distinct colours with dark outlines, (res, res, 3) uint8,
+    top row = v = 1 (as the map files)."""
+    face_of = face_raster(UV, FUV, res)
+    rgb, covered = chart_texture(face_of, chart)
+    rgb[~covered] = 1.0
+    chart_of = np.where(covered, chart[np.maximum(face_of, 0)], -1)
+    rgb[chart_outline(chart_of)] = (0.15, 0.15, 0.2)
+    return np.round(np.flipud(rgb) * 255).astype(np.uint8)

@@ -7,15 +7,12 @@ flips them back.
 
 from __future__ import annotations
 
-import os
 from concurrent.futures import ThreadPoolExecutor
-from pathlib import Path
 
 import numpy as np
 
 from meshlab_vis.bake import kernels
-from meshlab_vis.bake.rays import n_threads
-
+from meshlab_vis.geometry.rays import n_threads
 
 #: Rows below which image kernels run on the calling thread alone.
 PARALLEL_ROWS = 64
@@ -124,55 +121,13 @@ def decode_normals(rgb: np.ndarray) -> np.ndarray:
     return n / np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
 
 
-def quantize(img: np.ndarray, bits: int = 8) -> np.ndarray:
-    """Float image in [0, 1] -> uint8 or uint16 (rounded)."""
-    if bits not in (8, 16):
-        raise ValueError("bits must be 8 or 16")
-    top = (1 << bits) - 1
-    return np.round(np.clip(img, 0.0, 1.0) * top).astype(np.uint8 if bits == 8 else np.uint16)
-
-
-def _write_png16(path: Path, image: np.ndarray) -> None:
-    # Pillow (behind imageio) cannot write 16-bit colour PNGs; pypng can.
-    import png
-
-    h, w = image.shape[:2]
-    planes = 1 if image.ndim == 2 else image.shape[2]
-    writer = png.Writer(w, h, bitdepth=16, greyscale=planes == 1, alpha=planes in (2, 4))
-    with open(path, "wb") as fh:
-        writer.write(fh, np.ascontiguousarray(image).reshape(h, w * planes))
-
-
-def write_png_atomic(path: str | os.PathLike, image: np.ndarray) -> None:
-    """Write ``image`` (h, w[, c], uint8/uint16) to ``path`` via a temp file and rename."""
-    import imageio.v3 as iio
-
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        if image.dtype == np.uint16:
-            _write_png16(tmp, image)
-        else:
-            iio.imwrite(tmp, image, extension=".png")
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-
-
-def save_map(path: str | os.PathLike, texels: np.ndarray, bits: int = 8) -> None:
-    """Save a map stored ``[y, x]`` (v up) as a PNG (top row = v = 1), atomically."""
-    write_png_atomic(path, quantize(np.flipud(texels), bits))
-
-
-def load_map(path: str | os.PathLike) -> np.ndarray:
-    """Read a PNG map (8 or 16 bits) as float [0, 1] indexed ``[y, x]``, y growing with v."""
-    import png
-
-    w, h, rows, info = png.Reader(filename=str(path)).asDirect()
-    planes = info["planes"]
-    img = np.vstack([np.asarray(r, dtype=np.uint32) for r in rows]).reshape(h, w, planes)
-    if planes == 1:
-        img = img[..., 0]
-    top = float((1 << info["bitdepth"]) - 1)
-    return np.flipud(img.astype(np.float64) / top)
+def height_to_unit(height: np.ndarray, *, symmetric: bool = False) -> np.ndarray:
+    """A height map (model units) as values in [0, 1]: its range stretched to [0, 1]
+    (the PNG encoding ``bake`` records in ``bake.json``), or, ``symmetric``, 0.5 on the
+    LOD surface and the larger of the two extremes at 0 or 1 (for display). A flat map
+    gives 0.5 everywhere."""
+    if symmetric:
+        span = float(np.max(np.abs(height))) or 1.0
+        return 0.5 + 0.5 * height / span
+    low, span = float(height.min()), float(height.max() - height.min())
+    return (height - low) / span if span > 0 else np.full_like(height, 0.5)

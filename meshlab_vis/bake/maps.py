@@ -26,10 +26,10 @@ import numpy as np
 from meshlab_vis.bake import kernels
 from meshlab_vis.bake.images import by_rows, fill_gutter, image_pool
 from meshlab_vis.bake.raster import TILE, UVSamples, rasterize_uv
-from meshlab_vis.bake.rays import RayScene, n_threads
 from meshlab_vis.defaults import BAKE, MAX_TEXTURE_RES, MIN_TEXTURE_RES
 from meshlab_vis.errors import BakeError, MeshError, OptionError
 from meshlab_vis.geometry.normals import vertex_normals
+from meshlab_vis.geometry.rays import RayScene, n_threads
 from meshlab_vis.geometry.tangents import fragment_frame
 from meshlab_vis.mesh import Mesh
 from meshlab_vis.progress import Progress, silent

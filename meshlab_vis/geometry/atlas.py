@@ -21,11 +21,19 @@ import numpy as np
 from meshlab_vis.defaults import ATLAS, DEGENERATE_AREA_REL, MAX_TEXTURE_RES, MIN_TEXTURE_RES
 from meshlab_vis.errors import MeshError, OptionError
 from meshlab_vis.geometry import charts as charting
+from meshlab_vis.geometry.normals import face_normals
 from meshlab_vis.geometry.packing import pack
-from meshlab_vis.geometry.parametrize import (UNFOLD_METHODS, boundary_loop,
-                                              harmonic, lscm_charts, slim_steps, solved_or_none,
-                                              unfold)
+from meshlab_vis.geometry.parametrize import (
+    UNFOLD_METHODS,
+    boundary_loop,
+    harmonic,
+    lscm_charts,
+    slim_steps,
+    solved_or_none,
+    unfold,
+)
 from meshlab_vis.geometry.uv_metrics import chart_l2_stretch, loops_self_intersect, signed_uv_areas
+from meshlab_vis.geometry.voronoi_atlas import voronoi_charts
 from meshlab_vis.mesh import Mesh, face_areas
 from meshlab_vis.progress import Progress, silent
 
@@ -78,7 +86,9 @@ class _Chart:
     method: str
 
 
-def _check_options(method: str, resolution: int, gutter: int) -> None:
+def check_atlas_options(method: str, resolution: int, gutter: int) -> None:
+    """Raise :class:`OptionError` for an unknown method, a resolution outside the texture
+    limits or a gutter outside 0..resolution / 8 texels."""
     if method not in ATLAS_METHODS:
         raise OptionError(f"unknown atlas method {method!r}; use one of {', '.join(ATLAS_METHODS)}")
     if not MIN_TEXTURE_RES <= resolution <= MAX_TEXTURE_RES:
@@ -244,8 +254,6 @@ def _initial_charts(mesh: Mesh, usable: np.ndarray) -> int:
     The area-weighted mean of the unit normals has length 1 on a flat patch and 0 on a
     closed surface; ``ATLAS.initial_charts`` seeds go with the latter.
     """
-    from meshlab_vis.geometry.normals import face_normals
-
     n = face_normals(mesh.V, mesh.F)[usable]
     w = face_areas(mesh.V, mesh.F)[usable]
     mean = (w[:, None] * n).sum(axis=0) / max(w.sum(), 1e-300)
@@ -285,7 +293,7 @@ def build_atlas(mesh: Mesh, *, method: str = "auto", resolution: int = ATLAS.res
     MeshError
         Zero-area faces that touch no other face (they cannot be placed in any chart).
     """
-    _check_options(method, resolution, gutter)
+    check_atlas_options(method, resolution, gutter)
     progress = progress or silent()
     V, F = mesh.V, mesh.F
     m = F.shape[0]
@@ -302,8 +310,6 @@ def build_atlas(mesh: Mesh, *, method: str = "auto", resolution: int = ATLAS.res
     progress.update(0.05, "segmenting")
     corner_uv = None
     if method == "pymeshlab-voronoi":
-        from meshlab_vis.geometry.voronoi_atlas import voronoi_charts
-
         seed_chart, corner_uv = voronoi_charts(V, F, graph, ATLAS.voronoi_regions)
         seed_chart[~usable] = -1
     else:

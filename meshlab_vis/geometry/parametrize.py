@@ -27,6 +27,7 @@ from numba import njit
 
 from meshlab_vis.defaults import ATLAS
 from meshlab_vis.errors import MeshError, OptionError
+from meshlab_vis.mesh import face_areas
 
 #: Names accepted by :func:`unfold`.
 UNFOLD_METHODS = (
@@ -344,8 +345,6 @@ def _spectral_conformal(V: np.ndarray, F: np.ndarray) -> np.ndarray:
 
 def _orient_and_scale(V: np.ndarray, F: np.ndarray, uv: np.ndarray) -> np.ndarray:
     """Mirror a map that came out clockwise and scale it to the 3D area."""
-    from meshlab_vis.mesh import face_areas
-
     signed = _signed_areas(uv, F)
     if signed.sum() < 0:
         uv = uv * np.array([1.0, -1.0])

@@ -69,6 +69,17 @@ def _qec(V: np.ndarray, F: np.ndarray, faces: int) -> tuple[np.ndarray, np.ndarr
     return np.asarray(m.vertex_matrix(), np.float64), np.asarray(m.face_matrix(), np.int64)
 
 
+def check_faces(faces: int, input_faces: int) -> None:
+    """Raise :class:`OptionError` unless ``faces`` is a possible target for an input of
+    ``input_faces`` triangles (at least 4, fewer than the input's)."""
+    if faces < 4:
+        raise OptionError(f"--faces {faces}: need at least 4 faces for a closed LOD")
+    if faces >= input_faces:
+        raise OptionError(
+            f"--faces {faces}: the input has only {input_faces:,} faces; ask for fewer faces"
+        )
+
+
 def simplify(mesh: Mesh, *, faces: int, staged: bool | None = None, progress: Progress | None = None) -> SimplifyResult:
     """Simplify ``mesh`` to about ``faces`` triangles.
 
@@ -85,12 +96,7 @@ def simplify(mesh: Mesh, *, faces: int, staged: bool | None = None, progress: Pr
         ``faces`` below 4 or not below the input's face count.
     """
     progress = progress or silent()
-    if faces < 4:
-        raise OptionError(f"--faces {faces}: need at least 4 faces for a closed LOD")
-    if faces >= mesh.n_faces:
-        raise OptionError(
-            f"--faces {faces}: the input has only {mesh.n_faces:,} faces; ask for fewer faces"
-        )
+    check_faces(faces, mesh.n_faces)
     V, F = mesh.V, mesh.F
     if staged is None:
         staged = mesh.n_faces > SIMPLIFY.staged_above and faces < SIMPLIFY.staged_target // 4

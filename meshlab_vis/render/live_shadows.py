@@ -16,11 +16,11 @@ applying both, one after the other, would do.
 from __future__ import annotations
 
 import numpy as np
-
 from vtkmodules.vtkCommonCore import reference as _ref
 
 from meshlab_vis.mesh import Mesh, as_mesh
 from meshlab_vis.render import _vtk
+from meshlab_vis.render.readback import read_buffer
 from meshlab_vis.render.scene import KeyLight
 from meshlab_vis.render.shadow_scene import Camera, Light, SceneMesh, ShadowScene
 
@@ -179,7 +179,6 @@ def light_depth_image(meshes: list[Mesh], light: Light, size: int = 256) -> np.n
     """
     import pyvista as pv
 
-    from meshlab_vis.render.offscreen import read_buffer
 
     pl = pv.Plotter(off_screen=True, window_size=(size, size), lighting="none")
     try:

@@ -9,6 +9,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from meshlab_vis.errors import RenderError
+from meshlab_vis.render.live_shadows import LiveShadows, spot_light
+from meshlab_vis.render.readback import read_buffer
 from meshlab_vis.render.scene import Camera, KeyLight, make_lights
 
 BACKGROUND = (1.0, 1.0, 1.0)
@@ -23,27 +25,6 @@ class View:
     mask: np.ndarray
     frame_time_s: float
     frame_times_s: tuple
-
-
-def read_buffer(window, *, depth: bool = False) -> np.ndarray:
-    """The last rendered frame without rendering again: RGB (h, w, 3) uint8 or the depth
-    buffer (h, w) float32 in [0, 1] (1 = background), top row first."""
-    from meshlab_vis.render import _vtk
-
-    grab = _vtk.vtkWindowToImageFilter()
-    grab.SetInput(window)
-    grab.ReadFrontBufferOff()
-    grab.ShouldRerenderOff()
-    if depth:
-        grab.SetInputBufferTypeToZBuffer()
-    else:
-        grab.SetInputBufferTypeToRGB()
-    grab.Update()
-    out = grab.GetOutput()
-    w, h, _ = out.GetDimensions()
-    arr = _vtk.vtk_to_numpy(out.GetPointData().GetScalars())
-    arr = arr.reshape(h, w, -1)[::-1]
-    return np.ascontiguousarray(arr[..., 0] if depth else arr[..., :3])
 
 
 def time_frames(window, *, max_frames: int, budget_s: float = 1.0) -> list[float]:
@@ -85,8 +66,6 @@ def render_view(actors, camera: Camera, light: KeyLight, *, size: int = 1024, sh
         for actor in actors:
             pl.renderer.AddActor(actor)
         if technique is not None:
-            from meshlab_vis.render.live_shadows import LiveShadows, spot_light
-
             # The technique adds the key light as VTK light 0; the camera fill comes after.
             # (It hooks itself to the renderer's render events, which keep it alive.)
             LiveShadows(pl.renderer, pl.ren_win, list(actors), [], spot_light(light), technique, mode=mode)

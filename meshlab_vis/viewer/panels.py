@@ -10,13 +10,27 @@ from __future__ import annotations
 
 from PySide6.QtCore import Qt, QTimer, Signal
 from PySide6.QtWidgets import (
-    QCheckBox, QComboBox, QFormLayout, QGroupBox, QHBoxLayout, QLabel, QProgressBar, QPushButton,
-    QSlider, QSpinBox, QVBoxLayout, QWidget,
+    QCheckBox,
+    QComboBox,
+    QFormLayout,
+    QGroupBox,
+    QHBoxLayout,
+    QLabel,
+    QProgressBar,
+    QPushButton,
+    QSlider,
+    QSpinBox,
+    QVBoxLayout,
+    QWidget,
 )
 
 from meshlab_vis.defaults import DEMO, VIEWER
-from meshlab_vis.viewer.stages import LodOptions
+from meshlab_vis.geometry.parametrize import UNFOLD_METHODS
+from meshlab_vis.pipeline.options import Options
 from meshlab_vis.viewer.techniques import MATERIALS, SHADOW_TECHNIQUES, Knob
+
+#: The pipeline panel's start values (``defaults.VIEWER``).
+DEFAULT_OPTIONS = Options(faces=VIEWER.faces, res=VIEWER.res, samples=VIEWER.samples)
 
 RESOLUTIONS = (64, 128, 256, 512, 1024, 2048, 4096)
 SAMPLES = (1, 4, 9, 16)
@@ -34,8 +48,6 @@ class MethodCombo(QComboBox):
 
     def showPopup(self) -> None:
         if not self._listed:
-            from meshlab_vis.geometry.parametrize import UNFOLD_METHODS
-
             self._listed = True
             for m in UNFOLD_METHODS:
                 if self.findData(m) < 0:
@@ -177,11 +189,11 @@ class PipelinePanel(QGroupBox):
         self.run_button.clicked.connect(self.run_requested)
         self.cancel_button.clicked.connect(self.cancel_requested)
 
-    def options(self) -> LodOptions:
-        return LodOptions(faces=self.faces.value(), method=self.method.currentData(), res=self.res.currentData(),
-                          samples=self.samples.currentData(), gutter=self.gutter.value())
+    def options(self) -> Options:
+        return Options(faces=self.faces.value(), method=self.method.currentData(), res=self.res.currentData(),
+                       samples=self.samples.currentData(), gutter=self.gutter.value())
 
-    def set_options(self, o: LodOptions) -> None:
+    def set_options(self, o: Options) -> None:
         self.faces.setValue(int(o.faces))
         for combo, value, fmt in ((self.method, o.method, "{}"), (self.res, o.res, "{} px"),
                                   (self.samples, o.samples, "{} per texel")):

@@ -14,7 +14,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Callable
 
+from meshlab_vis.bake.images import encode_normals
 from meshlab_vis.defaults import SHADOWS
+from meshlab_vis.render.materials import NormalMapMaterial, PhongMaterial
+from meshlab_vis.render.shadow_volumes import ShadowVolumes
+from meshlab_vis.render.shadows import PCSS, MultiSampleAreaLight, NoShadows, ShadowMap
 
 
 @dataclass(frozen=True)
@@ -67,20 +71,14 @@ class ShadowEntry:
 
 
 def _normal_rgb(lod):
-    from meshlab_vis.bake.images import encode_normals
-
     return encode_normals(lod.bake.normal_ts)
 
 
 def _phong(lod, knobs):
-    from meshlab_vis.render.materials import PhongMaterial
-
     return PhongMaterial(flat=bool(knobs.get("flat", False)))
 
 
 def _normal_map(lod, knobs):
-    from meshlab_vis.render.materials import NormalMapMaterial
-
     return NormalMapMaterial(_normal_rgb(lod), strength=float(knobs["strength"]))
 
 
@@ -122,38 +120,26 @@ def _light_radius(knobs, diagonal) -> float:
 
 
 def _none(knobs, diagonal):
-    from meshlab_vis.render.shadows import NoShadows
-
     return NoShadows()
 
 
 def _hard(knobs, diagonal):
-    from meshlab_vis.render.shadows import ShadowMap
-
     return ShadowMap(kernel="1", **_map_options(knobs, diagonal))
 
 
 def _pcf(knobs, diagonal):
-    from meshlab_vis.render.shadows import ShadowMap
-
     return ShadowMap(kernel=str(knobs["kernel"]), radius=float(knobs["radius"]), **_map_options(knobs, diagonal))
 
 
 def _pcss(knobs, diagonal):
-    from meshlab_vis.render.shadows import PCSS
-
     return PCSS(**_map_options(knobs, diagonal))
 
 
 def _area(knobs, diagonal):
-    from meshlab_vis.render.shadows import MultiSampleAreaLight
-
     return MultiSampleAreaLight(samples=int(knobs["samples"]), kernel="1", **_map_options(knobs, diagonal))
 
 
 def _volumes(knobs, diagonal):
-    from meshlab_vis.render.shadow_volumes import ShadowVolumes
-
     return ShadowVolumes(mode=str(knobs["mode"]))
 
 

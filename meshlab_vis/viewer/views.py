@@ -20,11 +20,13 @@ import time
 import numpy as np
 from PySide6.QtCore import Qt, QTimer, Signal
 from PySide6.QtWidgets import QHBoxLayout, QLabel, QSizePolicy, QVBoxLayout, QWidget
-
 from vtkmodules.qt.QVTKRenderWindowInteractor import QVTKRenderWindowInteractor
 
 from meshlab_vis.defaults import VIEWER
 from meshlab_vis.render import _vtk
+from meshlab_vis.render.live_shadows import LiveShadows, reset_actor
+from meshlab_vis.render.scene import make_actor
+from meshlab_vis.render.shadows import NoShadows
 
 #: Views with more triangles than this redraw only when the linked camera rests.
 CHEAP_TRIANGLES = 200_000
@@ -180,10 +182,6 @@ class RenderView(QWidget):
         Raises whatever the technique raises when it cannot be installed (then the view is
         left without shadows, drawn with the plain technique ``NoShadows``).
         """
-        from meshlab_vis.render.live_shadows import LiveShadows, reset_actor
-        from meshlab_vis.render.scene import make_actor
-        from meshlab_vis.render.shadows import NoShadows
-
         self.detach()
         self.renderer.RemoveAllViewProps()
         keep = {}

@@ -18,14 +18,46 @@ import numpy as np
 from PySide6.QtCore import QPoint, QRect, QSettings, Qt, Signal
 from PySide6.QtGui import QAction, QImage, QKeySequence, QPainter, QPixmap
 from PySide6.QtWidgets import (
-    QComboBox, QFileDialog, QGridLayout, QHBoxLayout, QLabel, QMainWindow, QMessageBox, QScrollArea,
-    QTabWidget, QVBoxLayout, QWidget,
+    QComboBox,
+    QFileDialog,
+    QGridLayout,
+    QHBoxLayout,
+    QLabel,
+    QMainWindow,
+    QMessageBox,
+    QScrollArea,
+    QTabWidget,
+    QVBoxLayout,
+    QWidget,
 )
 
+from data_gen import default_model_path
+from meshlab_vis.bake.images import encode_normals
+from meshlab_vis.commands.inputs import load_input
 from meshlab_vis.defaults import VIEWER
-from meshlab_vis.mesh import SUPPORTED_SUFFIXES
-from meshlab_vis.viewer.panels import PipelinePanel, ShadingPanel, ShadowsPanel
-from meshlab_vis.viewer.stages import LodOptions, StageCache
+from meshlab_vis.errors import MeshlabVisError, OutputError
+from meshlab_vis.geometry.normals import vertex_normals
+from meshlab_vis.io.gltf import write_glb
+from meshlab_vis.io.obj import write_obj_bundle
+from meshlab_vis.io.read import SUPPORTED_SUFFIXES
+from meshlab_vis.pipeline.cache import StageCache
+from meshlab_vis.pipeline.comparison import render_comparison
+from meshlab_vis.pipeline.demo import comparison_result
+from meshlab_vis.pipeline.options import Options
+from meshlab_vis.progress import Progress
+from meshlab_vis.render.live_shadows import GROUND_COLOR, ground_plane, light_depth_image, spot_light
+from meshlab_vis.render.materials import PhongMaterial, Surface
+from meshlab_vis.render.scene import framing, make_actor
+from meshlab_vis.render.shadow_scene import SceneMesh
+from meshlab_vis.report.demo import write_demo
+from meshlab_vis.report.figures import (
+    coverage_image,
+    downsample,
+    height_map_image,
+    normal_map_image,
+    uv_distortion_image,
+)
+from meshlab_vis.viewer.panels import DEFAULT_OPTIONS, PipelinePanel, ShadingPanel, ShadowsPanel
 from meshlab_vis.viewer.views import ViewRow
 from meshlab_vis.viewer.worker import Job
 
@@ -95,9 +127,6 @@ class MapsTab(QWidget):
         lod, self._pending = self._pending, None
         if lod is None:
             return
-        from meshlab_vis.map_images import (
-            coverage_image, downsample, height_map_image, normal_map_image, uv_distortion_image,
-        )
 
         side = VIEWER.map_preview
         images = {
@@ -288,8 +317,8 @@ class MainWindow(QMainWindow):
         geom = s.value("geometry")
         if geom is None or not self.restoreGeometry(geom):
             self.resize(VIEWER.window_width, VIEWER.window_height)
-        o = LodOptions()
-        self.pipeline.set_options(LodOptions(
+        o = DEFAULT_OPTIONS
+        self.pipeline.set_options(Options(
             faces=int(s.value("faces", o.faces)), method=str(s.value("method", o.method)),
             res=int(s.value("res", o.res)), samples=int(s.value("samples", o.samples)),
             gutter=int(s.value("gutter", o.gutter))))
@@ -398,24 +427,15 @@ class MainWindow(QMainWindow):
         """Load ``path`` (None: the built-in default model) in the background."""
 
         if path is None:
-            from data_gen import default_model_path
-
             if not default_model_path().exists():
                 init_pymeshlab_on_main_thread()  # building the default model uses pymeshlab
 
         disk = self.disk_cache
 
         def load(progress):
-            from meshlab_vis.geometry.normals import vertex_normals
-            from meshlab_vis.pipeline import load_input
-            from meshlab_vis.render.materials import PhongMaterial
-            from meshlab_vis.render.scene import make_actor
-
             with progress.stage("load", str(path) if path else "default model"):
                 real = path
                 if real is None:
-                    from data_gen import default_model_path
-
                     real = default_model_path()
                 key = _file_key(real) if os.path.exists(real) else None
                 mesh = disk.get_mesh(key) if disk is not None and key is not None else None
@@ -466,11 +486,6 @@ class MainWindow(QMainWindow):
 
     def export(self, path: Path) -> list[Path]:
         """Write the LOD and its normal map: ``.obj`` (+ ``.mtl`` + PNG) or ``.glb``."""
-        from meshlab_vis.bake.images import encode_normals
-        from meshlab_vis.errors import MeshlabVisError, OutputError
-        from meshlab_vis.export_gltf import write_glb
-        from meshlab_vis.export_obj import write_obj_bundle
-
         try:
             if self.lod is None:
                 raise OutputError("nothing to export yet: run the pipeline first")
@@ -531,11 +546,6 @@ class MainWindow(QMainWindow):
         contexts; the comparison and the files are made in the background.
         Emits ``report_saved(out_dir)`` when done. Returns False if it could not start.
         """
-        from meshlab_vis.errors import MeshlabVisError
-        from meshlab_vis.pipeline import DemoOptions, comparison_result, render_comparison
-        from meshlab_vis.progress import Progress
-        from meshlab_vis.report import write_demo
-
         if self.lod is None:
             self.error("no comparison yet: run the pipeline first")
             return False
@@ -543,13 +553,13 @@ class MainWindow(QMainWindow):
             self.statusBar().showMessage(f"busy: {self.job.name} is running (cancel it first)", 5000)
             return False
         o = self.pipeline.options()
-        options = DemoOptions(input=self.high_path, faces=o.faces, res=o.res, samples=o.samples, gutter=o.gutter)
+        options = Options(faces=o.faces, res=o.res, samples=o.samples, gutter=o.gutter)
         high, lod, input_path = self.high, self.lod, self.high_path
         rendering = Progress(stream=None)
         self.statusBar().showMessage("rendering the report's views...")
         self.setCursor(Qt.WaitCursor)
         try:
-            views = render_comparison(high, lod, size=options.view_size, repeats=options.frame_repeats,
+            views = render_comparison(high, lod.low, lod.bake, size=options.view_size, repeats=options.frame_repeats,
                                       shadows=options.shadows, progress=rendering)
         except MeshlabVisError as exc:
             self.error(str(exc))
@@ -602,8 +612,6 @@ class MainWindow(QMainWindow):
 
     # ------------------------------------------------------------------ views
     def _key_light(self):
-        from meshlab_vis.render.scene import framing
-
         az, el = self.shadows.light_angles()
         return framing(self.high_bounds, light_azimuth=az, light_elevation=el)
 
@@ -611,8 +619,6 @@ class MainWindow(QMainWindow):
         return float(np.linalg.norm(self.high_bounds[1] - self.high_bounds[0]))
 
     def _light(self):
-        from meshlab_vis.render.live_shadows import spot_light
-
         entry = self.shadows.entry()
         camera, key = self._key_light()
         return camera, spot_light(key, entry.light_radius(self.shadows.knobs(), self._diagonal()))
@@ -623,10 +629,6 @@ class MainWindow(QMainWindow):
 
     def refresh_views(self, *_, reset_camera: bool = False, only=None) -> None:
         """Rebuild what the views draw from the model, the LOD and the panels."""
-        from meshlab_vis.render.live_shadows import GROUND_COLOR, ground_plane
-        from meshlab_vis.render.materials import PhongMaterial, Surface
-        from meshlab_vis.render.shadow_scene import SceneMesh
-
         if self.high is None:
             return
         if not hasattr(self, "_ground") or self._ground[0] is not self.high:
@@ -690,7 +692,6 @@ class MainWindow(QMainWindow):
             self.depth_inset.setPixmap(QPixmap())
             self.depth_inset.setText(entry.why_no_depth_map)
             return
-        from meshlab_vis.render.live_shadows import light_depth_image
 
         _, light = self._light()
         model = self.lod.low if self.lod is not None else self.high

@@ -1,0 +1,30 @@
+"""What the commands and the viewer load: the user's mesh file, or the built-in model."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from data_gen import default_model, default_model_path
+from meshlab_vis.io.read import load_mesh
+from meshlab_vis.mesh import Mesh
+from meshlab_vis.progress import Progress
+
+
+def load_input(path: Path | None, progress: Progress) -> tuple[Mesh, Path]:
+    """The mesh at ``path``, or the built-in default model (built and cached on first
+    use) when ``path`` is None; returns the mesh and the file it came from."""
+    if path is None:
+        return default_model(progress)
+    return load_mesh(path), Path(path)
+
+
+def describe_input(path: Path | None) -> str:
+    """The load stage's progress text."""
+    if path is not None:
+        return str(path)
+    return "default model" + ("" if default_model_path().exists() else " (first run: building and caching it, ~15 s)")
+
+
+def default_input_path() -> Path:
+    """Where the built-in model is cached (it may not exist yet)."""
+    return default_model_path()

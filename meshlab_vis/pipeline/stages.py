@@ -1,0 +1,242 @@
+"""The chain, defined once: each stage's name, the results it reads, the options its
+result depends on, and the library function it calls; one runner that runs them in
+order, times each and reports progress.
+
+=========  ===================  ==========================================  =========================
+stage      reads                options                                     calls
+=========  ===================  ==========================================  =========================
+simplify   the input mesh       faces                                       geometry.simplify
+hausdorff  simplify             (none)                                      geometry.distance
+atlas      simplify             method, res, gutter                         geometry.atlas
+tangents   atlas                (none)                                      geometry.tangents
+bake       tangents, hausdorff  samples, cage, ao_rays, light, object_space bake.maps
+render     tangents, bake       view_size, frame_repeats, shadows, msaa     pipeline.comparison
+compare    render               (none)                                      pipeline.comparison
+=========  ===================  ==========================================  =========================
+
+``demo`` runs the whole chain; the viewer runs it up to ``bake`` through a
+:class:`~meshlab_vis.pipeline.cache.StageCache` (a stage's cache key is its name, its
+options and its inputs' keys, so moving one slider re-runs only what lies downstream);
+``bake`` gives its LOW mesh as the results of ``simplify`` (and of ``atlas`` when LOW has
+UVs) and runs the rest.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable
+
+from meshlab_vis.bake.maps import BakeResult, bake_maps, default_cage
+from meshlab_vis.geometry.atlas import Atlas, build_atlas
+from meshlab_vis.geometry.distance import Hausdorff, hausdorff
+from meshlab_vis.geometry.normals import vertex_normals
+from meshlab_vis.geometry.rays import RayScene
+from meshlab_vis.geometry.simplify import SimplifyResult, simplify
+from meshlab_vis.geometry.tangents import compute_tangents
+from meshlab_vis.mesh import Mesh
+from meshlab_vis.pipeline.comparison import compare, render_comparison
+from meshlab_vis.pipeline.options import Options
+from meshlab_vis.progress import Progress, silent
+
+
+class Run:
+    """One pass of the chain: the input, the options, the results so far.
+
+    Attributes
+    ----------
+    high : Mesh
+        The input mesh (with vertex normals when the chain bakes).
+    options : Options
+    progress : Progress
+    results : dict
+        Stage name -> result (given ones included).
+    """
+
+    def __init__(self, high: Mesh, options: Options, progress: Progress, results: dict):
+        self.high = high
+        self.options = options
+        self.progress = progress
+        self.results = results
+        self._scene: RayScene | None = None
+
+    def mesh(self, stage: str) -> Mesh:
+        """The mesh a stage produced (a stage's result is a mesh or holds one as ``.mesh``)."""
+        result = self.results[stage]
+        return result if isinstance(result, Mesh) else result.mesh
+
+    def start_ray_scene(self) -> None:
+        """Start the BVH over ``high`` on Embree's threads: it builds while the earlier
+        stages run (the simplifiers and the atlas use one core)."""
+        if self._scene is None:
+            self._scene = RayScene(self.high.V, self.high.F)
+
+    def ray_scene(self) -> RayScene:
+        self.start_ray_scene()
+        return self._scene
+
+
+@dataclass(frozen=True)
+class Stage:
+    """A step of the chain.
+
+    Attributes
+    ----------
+    name : str
+    inputs : tuple of str
+        Stages whose results it reads.
+    options : tuple of str
+        ``Options`` fields its result depends on.
+    compute : callable(Run) -> result
+    describe : callable(Run) -> str, or None
+        The progress line's text; None for a stage that reports its own sub-stages
+        (``render`` times each view).
+    """
+
+    name: str
+    inputs: tuple[str, ...]
+    options: tuple[str, ...]
+    compute: Callable[[Run], Any]
+    describe: Callable[[Run], str] | None = None
+
+
+def _bake(run: Run) -> BakeResult:
+    o = run.options
+    cage = o.cage if o.cage is not None else default_cage(run.results["hausdorff"].max, run.high.bbox_diagonal())
+    return bake_maps(run.high, run.results["tangents"], res=o.res, samples=o.samples, cage=cage,
+                     ao_rays=o.ao_rays, light=o.light, object_space=o.object_space, scene=run.ray_scene(),
+                     progress=run.progress)
+
+
+def _bake_message(run: Run) -> str:
+    o = run.options
+    return f"normal map {o.res}x{o.res}, {o.samples} samples/texel"
+
+
+STAGES: tuple[Stage, ...] = (
+    Stage("simplify", (), ("faces",),
+          lambda run: simplify(run.high, faces=run.options.faces, progress=run.progress),
+          lambda run: f"{run.high.n_faces:,} -> {run.options.faces:,} faces"),
+    Stage("hausdorff", ("simplify",), (),
+          lambda run: hausdorff(run.high, run.mesh("simplify")),
+          lambda run: ""),
+    Stage("atlas", ("simplify",), ("method", "res", "gutter"),
+          lambda run: build_atlas(run.mesh("simplify"), method=run.options.method, resolution=run.options.res,
+                                  gutter=run.options.gutter, progress=run.progress),
+          lambda run: f"{run.options.res} px, gutter {run.options.gutter}"),
+    Stage("tangents", ("atlas",), (),
+          lambda run: compute_tangents(run.mesh("atlas")),
+          lambda run: ""),
+    Stage("bake", ("tangents", "hausdorff"), ("samples", "cage", "ao_rays", "light", "object_space"),
+          _bake, _bake_message),
+    Stage("render", ("tangents", "bake"), ("view_size", "frame_repeats", "shadows", "multi_samples"),
+          lambda run: render_comparison(run.high, run.results["tangents"], run.results["bake"],
+                                        size=run.options.view_size, repeats=run.options.frame_repeats,
+                                        shadows=run.options.shadows, multi_samples=run.options.multi_samples,
+                                        progress=run.progress)),
+    Stage("compare", ("render",), (),
+          lambda run: compare(run.results["render"]),
+          lambda run: ""),
+)
+
+BY_NAME = {stage.name: stage for stage in STAGES}
+#: The stages that make the LOD and its maps (what the viewer runs).
+LOD_STAGES = ("simplify", "hausdorff", "atlas", "tangents", "bake")
+
+
+def stage_keys(mesh_key, options: Options) -> dict[str, tuple]:
+    """The cache key of every stage: its name, its options' values and its inputs' keys
+    (``mesh_key``, which identifies the input mesh, for the first)."""
+    keys: dict[str, tuple] = {}
+    for stage in STAGES:
+        upstream = tuple(keys[name] for name in stage.inputs) or (mesh_key,)
+        keys[stage.name] = (stage.name, tuple(getattr(options, name) for name in stage.options), upstream)
+    return keys
+
+
+def needed(until: str, given=()) -> list[str]:
+    """The stages, in chain order, that produce ``until`` when ``given`` are known."""
+    want, todo = set(), [until]
+    while todo:
+        name = todo.pop()
+        if name in want or name in given:
+            continue
+        want.add(name)
+        todo.extend(BY_NAME[name].inputs)
+    return [stage.name for stage in STAGES if stage.name in want]
+
+
+def run_stages(high: Mesh, options: Options, *, until: str = "compare", given: dict | None = None,
+               cache=None, mesh_key=None, progress: Progress | None = None) -> dict:
+    """Run the chain on ``high`` up to the stage ``until``.
+
+    Parameters
+    ----------
+    high : Mesh
+    options : Options
+        Validated here (against ``high``) unless every stage comes from ``cache``.
+    given : dict or None
+        Results known already (stage name -> result), e.g. ``{"simplify": low}`` to bake
+        onto a mesh of one's own; those stages do not run.
+    cache : StageCache or None
+        Where results are looked up and kept, under ``stage_keys(mesh_key, options)``.
+    progress : Progress or None
+        Each stage runs in ``progress.stage(name)``: its wall time lands in
+        ``progress.timings``.
+
+    Returns
+    -------
+    dict
+        Stage name -> result, for every stage run, read from the cache or given.
+    """
+    progress = progress or silent()
+    results = dict(given or {})
+    order = needed(until, results)
+    keys = stage_keys(mesh_key, options) if cache is not None else {}
+    to_compute = order if cache is None else cache.plan_keys({name: keys[name] for name in order})
+    if to_compute:  # (results in a cache were made with valid options)
+        options.validate(high if "simplify" in to_compute else None)
+    if "bake" in to_compute and high.N is None:
+        high = high.replace(N=vertex_normals(high.V, high.F))
+    run = Run(high, options, progress, results)
+    if "bake" in to_compute:
+        run.start_ray_scene()
+    if cache is not None:
+        cache.begin()
+    for name in order:
+        stage = BY_NAME[name]
+
+        def compute(stage=stage):
+            if stage.describe is None:
+                return stage.compute(run)
+            with progress.stage(stage.name, stage.describe(run)):
+                return stage.compute(run)
+
+        results[name] = compute() if cache is None else cache.get(name, keys[name], compute)
+    return results
+
+
+@dataclass(frozen=True, eq=False)
+class LodResult:
+    """The LOD with UVs and tangents, its atlas, the bake and the Hausdorff distance."""
+
+    low: Mesh
+    atlas: Atlas
+    bake: BakeResult
+    hausdorff: Hausdorff
+    staged: bool
+    intermediate_faces: int
+
+    @classmethod
+    def from_results(cls, results: dict) -> "LodResult":
+        simplified: SimplifyResult = results["simplify"]
+        return cls(low=results["tangents"], atlas=results["atlas"], bake=results["bake"],
+                   hausdorff=results["hausdorff"], staged=simplified.staged,
+                   intermediate_faces=simplified.intermediate_faces)
+
+
+def build_lod(high: Mesh, options: Options | None = None, *, cache=None, mesh_key=None,
+              progress: Progress | None = None) -> LodResult:
+    """Simplify, parametrize, compute tangents and bake a normal map of ``high``."""
+    results = run_stages(high, options or Options(), until="bake", cache=cache, mesh_key=mesh_key,
+                         progress=progress)
+    return LodResult.from_results(results)
