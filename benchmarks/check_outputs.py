@@ -8,6 +8,8 @@ for ``demo``; pymeshlab's bunny for ``atlas`` and as ``bake``'s HIGH, with the d
 
 * every JSON number equal (relative 1e-9), timings and paths aside;
 * every PNG equal within 1/255 per channel, and ``demo/normal_map.png`` byte-identical;
+  in the labelled sheets (``report.figures.labelled_row``) the caption strips, which print
+  frame times, may differ;
 * every other file byte-identical (OBJ, MTL, NPZ arrays equal).
 
 It prints one line per difference and exits 1 when there is any, 0 otherwise.
@@ -82,10 +84,29 @@ def _compare_png(a: Path, b: Path, where: str, problems: list[str], exact: bool)
         problems.append(f"{where}: shape {x.shape} -> {y.shape}")
         return
     scale = 257 if x.dtype == np.uint16 or x.max() > 255 or y.max() > 255 else 1
+    off = np.abs(x - y) > scale
+    if off.ndim == 3:
+        off = off.any(axis=-1)
+    rows = np.flatnonzero(off.any(axis=1))
+    if rows.size and any(set(rows) <= captions for captions in caption_rows(x.shape[0])):
+        return  # only the captions' timings differ
     worst = int(np.abs(x - y).max()) if x.size else 0
     if worst > scale:
         problems.append(f"{where}: differs by up to {worst / scale:.0f}/255 "
                         f"({int((np.abs(x - y) > scale).any(axis=-1).sum() if x.ndim == 3 else 0)} pixels)")
+
+
+def caption_rows(height: int) -> list[set[int]]:
+    """The rows of the caption strips for every way an image ``height`` pixels high can be
+    a stack of labelled rows (images of one height, each with its two-line caption)."""
+    from meshlab_vis.report.figures import caption_height
+
+    layouts = []
+    for h in range(64, height):
+        band = h + caption_height(h, True)
+        if height % band == 0:
+            layouts.append({k * band + r for k in range(height // band) for r in range(h, band)})
+    return layouts
 
 
 def compare(old: Path, new: Path) -> list[str]:

@@ -73,13 +73,23 @@ def _font(size: int):
         return ImageFont.load_default()
 
 
+def _caption_font_size(h: int) -> int:
+    return max(14, h // 36)
+
+
+def caption_height(h: int, sublabels: bool) -> int:
+    """Pixels of the caption strip :func:`labelled_row` puts under images ``h`` pixels
+    high (one line of labels, or two with sublabels)."""
+    return int(_caption_font_size(h) * (3.4 if sublabels else 2.0))
+
+
 def labelled_row(images, labels, sublabels=None) -> np.ndarray:
     """Images (each (h, w, 3) uint8, same h) side by side with a caption strip under each."""
     from PIL import Image, ImageDraw
 
     h = images[0].shape[0]
-    size = max(14, h // 36)
-    strip = int(size * (3.4 if sublabels else 2.0))
+    size = _caption_font_size(h)
+    strip = caption_height(h, bool(sublabels))
     width = sum(im.shape[1] for im in images)
     canvas = Image.new("RGB", (width, h + strip), (255, 255, 255))
     draw = ImageDraw.Draw(canvas)
