@@ -26,23 +26,10 @@ from pathlib import Path
 
 import numpy as np
 
-from data_gen.scenes import (
-    camera_in_shadow,
-    sphere_area_light_scene,
-    sphere_penumbra_image,
-    square_occluder_scene,
-    square_shadow_mask,
-    sweep_scene,
-)
-from meshlab_vis.analysis.shadow_reference import (
-    area_light_visibility,
-    edge_band,
-    hard_shadow_mask,
-    mask_error,
-    monte_carlo_error,
-    surface_hits,
-    visibility_error,
-)
+from data_gen.scenes import (camera_in_shadow, sphere_area_light_scene, sphere_penumbra_image, square_occluder_scene,
+                             square_shadow_mask, sweep_scene)
+from meshlab_vis.analysis.shadow_reference import (area_light_visibility, edge_band, hard_shadow_mask, mask_error,
+                                                   monte_carlo_error, surface_hits, visibility_error)
 from meshlab_vis.defaults import OUT, SHADOWS
 from meshlab_vis.io.output import staged_directory
 from meshlab_vis.progress import Progress
