@@ -5,8 +5,8 @@ numba compiles a loop on its first call and keeps the machine code in its on-dis
 install the first compile of the atlas's and the baker's loops takes most of a minute,
 so ``make`` runs this once after installing, on both cores: one process builds the atlas
 of a small closed cylinder (chart graph, unfoldings, checks), the other packs a small
-chart and loads the baker's kernels (packing is the atlas's last step: by the time the
-first process gets there it finds the loops in the cache).
+chart and loads the baker's kernels and the ray kernels (packing is the atlas's last
+step: by the time the first process gets there it finds the loops in the cache).
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ from concurrent.futures import ProcessPoolExecutor
 from data_gen.scenes import icosphere
 from data_gen.uv_shapes import closed_cylinder
 from meshlab_vis.bake import kernels
+from meshlab_vis.geometry import ray_kernels
 from meshlab_vis.geometry.atlas import build_atlas
 from meshlab_vis.geometry.packing import pack
 from meshlab_vis.geometry.rays import RayScene
@@ -35,14 +36,15 @@ def warm_atlas(**options) -> float:
 def _packing_and_bake_loops() -> float:
     import numpy as np
 
-
     start = time.perf_counter()
     square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
     pack([(square, np.array([[0, 1, 2], [0, 2, 3]]))], resolution=64, gutter=2)
     sphere = icosphere(1)
     scene = RayScene(sphere.V, sphere.F)
     scene.wait()
-    kernels.warm_up(embree=scene.handle is not None)
+    kernels.warm_up()
+    if scene.handle is not None:  # Embree's library is visible to the JIT linker
+        ray_kernels.warm_up()
     return time.perf_counter() - start
 
 

@@ -2,7 +2,7 @@
 
 Embree builds a BVH over millions of triangles in seconds and traces coherent rays at
 millions per second per core. Where the scene's Embree handle is known (``handle``),
-compiled kernels (``kernels.trace_rays``, ``kernels.nearest_along``) call Embree's
+compiled kernels (``ray_kernels.trace_rays``, ``ray_kernels.nearest_along``) call Embree's
 rtcIntersect1 directly, without per-call arrays and with the GIL released; otherwise
 ``embreex``'s ``run`` traces (it releases the GIL too). Rays are split into chunks
 traced on a thread pool (all cores). Keep rays in a coherent order (texel tiles, pixel
@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from meshlab_vis.bake import kernels
+from meshlab_vis.geometry import ray_kernels
 
 #: Rays per chunk handed to one thread (large enough to amortize the call, small enough
 #: to balance the threads).
@@ -152,7 +152,7 @@ class RayScene:
         if self.handle is not None:
             k = o.shape[0]
             t, face, u, v = np.empty(k, np.float32), np.empty(k, np.int64), np.empty(k, np.float32), np.empty(k, np.float32)
-            kernels.trace_rays(self.handle, o, d, dist, t, face, u, v)
+            ray_kernels.trace_rays(self.handle, o, d, dist, t, face, u, v)
             return t, face, u, v
         r = self._scene.run(o, d, dists=dist.copy(), output=1)
         prim, t = r["primID"], r["tfar"]

@@ -29,11 +29,18 @@ def _normalize(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return out, ok
 
 
-def any_perpendicular(n: np.ndarray) -> np.ndarray:
-    """A unit vector perpendicular to each unit vector of ``n``, (k, 3)."""
-    helper = np.where(np.abs(n[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
-    t, _ = _normalize(np.cross(helper, n))
-    return t
+def perpendicular_frame(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors completing each unit vector of ``n`` to an orthonormal frame.
+
+    n : (k, 3) float. Returns a, b : (k, 3) of ``n``'s dtype, with (a, b, n)
+    right-handed: a = normalize(h x n), where the helper axis h is +x unless n lies
+    within about 26 degrees of it (|n_x| >= 0.9: then +y), and b = n x a. Zero where n
+    is zero.
+    """
+    axes = np.eye(3, dtype=n.dtype)
+    helper = np.where(np.abs(n[:, :1]) < 0.9, axes[:1], axes[1:2])
+    a, _ = _normalize(np.cross(helper, n))
+    return a, np.cross(n, a)
 
 
 def face_uv_frames(V: np.ndarray, F: np.ndarray, UV: np.ndarray, FUV: np.ndarray):
@@ -108,7 +115,7 @@ def compute_tangents(mesh: Mesh) -> Mesh:
     t = t - np.sum(t * n_corner, axis=1, keepdims=True) * n_corner
     t, good = _normalize(t)
     if not good.all():
-        t[~good] = any_perpendicular(n_corner[~good])
+        t[~good] = perpendicular_frame(n_corner[~good].astype(np.float64))[0]
     tangents = np.concatenate([t, np.repeat(w_face, 3)[:, None]], axis=1).reshape(m, 3, 4)
     return mesh.replace(tangents=tangents)
 
@@ -128,7 +135,8 @@ def fragment_frame(n: np.ndarray, t4: np.ndarray) -> tuple[np.ndarray, np.ndarra
     ok = length > 1e-30
     T /= np.where(ok, length, 1.0)[:, None]
     if not ok.all():
-        T[~ok] = any_perpendicular(N[~ok]).astype(T.dtype)
+        # Completed in float64 (exact products of the inputs), then rounded to T's dtype.
+        T[~ok] = perpendicular_frame(N[~ok].astype(np.float64))[0].astype(T.dtype)
     B = np.empty_like(N)
     B[:, 0] = N[:, 1] * T[:, 2] - N[:, 2] * T[:, 1]
     B[:, 1] = N[:, 2] * T[:, 0] - N[:, 0] * T[:, 2]

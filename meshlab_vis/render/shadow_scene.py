@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from meshlab_vis.errors import OptionError
+from meshlab_vis.geometry.tangents import perpendicular_frame
 from meshlab_vis.mesh import Mesh, edge_topology
 
 
@@ -123,19 +124,12 @@ class Light:
         Fibonacci spiral (even area density) rotated by a seeded angle.
         """
         axis = self.direction
-        u, v = _frame(axis)
+        a, b = perpendicular_frame(axis[None])
+        u, v = -a[0], -b[0]  # the spiral's frame: that frame turned half about the axis
         k = np.arange(n) + 0.5
         r = self.radius * np.sqrt(k / n)
         phi = k * np.pi * (3.0 - np.sqrt(5.0)) + np.random.default_rng(seed).uniform(0, 2 * np.pi)
         return np.asarray(self.position, float) + r[:, None] * (np.cos(phi)[:, None] * u + np.sin(phi)[:, None] * v)
-
-
-def _frame(axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Two unit vectors completing ``axis`` to a right-handed orthonormal frame."""
-    helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    u = np.cross(axis, helper)
-    u /= np.linalg.norm(u)
-    return u, np.cross(axis, u)
 
 
 @dataclass(frozen=True)
