@@ -266,7 +266,7 @@ def unit_rows(v, out, y0, y1):  # pragma: no cover - compiled
 @njit(cache=True, nogil=True)
 def expand_spans(face, j, first, length, at0, step, res, tile, texel_out, face_out, bary_out,
                  band_start):  # pragma: no cover - compiled
-    """The samples of UV row spans (``raster._spans``, sorted by row and first column)
+    """The samples of UV row spans (``uv_raster.triangle_spans``, sorted by row and first column)
     in texel-tile order, in one pass: span r covers texels (j, first .. first + length
     - 1) of face r, its barycentrics (b1, b2) start at at0[r] (float64, exact) and step
     by step[r] per column, in float32.

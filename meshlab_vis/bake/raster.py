@@ -5,10 +5,10 @@ Texel space: x = u * res, y = v * res; texel (row y, column x) has its centre at
 (OpenGL's texture-memory order); :mod:`meshlab_vis.bake.images` flips rows when writing
 image files, whose first row is the top (v = 1).
 
-Everything is vectorized over the row spans of all faces at once (one pass per sample
-offset): span ends are computed exactly per (face, row), so the work follows the
-covered samples, not the faces' bounding boxes, and a compiled loop expands the spans
-into samples, listed tile by tile; no Python loop runs per triangle or per texel.
+Which samples a face covers is ``geometry.uv_raster``'s (row spans of all faces at once,
+one pass per sample offset, the barycentric fill rule); here a compiled loop expands
+the spans into samples, listed tile by tile for coherent rays; no Python loop runs per
+triangle or per texel.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ import numpy as np
 
 from meshlab_vis.bake import kernels
 from meshlab_vis.errors import OptionError
+from meshlab_vis.geometry.uv_raster import TriangleSpans, barycentric_rule, triangle_spans
 
 
 def sample_offsets(samples: int, seed: int = 0) -> np.ndarray:
@@ -37,6 +38,11 @@ def sample_offsets(samples: int, seed: int = 0) -> np.ndarray:
     cells = np.column_stack([i.ravel(), j.ravel()]).astype(np.float64)
     return (cells + rng.uniform(0.1, 0.9, size=cells.shape)) / k
 
+
+#: Which samples a face owns: barycentrics >= -1e-6, so none on a shared edge is lost.
+SAMPLE_RULE = barycentric_rule(-1e-6)
+#: Strictly inside a face (shrunk by 1e-4 in barycentrics), for overlap checks.
+INTERIOR_RULE = barycentric_rule(1e-4)
 
 #: Side of the texel tiles whose samples are listed together (rays of one tile, traced
 #: one after another, reuse the BVH nodes in cache: about a tenth faster than rows).
@@ -90,8 +96,8 @@ def rasterize_uv(UV: np.ndarray, FUV: np.ndarray, res: int, samples: int = 1, se
     """
     offsets = sample_offsets(samples, seed)
     tri = _texel_space(UV, FUV, res)
-    spans = [_spans(tri, ox, oy, res, -1e-6, unique=True) for ox, oy in offsets]
-    sizes = [int(span[3].sum()) for span in spans]
+    spans = [triangle_spans(tri, (ox, oy), (res, res), SAMPLE_RULE, one_owner=True) for ox, oy in offsets]
+    sizes = [int(span.length.sum()) for span in spans]
     k = sum(sizes)
     texel, face, bary = np.empty(k, np.int32), np.empty(k, np.int32), np.empty((k, 3), np.float32)
     band_start = np.empty((samples, (res + TILE - 1) // TILE + 1), np.int64)
@@ -109,84 +115,23 @@ def overlapping_faces(UV: np.ndarray, FUV: np.ndarray, res: int = 512) -> np.nda
 
     Shared edges do not count: a texel centre must lie strictly inside both triangles.
     """
-    texel, face, _, _ = _span_samples(_spans(_texel_space(UV, FUV, res), 0.5, 0.5, res, 1e-4, unique=False), res)
+    spans = triangle_spans(_texel_space(UV, FUV, res), (0.5, 0.5), (res, res), INTERIOR_RULE)
+    texel, face, _, _ = _span_samples(spans, res)
     count = np.bincount(texel, minlength=res * res)
     return np.unique(face[count[texel] > 1]).astype(np.int64)
 
 
-def _barycentric_planes(tri: np.ndarray) -> np.ndarray:
-    """Per-face affine maps (x, y) -> (b0, b1, b2): (m, 3, 3) float64 with
-    ``b_k = P[:, k, 0] x + P[:, k, 1] y + P[:, k, 2]``; degenerate UV faces get NaN
-    (never inside)."""
-    a, e1, e2 = tri[:, 0], tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
-    det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
-    inv = np.divide(1.0, det, out=np.full_like(det, np.nan), where=np.abs(det) > 1e-12)
-    P = np.empty((tri.shape[0], 3, 3))
-    P[:, 1] = np.column_stack([e2[:, 1], -e2[:, 0], a[:, 1] * e2[:, 0] - a[:, 0] * e2[:, 1]]) * inv[:, None]
-    P[:, 2] = np.column_stack([-e1[:, 1], e1[:, 0], a[:, 0] * e1[:, 1] - a[:, 1] * e1[:, 0]]) * inv[:, None]
-    P[:, 0] = -P[:, 1] - P[:, 2]
-    P[:, 0, 2] += 1.0
-    return P
-
-
-def _spans(tri: np.ndarray, ox: float, oy: float, res: int, eps: float, *, unique: bool):
-    """Row spans of the sample grid ``(i + ox, j + oy)`` inside each face's UV triangle.
-
-    A sample is inside when all its barycentrics are >= ``eps`` (> 0 shrinks the
-    triangles, < 0 grows them); each span's ends come from the exact (float64) crossing
-    of the three edge lines with the row, so no sample in it needs testing. Spans are
-    sorted by (row, first column); with ``unique`` a sample claimed by an earlier span
-    of its row is cut from later ones (shared edges, overlapping faces: one owner).
-
-    Returns per span: face (r,) int32, row j (r,), first column i0 (r,), length (r,),
-    barycentrics (b1, b2) at the first sample (r, 2) float64 and their step per column
-    (r, 2) float64.
-    """
-    P = _barycentric_planes(tri)
-    lo, hi = tri.min(axis=1), tri.max(axis=1)
-    j0 = np.clip(np.ceil(lo[:, 1] - oy) - 1, 0, res - 1).astype(np.int64)
-    j1 = np.clip(np.floor(hi[:, 1] - oy) + 1, 0, res - 1).astype(np.int64)
-    rows = np.where(np.isfinite(P).all(axis=(1, 2)), j1 - j0 + 1, 0)
-    face = np.repeat(np.arange(P.shape[0]), rows)
-    j = j0[face] + (np.arange(face.size) - np.repeat(np.cumsum(rows) - rows, rows))
-    y = j + oy
-    A = P[face, :, 0]  # (r, 3): each b_k = A_k x + (B_k y + C_k)
-    rest = P[face, :, 1] * y[:, None] + P[face, :, 2]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        bound = (eps - rest) / A  # b_k >= eps  <=>  x >= bound (A > 0) or x <= bound (A < 0)
-    left = np.max(np.where(A > 0, bound, -np.inf), axis=1)
-    right = np.min(np.where(A < 0, bound, np.inf), axis=1)
-    empty = np.any((A == 0) & (rest < eps), axis=1)
-    first = np.clip(np.ceil(left - ox), 0, res).astype(np.int64)
-    last = np.clip(np.floor(right - ox), -1, res - 1).astype(np.int64)
-    keep = ~empty & (last >= first)
-    face, j, first, last, A, rest = face[keep], j[keep], first[keep], last[keep], A[keep], rest[keep]
-    order = np.lexsort((first, j))
-    face, j, first, last, A, rest = face[order], j[order], first[order], last[order], A[order], rest[order]
-    if unique and face.size:
-        # Running maximum of the last column claimed so far in each row (rows ascend,
-        # so row * (res + 1) + last only grows across rows).
-        key = j * (res + 1) + last
-        claimed = np.maximum.accumulate(key)
-        prev = np.r_[-1, claimed[:-1]]
-        same_row = prev >= j * (res + 1)
-        first = np.where(same_row, np.maximum(first, prev - j * (res + 1) + 1), first)
-    length = np.maximum(last - first + 1, 0)
-    x0 = first + ox
-    at0 = A[:, 1:] * x0[:, None] + rest[:, 1:]
-    return face.astype(np.int32), j, first, length, at0, A[:, 1:]
-
-
-def _span_samples(spans, res, out=None):
-    """Expand spans (``_spans``' result) into their samples in texel-tile order (see
+def _span_samples(spans: TriangleSpans, res: int, out=None):
+    """Expand spans (barycentric rule) into their samples in texel-tile order (see
     ``UVSamples``): texel (k,) int32, face (k,) int32, bary (k, 3) float32 and the
     first sample of each band of ``TILE`` rows (bands + 1,) int64, written into ``out``
     (four such arrays) if given. Barycentrics are exact (float64) at each span's first
     sample and stepped in float32 along it (at most a span's length of steps: rounding
     stays near float32's epsilon)."""
     if out is None:
-        k = int(spans[3].sum())
+        k = int(spans.length.sum())
         out = (np.empty(k, np.int32), np.empty(k, np.int32), np.empty((k, 3), np.float32),
                np.empty((res + TILE - 1) // TILE + 1, np.int64))
-    kernels.expand_spans(*spans, res, TILE, *out)
+    kernels.expand_spans(spans.face, spans.row, spans.first, spans.length, spans.bary_first, spans.bary_step,
+                         res, TILE, *out)
     return out
