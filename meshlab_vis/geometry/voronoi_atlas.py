@@ -5,9 +5,17 @@ face corner. This module maps that back onto the input's faces and corners and r
 charts off the UVs: two faces are in one chart where they share both UV corners of their
 common edge. :func:`meshlab_vis.geometry.atlas.build_atlas` then checks every chart,
 re-unfolds any that folds or overlaps, and packs them with its own gutter.
+
+The filter runs in a fresh interpreter each time (:mod:`meshlab_vis.geometry.voronoi_run`):
+in one process its random seeds would depend on how often it ran before.
 """
 
 from __future__ import annotations
+
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
 
 import numpy as np
 import scipy.sparse as sp
@@ -65,19 +73,9 @@ def voronoi_charts(V: np.ndarray, F: np.ndarray, graph: FaceGraph, regions: int)
     corner_uv : (m, 3, 2) float
         MeshLab's UV at every corner of every input face.
     """
-    import pymeshlab
-
-    ms = pymeshlab.MeshSet()
-    ms.add_mesh(pymeshlab.Mesh(V, F.astype(np.int32)))
-    try:
-        ms.generate_voronoi_atlas_parametrization(regionnum=int(regions), overlapflag=False)
-    except pymeshlab.PyMeshLabException as exc:
-        raise MeshError(f"MeshLab's Voronoi atlas failed: {exc}") from None
-    out = ms.mesh(ms.mesh_number() - 1)
-    if not out.has_wedge_tex_coord():
-        raise MeshError("MeshLab's Voronoi atlas returned no texture coordinates")
-    face, corner = _match_faces(V, F, out.vertex_matrix(), out.face_matrix())
-    wedge = np.asarray(out.wedge_tex_coord_matrix(), dtype=np.float64).reshape(-1, 3, 2)
+    V2, F2, wedge = _run_filter(V, F, regions)
+    face, corner = _match_faces(V, F, V2, F2)
+    wedge = wedge.reshape(-1, 3, 2)
     corner_uv = np.take_along_axis(wedge[face], corner[:, :, None], axis=1)
     # Glued where both ends of the shared edge carry the same UV in the two faces.
     uv_of = corner_uv.reshape(-1, 2)
@@ -88,3 +86,28 @@ def voronoi_charts(V: np.ndarray, F: np.ndarray, graph: FaceGraph, regions: int)
     glue = sp.coo_matrix((np.ones(pairs.shape[0]), (pairs[:, 0], pairs[:, 1])), shape=(m, m))
     chart = csgraph.connected_components(glue, directed=False)[1].astype(np.int64)
     return chart, corner_uv
+
+
+def _run_filter(V: np.ndarray, F: np.ndarray, regions: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """MeshLab's Voronoi atlas of ``V, F`` run in a fresh interpreter
+    (:mod:`meshlab_vis.geometry.voronoi_run`): its vertices (n2, 3), faces (m2, 3) and
+    the UV of every face corner (3 m2, 2) float.
+
+    Raises
+    ------
+    MeshError
+        The filter failed or returned no texture coordinates.
+    """
+    script = Path(__file__).with_name("voronoi_run.py")
+    with tempfile.TemporaryDirectory() as folder:
+        source, target = Path(folder) / "mesh.npz", Path(folder) / "atlas.npz"
+        np.savez(source, V=np.asarray(V, dtype=np.float64), F=np.asarray(F, dtype=np.int32),
+                 regions=int(regions))
+        done = subprocess.run([sys.executable, str(script), str(source), str(target)],
+                              capture_output=True, text=True, check=False)
+        if done.returncode != 0 or not target.exists():
+            raise MeshError(f"MeshLab's Voronoi atlas failed: {done.stderr.strip()[-2000:]}")
+        with np.load(target) as out:
+            if "error" in out:
+                raise MeshError(str(out["error"]))
+            return out["V"], out["F"], np.asarray(out["wedge"], dtype=np.float64)
