@@ -131,6 +131,7 @@ class AtlasDefaults:
     pack_precision: float = 0.015
     #: Utilization (chart area over atlas area) at which the first packing that fits is
     #: kept: the search for a denser one stops there (each try packs every chart again).
+    #: The search for the density starts there too (a typical utilization).
     pack_enough: float = 0.77
     #: A UV triangle with signed area below this fraction of the mean is a fold.
     fold_area_rel: float = 1e-12

@@ -10,7 +10,7 @@ from meshlab_vis.errors import MeshError
 from meshlab_vis.io.npz import save_npz
 from meshlab_vis.io.obj import save_obj
 from meshlab_vis.io.read import load_mesh
-from meshlab_vis.mesh import as_mesh, mesh_stats
+from meshlab_vis.mesh import as_mesh, face_areas, mesh_stats
 
 
 def write(tmp_path, name, data):
@@ -123,3 +123,8 @@ def test_obj_uvs_survive_a_round_trip_with_seams_welded(tmp_path):
     assert back.has_uv
     np.testing.assert_allclose(back.UV[back.FUV], seamed.UV[seamed.FUV], atol=1e-7)
     np.testing.assert_allclose(back.V[back.F], seamed.V[seamed.F], atol=1e-7)
+
+
+def test_face_areas():
+    mesh = as_mesh([[0, 0, 0], [2, 0, 0], [0, 3, 0]], [[0, 1, 2]])
+    assert face_areas(mesh.V, mesh.F)[0] == pytest.approx(3.0)

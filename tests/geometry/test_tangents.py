@@ -1,0 +1,49 @@
+"""Tangent frames against exact answers: UV axes, mirrored and rotated UVs, curved meshes."""
+
+import numpy as np
+import pytest
+
+from data_gen import displaced_sphere, flat_plane
+from meshlab_vis.errors import MeshError
+from meshlab_vis.geometry.tangents import compute_tangents, fragment_frame
+
+
+def test_tangents_of_plane_follow_uv_axes():
+    plane = compute_tangents(flat_plane(3))
+    t = plane.tangents.reshape(-1, 4)
+    np.testing.assert_allclose(t[:, :3], np.tile([1.0, 0.0, 0.0], (len(t), 1)), atol=1e-12)
+    np.testing.assert_array_equal(t[:, 3], 1.0)
+
+
+def test_mirrored_uvs_flip_handedness_and_rotated_uvs_rotate_tangent():
+    plane = flat_plane(2)
+    mirrored = compute_tangents(plane.replace(UV=plane.UV * [-1.0, 1.0] + [1.0, 0.0]))
+    t = mirrored.tangents.reshape(-1, 4)
+    np.testing.assert_allclose(t[:, :3], np.tile([-1.0, 0.0, 0.0], (len(t), 1)), atol=1e-12)
+    np.testing.assert_array_equal(t[:, 3], -1.0)
+    # bitangent = w cross(N, T) = -1 * (z x -x) = +y: v still runs along +y.
+    T, B, N = fragment_frame(mirrored.N[mirrored.F].reshape(-1, 3), t)
+    np.testing.assert_allclose(B, np.tile([0.0, 1.0, 0.0], (len(B), 1)), atol=1e-12)
+    # (u, v) -> (v, 1 - u): u now runs along +y, a rotation (w stays +1).
+    rotated = compute_tangents(plane.replace(UV=plane.UV[:, ::-1].copy() * [1.0, -1.0] + [0.0, 1.0]))
+    np.testing.assert_allclose(rotated.tangents.reshape(-1, 4)[:, :3], np.tile([0.0, 1.0, 0.0], (len(t), 1)), atol=1e-12)
+    np.testing.assert_array_equal(rotated.tangents[..., 3], 1.0)  # a rotation keeps w
+
+
+def test_tangents_are_unit_and_orthogonal_on_curved_mesh():
+    sphere, _ = displaced_sphere(subdivisions=3, amplitude=0.05)
+    # A UV per corner from a spherical projection (per-face, so seams are everywhere).
+    P = sphere.V[sphere.F].reshape(-1, 3)
+    uv = np.column_stack([np.arctan2(P[:, 0], P[:, 2]) / (2 * np.pi) + 0.5, P[:, 1] * 0.5 + 0.5])
+    mesh = compute_tangents(sphere.replace(UV=uv, FUV=np.arange(len(uv)).reshape(-1, 3)))
+    t = mesh.tangents.reshape(-1, 4)
+    n = mesh.N[mesh.F].reshape(-1, 3)
+    np.testing.assert_allclose(np.linalg.norm(t[:, :3], axis=1), 1.0, atol=1e-9)
+    assert np.abs((t[:, :3] * n).sum(1)).max() < 1e-9
+    assert set(np.unique(t[:, 3])) <= {-1.0, 1.0}
+
+
+def test_tangents_need_uvs():
+    sphere, _ = displaced_sphere(subdivisions=1)
+    with pytest.raises(MeshError, match="texture coordinates"):
+        compute_tangents(sphere)
