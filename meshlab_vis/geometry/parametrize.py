@@ -27,6 +27,7 @@ from numba import njit
 
 from meshlab_vis.defaults import ATLAS
 from meshlab_vis.errors import MeshError, OptionError
+from meshlab_vis.geometry.uv_metrics import signed_uv_areas
 from meshlab_vis.mesh import face_areas
 
 #: Names accepted by :func:`unfold`.
@@ -307,6 +308,10 @@ def _two_pins_of(V: np.ndarray, loops: np.ndarray, start: np.ndarray) -> tuple[n
 def _conformal_energy(V: np.ndarray, F: np.ndarray) -> sp.csc_matrix:
     """Quadratic form of the LSCM energy on ``[u; v]`` stacked, (2n, 2n) sparse PSD:
     Dirichlet energy minus twice the signed area."""
+    # The energy of _lscm_triplets, from libigl's matrices: assembled from those triplets
+    # its entries differ in the last bits (the cotangents are computed otherwise), which
+    # moves the spectral maps by about 1e-12 relative and can turn a small chart whose
+    # minimum-area rectangle is a near tie, so a packed layout would change.
     import igl
 
     L = igl.cotmatrix(V, F)
@@ -345,7 +350,7 @@ def _spectral_conformal(V: np.ndarray, F: np.ndarray) -> np.ndarray:
 
 def _orient_and_scale(V: np.ndarray, F: np.ndarray, uv: np.ndarray) -> np.ndarray:
     """Mirror a map that came out clockwise and scale it to the 3D area."""
-    signed = _signed_areas(uv, F)
+    signed = signed_uv_areas(uv, F)
     if signed.sum() < 0:
         uv = uv * np.array([1.0, -1.0])
         signed = -signed
@@ -353,11 +358,6 @@ def _orient_and_scale(V: np.ndarray, F: np.ndarray, uv: np.ndarray) -> np.ndarra
     if total > 0:
         uv = uv * np.sqrt(face_areas(V, F).sum() / total)
     return uv
-
-
-def _signed_areas(uv: np.ndarray, F: np.ndarray) -> np.ndarray:
-    a, b, c = uv[F[:, 0]], uv[F[:, 1]], uv[F[:, 2]]
-    return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
 
 
 def slim(V: np.ndarray, F: np.ndarray, uv0: np.ndarray, *, iterations: int | None = None,
@@ -408,7 +408,7 @@ def slim_steps(V: np.ndarray, F: np.ndarray, uv0: np.ndarray, *, energy: str = "
     }
     if energy not in kinds:
         raise OptionError(f"SLIM energy must be one of {sorted(kinds)}, got {energy!r}")
-    if (_signed_areas(uv0, F) <= 0).any():
+    if (signed_uv_areas(uv0, F) <= 0).any():
         raise MeshError("SLIM needs a flip-free start map; start from a uniform harmonic map")
     data = igl.slim_precompute(
         np.asfortranarray(V), np.asfortranarray(F, dtype=np.int32), np.asfortranarray(uv0),
@@ -471,7 +471,7 @@ def unfold(V: np.ndarray, F: np.ndarray, method: str = "lscm") -> np.ndarray:
         return pymeshlab_unfold(V, F, method[len("pymeshlab-"):])
     if method == "slim":
         start = lscm(V, F)
-        if (_signed_areas(start, F) <= 0).any():
+        if (signed_uv_areas(start, F) <= 0).any():
             start = harmonic(V, F, weights="uniform")
         return slim(V, F, start)
     raise OptionError(f"unknown unfolding method {method!r}; use one of {', '.join(UNFOLD_METHODS)}")
