@@ -72,35 +72,113 @@ def filled(texture: np.ndarray, covered: np.ndarray) -> np.ndarray:
     return fill_gutter(texture, covered)
 
 
-def distortion_layout(UV: np.ndarray, FUV: np.ndarray, chart: np.ndarray, values: np.ndarray,
-                      res: int, *, vmax: float = STRETCH_SCALE_MAX, title: str = "") -> np.ndarray:
-    """The UV layout coloured by a per-face value (1 = ideal) with chart outlines and a
-    colour bar, as a display image (h, w, 3) uint8."""
-    import matplotlib
+@dataclass(frozen=True)
+class ColourScale:
+    """Per-face distortion values (1 = ideal) to colours: ``low`` .. ``high`` onto the
+    part ``bottom`` .. ``bottom + span`` of a matplotlib colormap, clipped, non-finite
+    values at the top.
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    Attributes
+    ----------
+    colormap : str
+        A matplotlib colormap name.
+    high : float
+        The value at the top of the scale.
+    low : float
+        The value at the bottom.
+    bottom, span : float
+        The part of the colormap used, fractions of it.
+    """
+
+    colormap: str
+    high: float
+    low: float = 1.0
+    bottom: float = 0.0
+    span: float = 1.0
+
+    def position(self, values: np.ndarray) -> np.ndarray:
+        """Where ``values`` fall on the colormap, same shape, in [0, 1]."""
+        level = np.where(np.isfinite(values), (values - self.low) / (self.high - self.low), 1.0)
+        return self.bottom + self.span * np.clip(level, 0.0, 1.0)
+
+    def colours(self, values: np.ndarray) -> np.ndarray:
+        """The colours of ``values`` (k,), (k, 3) uint8 (matplotlib's bytes)."""
+        from matplotlib import colormaps
+
+        return colormaps[self.colormap](self.position(values), bytes=True)[..., :3]
+
+
+#: The layout picture's scale: viridis from 1 to ``STRETCH_SCALE_MAX``.
+LAYOUT_SCALE = ColourScale("viridis", STRETCH_SCALE_MAX)
+
+
+def distortion_image(UV: np.ndarray, FUV: np.ndarray, values: np.ndarray, res: int,
+                     scale: ColourScale, *, regions: np.ndarray | None = None,
+                     border: tuple[int, int, int] = (0, 0, 0), border_growth: int = 0,
+                     border_inside: bool = False) -> np.ndarray:
+    """The UV layout with every face coloured by its value on ``scale``, white outside
+    the charts, and the borders between regions drawn, (res, res, 3) uint8 ``[y, x]``
+    (y with v).
+
+    Parameters
+    ----------
+    UV : (k, 2) float
+    FUV : (m, 3) int
+    values : (m,) float
+        Per-face distortion (1 = ideal).
+    res : int
+        Texels per side.
+    scale : ColourScale
+    regions : (m,) int, optional
+        A label per face (charts, say): the borders drawn are those between texels of
+        different labels or none (:func:`chart_outline`). Default: every face its own.
+    border : (3,) int
+        The borders' colour.
+    border_growth : int
+        Texels the one-texel borders are grown by (binary dilation), so they survive a
+        downsampled display.
+    border_inside : bool
+        Draw the borders only inside the charts.
+    """
     from scipy import ndimage
 
     face_of = face_raster(UV, FUV, res)
     covered = face_of >= 0
-    field = np.full(face_of.shape, np.nan)
-    field[covered] = values[face_of[covered]]
-    chart_of = np.where(covered, chart[np.maximum(face_of, 0)], -1)
+    rgb = np.full(face_of.shape + (3,), 255, np.uint8)
+    rgb[covered] = scale.colours(values[face_of[covered]])
+    label = face_of if regions is None else np.where(covered, regions[np.maximum(face_of, 0)], -1)
+    edge = chart_outline(label)
+    if border_growth > 0:
+        edge = ndimage.binary_dilation(edge, iterations=border_growth)
+    rgb[edge & covered if border_inside else edge] = border
+    return rgb
+
+
+def distortion_layout(UV: np.ndarray, FUV: np.ndarray, chart: np.ndarray, values: np.ndarray,
+                      res: int, *, scale: ColourScale = LAYOUT_SCALE, title: str = "") -> np.ndarray:
+    """The UV layout coloured by a per-face value (1 = ideal) with chart outlines
+    (:func:`distortion_image`) and a colour bar, as a display image (h, w, 3) uint8."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import ListedColormap, Normalize
+
+    # Thicken the one-texel outlines so they survive the figure's downsampling.
+    image = distortion_image(UV, FUV, values, res, scale, regions=chart,
+                             border_growth=max(1, res // 384))
     fig, ax = plt.subplots(figsize=(7.2, 6.4), dpi=110)
     try:
-        cmap = matplotlib.colormaps["viridis"].with_extremes(bad="white")
-        img = ax.imshow(field, origin="lower", extent=(0, 1, 0, 1), cmap=cmap, vmin=1.0, vmax=vmax,
-                        interpolation="nearest")
-        # Thicken the one-texel outlines so they survive the figure's downsampling.
-        edge = ndimage.binary_dilation(chart_outline(chart_of), iterations=max(1, res // 384))
-        outline = np.ma.masked_where(~edge, np.ones(field.shape))
-        ax.imshow(outline, origin="lower", extent=(0, 1, 0, 1), cmap="gray_r", vmin=0, vmax=1,
-                  interpolation="nearest")
+        ax.imshow(image, origin="lower", extent=(0, 1, 0, 1), interpolation="nearest")
         ax.set_xlabel("u")
         ax.set_ylabel("v")
         ax.set_title(title, fontsize=9)
-        fig.colorbar(img, ax=ax, fraction=0.046, pad=0.04, label="L2 stretch per face (1 = ideal)")
+        # The part of the colormap the scale uses (all of it: the colormap's own table).
+        used = ListedColormap(matplotlib.colormaps[scale.colormap](
+            np.linspace(scale.bottom, scale.bottom + scale.span, 256)))
+        bar = ScalarMappable(Normalize(scale.low, scale.high), used)
+        fig.colorbar(bar, ax=ax, fraction=0.046, pad=0.04, label="L2 stretch per face (1 = ideal)")
         fig.tight_layout()
         fig.canvas.draw()
         return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from meshlab_vis.analysis.uv_figures import ColourScale, distortion_image
 from meshlab_vis.bake.images import encode_normals, height_to_unit
-from meshlab_vis.bake.raster import rasterize_uv
 from meshlab_vis.geometry.uv_metrics import face_distortion
 from meshlab_vis.io.images import quantize
 
@@ -17,22 +17,12 @@ STRETCH_TOP = 2.0
 
 def uv_distortion_image(mesh, res: int = 512, *, top: float = STRETCH_TOP) -> np.ndarray:
     """The UV layout with every face coloured by its L2 stretch (dark = none, bright =
-    ``top`` or more), chart outlines dark, white outside the charts."""
+    ``top`` or more; :func:`meshlab_vis.analysis.uv_figures.distortion_image`), face
+    outlines dark, white outside the charts."""
     stretch = face_distortion(mesh.V, mesh.F, mesh.UV, mesh.FUV)["l2_stretch"]
-    level = np.where(np.isfinite(stretch), (stretch - 1.0) / (top - 1.0), 1.0)
-    samples = rasterize_uv(mesh.UV, mesh.FUV, res, 1)
-    face_of = np.full(res * res, -1, np.int64)
-    face_of[samples.texel] = samples.face
-    face_of = face_of.reshape(res, res)
-    inside = face_of >= 0
-    values = np.zeros((res, res))
-    values[inside] = 0.15 + 0.8 * np.clip(level[face_of[inside]], 0.0, 1.0)
-    rgb = heatmap(values, inside)
-    edge = np.zeros((res, res), bool)
-    edge[:, :-1] |= face_of[:, :-1] != face_of[:, 1:]
-    edge[:-1, :] |= face_of[:-1, :] != face_of[1:, :]
-    rgb[edge & inside] = (40, 40, 50)
-    return np.ascontiguousarray(np.flipud(rgb))
+    scale = ColourScale("magma", top, bottom=0.15, span=0.8)
+    image = distortion_image(mesh.UV, mesh.FUV, stretch, res, scale, border=(40, 40, 50), border_inside=True)
+    return np.ascontiguousarray(np.flipud(image))
 
 
 def normal_map_image(normal_ts: np.ndarray) -> np.ndarray:
