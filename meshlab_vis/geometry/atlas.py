@@ -22,7 +22,7 @@ from meshlab_vis.defaults import ATLAS, DEGENERATE_AREA_REL, MAX_TEXTURE_RES, MI
 from meshlab_vis.errors import MeshError, OptionError
 from meshlab_vis.geometry import charts as charting
 from meshlab_vis.geometry.normals import face_normals
-from meshlab_vis.geometry.packing import pack
+from meshlab_vis.geometry.packing import Placement, pack
 from meshlab_vis.geometry.parametrize import (
     UNFOLD_METHODS,
     boundary_loop,
@@ -295,8 +295,33 @@ def build_atlas(mesh: Mesh, *, method: str = "auto", resolution: int = ATLAS.res
     """
     check_atlas_options(method, resolution, gutter)
     progress = progress or silent()
-    V, F = mesh.V, mesh.F
-    m = F.shape[0]
+    bad, usable = _usable_faces(mesh)
+    graph = charting.face_graph(mesh.V, mesh.F, usable, crease_weight=ATLAS.crease_weight)
+    neighbour = charting.neighbours(graph)
+    progress.update(0.05, "segmenting")
+    seed_chart, corner_uv = _seed_charts(mesh, method, graph, neighbour, usable)
+    done = _unfolded_charts(mesh, graph, neighbour, seed_chart, corner_uv, method, float(usable.sum()),
+                            progress)
+    progress.update(0.8, "packing")
+    placement = _pack_charts(done, graph, neighbour, resolution, gutter)
+    UV, FUV, chart = _assemble(mesh.F, done, placement, resolution, bad)
+    n_charts = len(placement.pieces)
+    progress.update(1.0, f"{n_charts} charts")
+    out = mesh.replace(UV=np.clip(UV, 0.0, 1.0), FUV=FUV)
+    return Atlas(out, chart, n_charts, resolution, gutter, method, placement.density,
+                 tuple(done[p.chart].method for p in placement.pieces))
+
+
+def _usable_faces(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
+    """The degenerate faces (:func:`degenerate_faces`), (d,) int64, and which faces are
+    not, (m,) bool.
+
+    Raises
+    ------
+    MeshError
+        Every face is degenerate.
+    """
+    m = mesh.F.shape[0]
     bad = degenerate_faces(mesh)
     usable = np.ones(m, bool)
     usable[bad] = False
@@ -305,37 +330,48 @@ def build_atlas(mesh: Mesh, *, method: str = "auto", resolution: int = ATLAS.res
             f"all {m} faces have zero area (first: {bad[:10].tolist()}); nothing can be "
             "parametrized"
         )
-    graph = charting.face_graph(V, F, usable, crease_weight=ATLAS.crease_weight)
-    neighbour = charting.neighbours(graph)
-    progress.update(0.05, "segmenting")
-    corner_uv = None
+    return bad, usable
+
+
+def _seed_charts(mesh: Mesh, method: str, graph: charting.FaceGraph, neighbour: np.ndarray,
+                 usable: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+    """Charting: the first chart of every face, (m,) int64 (-1 for unusable faces), and
+    for ``"pymeshlab-voronoi"`` MeshLab's UV of every face corner, (m, 3, 2) (else None).
+
+    MeshLab's Voronoi charts, or a segmentation (:func:`charting.segment`) seeded by how
+    much the normals disagree (:func:`_initial_charts`).
+    """
     if method == "pymeshlab-voronoi":
-        seed_chart, corner_uv = voronoi_charts(V, F, graph, ATLAS.voronoi_regions)
+        seed_chart, corner_uv = voronoi_charts(mesh.V, mesh.F, graph, ATLAS.voronoi_regions)
         seed_chart[~usable] = -1
-    else:
-        seed_chart = charting.segment(graph, usable, _initial_charts(mesh, usable),
-                                      iterations=ATLAS.lloyd_iterations, smoothing=ATLAS.smoothing,
-                                      neighbour=neighbour)
+        return seed_chart, corner_uv
+    seed_chart = charting.segment(graph, usable, _initial_charts(mesh, usable),
+                                  iterations=ATLAS.lloyd_iterations, smoothing=ATLAS.smoothing,
+                                  neighbour=neighbour)
+    return seed_chart, None
+
+
+def _unfolded_charts(mesh: Mesh, graph: charting.FaceGraph, neighbour: np.ndarray, seed_chart: np.ndarray,
+                     corner_uv: np.ndarray | None, method: str, total: float, progress: Progress) -> list[_Chart]:
+    """Unfolding and checking, in rounds: every pending chart is cut out and unfolded
+    (together, :func:`_unfold_round`); the ones that fail the checks are bisected for
+    the next round, until every face is in a chart that passed (``total`` usable faces
+    for the progress).
+
+    Raises
+    ------
+    MeshError
+        A single face that cannot be unfolded, or more than ``ATLAS.max_splits`` splits.
+    """
     order = np.argsort(seed_chart, kind="stable")
     bounds = np.flatnonzero(np.diff(seed_chart[order])) + 1
     # Queue entries: (faces, whether to try the preset corner UVs first).
     queue = [(p, corner_uv is not None) for p in np.split(order, bounds) if seed_chart[p[0]] >= 0]
     done: list[_Chart] = []
     splits = 0
-    total = float(usable.sum())
     while queue:
-        # One round: every pending chart is cut out and unfolded (together), the ones that
-        # fail are bisected for the next round.
         pending, queue = queue, []
-        pieces, charts = [], []
-        for faces, preset in pending:
-            faces = np.sort(faces)
-            piece = charting.patch(V, F, graph, faces)
-            pieces.append(piece)
-            charts.append(_preset_chart(piece, corner_uv[faces]) if piece.is_disk and preset else None)
-        todo = [k for k, piece in enumerate(pieces) if charts[k] is None and piece.is_disk]
-        for k, chart in zip(todo, _unfold_charts([pieces[k] for k in todo], method)):
-            charts[k] = chart
+        pieces, charts = _unfold_round(mesh, graph, pending, corner_uv, method)
         for piece, chart in zip(pieces, charts):
             faces = piece.faces
             if chart is None:
@@ -348,17 +384,48 @@ def build_atlas(mesh: Mesh, *, method: str = "auto", resolution: int = ATLAS.res
             done.append(chart)
         progress.update(0.05 + 0.75 * sum(c.patch.faces.size for c in done) / total,
                         f"{len(done)} charts")
-    progress.update(0.8, "packing")
+    return done
+
+
+def _unfold_round(mesh: Mesh, graph: charting.FaceGraph, pending: list[tuple[np.ndarray, bool]],
+                  corner_uv: np.ndarray | None, method: str) -> tuple[list[charting.Patch], list[_Chart | None]]:
+    """One round of unfolding: each pending chart ``(faces, try the preset UVs)`` cut
+    out as a patch, and its checked layout (the preset corner UVs where asked for and
+    valid, else :func:`_unfold_charts` of all disks together), None where it failed."""
+    pieces, charts = [], []
+    for faces, preset in pending:
+        faces = np.sort(faces)
+        piece = charting.patch(mesh.V, mesh.F, graph, faces)
+        pieces.append(piece)
+        charts.append(_preset_chart(piece, corner_uv[faces]) if piece.is_disk and preset else None)
+    todo = [k for k, piece in enumerate(pieces) if charts[k] is None and piece.is_disk]
+    for k, chart in zip(todo, _unfold_charts([pieces[k] for k in todo], method)):
+        charts[k] = chart
+    return pieces, charts
+
+
+def _pack_charts(done: list[_Chart], graph: charting.FaceGraph, neighbour: np.ndarray, resolution: int,
+                 gutter: int) -> Placement:
+    """Packing: the charts at one texel density (:func:`pack`); a chart that fits
+    nowhere is bisected there and its parts keep its unfolding."""
 
     def split(c: int, faces: np.ndarray) -> list[np.ndarray]:
         own = done[c].patch.faces  # sorted global ids; ``faces`` index them
         parts = charting.bisect(graph, own[faces], smoothing=ATLAS.smoothing, neighbour=neighbour)
         return [np.searchsorted(own, part) for part in parts]
 
-    placement = pack([(c.uv, c.patch.F) for c in done], resolution=resolution, gutter=gutter,
-                     rotations=ATLAS.pack_rotations, precision=ATLAS.pack_precision,
-                     cell=max(1, -(-resolution // ATLAS.pack_grid)), split=split,
-                     max_splits=ATLAS.pack_splits, enough=ATLAS.pack_enough)
+    return pack([(c.uv, c.patch.F) for c in done], resolution=resolution, gutter=gutter,
+                rotations=ATLAS.pack_rotations, precision=ATLAS.pack_precision,
+                cell=max(1, -(-resolution // ATLAS.pack_grid)), split=split,
+                max_splits=ATLAS.pack_splits, enough=ATLAS.pack_enough)
+
+
+def _assemble(F: np.ndarray, done: list[_Chart], placement: Placement, resolution: int,
+              bad: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Assembly: the packed pieces' UVs in texture units (not yet clipped to [0, 1]),
+    (k, 2), their corners ``FUV`` (m, 3) and the piece of every face, (m,) int64, the
+    degenerate faces ``bad`` collapsed onto a neighbouring chart."""
+    m = F.shape[0]
     uv_parts, chart = [], np.full(m, -1, dtype=np.int64)
     FUV = np.full((m, 3), -1, dtype=np.int64)
     start = 0
@@ -375,11 +442,7 @@ def build_atlas(mesh: Mesh, *, method: str = "auto", resolution: int = ATLAS.res
     UV = np.concatenate(uv_parts)
     if bad.size:
         _attach_degenerate(F, bad, chart, FUV)
-    n_charts = len(placement.pieces)
-    progress.update(1.0, f"{n_charts} charts")
-    out = mesh.replace(UV=np.clip(UV, 0.0, 1.0), FUV=FUV)
-    return Atlas(out, chart, n_charts, resolution, gutter, method, placement.density,
-                 tuple(done[p.chart].method for p in placement.pieces))
+    return UV, FUV, chart
 
 
 def _attach_degenerate(F: np.ndarray, bad: np.ndarray, chart: np.ndarray, FUV: np.ndarray) -> None:
