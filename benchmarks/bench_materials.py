@@ -30,13 +30,15 @@ from meshlab_vis.bake.images import encode_normals
 from meshlab_vis.defaults import DEMO, MATERIALS
 from meshlab_vis.geometry.tangents import compute_tangents
 from meshlab_vis.render import materials as M
-from meshlab_vis.render.scene import Camera, KeyLight, make_actor, make_lights
+from meshlab_vis.render.light import Light, key_light
+from meshlab_vis.render.scene import make_actor, make_lights
+from meshlab_vis.render.shadow_scene import Camera
 
 #: Ratio goals by material name (the rest: 2x).
 GOALS = {"relief": 4.0, "relief_self_shadow": 4.0}
 
 
-def materials(light: KeyLight):
+def materials(light: Light):
     """(label, material) of every material measured, Phong first."""
     tiles, depth = MATERIALS.brick_tiles, MATERIALS.brick_depth
     h, albedo = bricks(MATERIALS.texture_res)
@@ -56,7 +58,7 @@ def materials(light: KeyLight):
     yield "light_map", M.LightMapMaterial(np.dstack([h, h, h]))
 
 
-def open_window(camera: Camera, light: KeyLight, size: int, msaa: int):
+def open_window(camera: Camera, light: Light, size: int, msaa: int):
     """An off-screen plotter with the key and fill lights and the camera, no actors yet."""
     import pyvista as pv
 
@@ -103,7 +105,7 @@ def main() -> None:
     a = np.radians(args.angle)
     camera = Camera(position=(0.0, -2.0 * np.sin(a), 2.0 * np.cos(a)), focal_point=(0.0, 0.0, 0.0),
                     view_up=(0.0, 1.0, 0.0), view_angle=30.0)
-    light = KeyLight(position=(-1.2, 1.6, 2.4), focal_point=(0.0, 0.0, 0.0), cone_angle=45.0)
+    light = key_light(position=(-1.2, 1.6, 2.4), focal_point=(0.0, 0.0, 0.0), cone_angle=45.0)
     only = {s for s in args.only.split(",") if s}
     pl = open_window(camera, light, args.size, args.msaa)
     try:

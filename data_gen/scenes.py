@@ -21,7 +21,8 @@ from data_gen.default_model import bunny_path
 from meshlab_vis.analysis.shadow_reference import surface_hits
 from meshlab_vis.io.read import load_mesh
 from meshlab_vis.mesh import Mesh, as_mesh
-from meshlab_vis.render.shadow_scene import Camera, Light, SceneMesh, ShadowScene
+from meshlab_vis.render.light import Light
+from meshlab_vis.render.shadow_scene import Camera, SceneMesh, ShadowScene
 
 GROUND_COLOR = (0.85, 0.85, 0.80)
 

@@ -50,7 +50,9 @@ from meshlab_vis.io.output import staged_output, write_json
 from meshlab_vis.progress import Progress
 from meshlab_vis.render import materials as M
 from meshlab_vis.render.offscreen import render_view
-from meshlab_vis.render.scene import Camera, KeyLight, make_actor
+from meshlab_vis.render.light import key_light
+from meshlab_vis.render.scene import make_actor
+from meshlab_vis.render.shadow_scene import Camera
 from meshlab_vis.render.shadows import ShadowMap
 from meshlab_vis.report.figures import labelled_row
 
@@ -161,7 +163,7 @@ def _normal_map_sheet(size: int, grid: int, res: int) -> _Sheet:
     depth = 0.1
     h = stones(res)
     lod = compute_tangents(tile_plane(16))  # 512 triangles
-    light = KeyLight(position=(-1.5, 1.5, 2.5), focal_point=(0.0, 0.0, 0.0), cone_angle=45.0)
+    light = key_light(position=(-1.5, 1.5, 2.5), focal_point=(0.0, 0.0, 0.0), cone_angle=45.0)
     cam = _camera_at(30.0, 3.2)
     sheet = _Sheet("normal_map")
     sheet.render("flat", [(lod, M.PhongMaterial())], cam, light, size=size)
@@ -177,7 +179,7 @@ def _bump_sheet(size: int, grid: int, res: int) -> _Sheet:
     wpu = 2.0 / tiles  # world length of one repeat of the map
     h, _ = bricks(res)
     mesh = compute_tangents(tile_plane(16))
-    light = KeyLight(position=(-1.8, 1.2, 2.2), focal_point=(0.0, 0.0, 0.0), cone_angle=50.0)
+    light = key_light(position=(-1.8, 1.2, 2.2), focal_point=(0.0, 0.0, 0.0), cone_angle=50.0)
     cam = _camera_at(30.0, 3.2)
     offsets = -height_gradient(h) * (depth / wpu)  # (bu, bv) per texel
     scale = float(np.abs(offsets).max()) or 1.0
@@ -201,7 +203,7 @@ def _parallax_sheets(size: int, grid: int, res: int, angles, progress: Progress)
     nm = encode_normals(height_normals(h, depth, wpu))
     plane = compute_tangents(tile_plane(1))
     reference = relief_mesh(h, depth, n=grid, tiles=tiles)
-    light = KeyLight(position=(-1.2, 1.6, 2.4), focal_point=(0.0, 0.0, 0.0), cone_angle=45.0)
+    light = key_light(position=(-1.2, 1.6, 2.4), focal_point=(0.0, 0.0, 0.0), cone_angle=45.0)
     # No shadow pass here: the reference's bricks would shadow each other, which no
     # technique but relief mapping's self-shadowing reproduces (shown in the gallery's
     # relief panel of the HTML page instead of skewing the numbers).
@@ -226,7 +228,7 @@ def _parallax_sheets(size: int, grid: int, res: int, angles, progress: Progress)
 def _displacement_sheet(size: int, grid: int, res: int) -> _Sheet:
     depth = 0.15
     h = stones(res)
-    light = KeyLight(position=(-1.5, 1.5, 2.5), focal_point=(0.0, 0.0, 0.0), cone_angle=45.0)
+    light = key_light(position=(-1.5, 1.5, 2.5), focal_point=(0.0, 0.0, 0.0), cone_angle=45.0)
     cam = _camera_at(50.0, 3.0)
     sheet = _Sheet("displacement")
     for panel, n in (("coarse", 8), ("dense", max(64, grid // 2))):
@@ -244,7 +246,7 @@ def _specular_sheet(size: int, res: int) -> _Sheet:
     shiny = M.Surface(specular=0.9, specular_power=40.0)
     mesh = tile_plane(8)
     # Light mirrored about the plane's normal from the camera: a broad highlight mid-plane.
-    light = KeyLight(position=(0.0, 2.0, 2.2), focal_point=(0.0, 0.0, 0.0), cone_angle=50.0)
+    light = key_light(position=(0.0, 2.0, 2.2), focal_point=(0.0, 0.0, 0.0), cone_angle=50.0)
     cam = _camera_at(40.0, 3.0)
     sheet = _Sheet("specular")
     sheet.render("uniform", [(mesh, M.AlbedoMaterial(albedo, surface=shiny))], cam, light, size=size)
@@ -281,7 +283,7 @@ def sphere_light_map(res: int, center, radius: float, lamp, *, ambient: float, d
 def _light_map_sheet(size: int, res: int) -> _Sheet:
     center, radius = (0.2, 0.1, 0.45), 0.3
     lamp = (-1.0, 0.8, 3.0)
-    light = KeyLight(position=lamp, focal_point=(0.0, 0.0, 0.0), cone_angle=40.0)
+    light = key_light(position=lamp, focal_point=(0.0, 0.0, 0.0), cone_angle=40.0)
     surface = M.Surface(color=(0.8, 0.8, 0.78), specular=0.0)
     lm = sphere_light_map(res, center, radius, lamp, ambient=surface.ambient, diffuse=surface.diffuse,
                           fill=light.fill * 0.8)
@@ -307,7 +309,7 @@ def _alpha_sheet(size: int, res: int) -> _Sheet:
     ground_mat = M.PhongMaterial(M.Surface(color=(0.75, 0.72, 0.62), specular=0.0))
     crossed = crossed_quads(0.6)
     single = crossed.replace(F=crossed.F[:2], FUV=crossed.FUV[:2])
-    light = KeyLight(position=(1.8, -1.2, 3.2), focal_point=(0.0, 0.0, 0.3), cone_angle=40.0)
+    light = key_light(position=(1.8, -1.2, 3.2), focal_point=(0.0, 0.0, 0.3), cone_angle=40.0)
     side = Camera(position=(0.6, -3.6, 1.6), focal_point=(0.0, 0.0, 0.55), view_up=(0.0, 0.0, 1.0))
     above = Camera(position=(0.0, -0.6, 4.2), focal_point=(0.0, 0.0, 0.4), view_up=(0.0, 1.0, 0.0))
     sheet = _Sheet("alpha")

@@ -20,9 +20,10 @@ from vtkmodules.vtkCommonCore import reference as _ref
 
 from meshlab_vis.mesh import Mesh, as_mesh
 from meshlab_vis.render import _vtk
-from meshlab_vis.render.readback import read_buffer
-from meshlab_vis.render.scene import KeyLight
-from meshlab_vis.render.shadow_scene import Camera, Light, SceneMesh, ShadowScene
+from meshlab_vis.render.light import Light
+from meshlab_vis.render.materials import Material
+from meshlab_vis.render.shadow_scene import Camera, SceneMesh, ShadowScene
+from meshlab_vis.render.shadows import ShadowTechnique
 
 #: Colour of the ground plane that receives the model's shadow (linear RGB).
 GROUND_COLOR = (0.78, 0.78, 0.80)
@@ -67,7 +68,7 @@ def merge_replacements(actor, before: dict) -> None:
             adders[stage](tag, first, nest(old, new, tag), every)
 
 
-def reset_actor(actor, material) -> None:
+def reset_actor(actor, material: Material) -> None:
     """Strip an actor of shader replacements and textures and apply ``material`` again
     (reuses the uploaded geometry, e.g. of a multi-million-triangle mesh)."""
     actor.GetShaderProperty().ClearAllShaderReplacements()
@@ -91,12 +92,6 @@ def ground_plane(V: np.ndarray, *, margin: float = 0.6) -> Mesh:
     return as_mesh(P, np.array([[0, 1, 2], [0, 2, 3]]), N=N)
 
 
-def spot_light(key: KeyLight, radius: float = 0.0) -> Light:
-    """The shadow-casting :class:`Light` of a :class:`KeyLight` (``radius``: area light)."""
-    return Light(kind="spot", position=tuple(key.position), focal_point=tuple(key.focal_point),
-                 cone_angle=float(key.cone_angle), radius=float(radius))
-
-
 class LiveShadows:
     """A shadow technique installed on a renderer the caller owns.
 
@@ -111,14 +106,14 @@ class LiveShadows:
         The same objects as plain data, in the same order (shadow volumes build their
         geometry from them).
     light : Light
-    technique : NoShadows, ShadowMap, PCSS, MultiSampleAreaLight or ShadowVolumes
+    technique : ShadowTechnique
         A fresh instance: it keeps per-window GPU state.
     mode : "lit" or "mask"
         What each frame draws ("mask": light visibility in red, surface in green).
     """
 
-    def __init__(self, renderer, window, actors: list, meshes: list[SceneMesh], light: Light, technique,
-                 mode: str = "lit"):
+    def __init__(self, renderer, window, actors: list, meshes: list[SceneMesh], light: Light,
+                 technique: ShadowTechnique, mode: str = "lit"):
         self.mode = mode
         self.renderer = renderer
         self.window = window
@@ -163,43 +158,6 @@ class LiveShadows:
                 ren.RemoveAllViewProps()
                 self.window.RemoveRenderer(ren)
         self.window.SetNumberOfLayers(max(1, len(self._renderers_before)))
-        baker = getattr(self.technique, "baker", None)
-        if baker is not None:
-            baker.ReleaseGraphicsResources(self.window)
+        self.technique.release(self)
         self.renderer.SetPass(None)
         self.renderer.RemoveAllLights()
-
-
-def light_depth_image(meshes: list[Mesh], light: Light, size: int = 256) -> np.ndarray:
-    """Depth of ``meshes`` seen from the light's camera, (size, size) float in [0, 1]
-    (0 = nearest surface, 1 = nothing), top row first.
-
-    The view a shadow-map baker renders for a spot light: eye at the light, looking at
-    its focal point, the cone's full angle as the field of view.
-    """
-    import pyvista as pv
-
-
-    pl = pv.Plotter(off_screen=True, window_size=(size, size), lighting="none")
-    try:
-        for mesh in meshes:
-            pl.add_mesh(pv.PolyData.from_regular_faces(mesh.V, mesh.F), color="white")
-        cam = pl.camera
-        cam.position = light.position
-        cam.focal_point = light.focal_point
-        d = np.subtract(light.focal_point, light.position)
-        up = (0.0, 1.0, 0.0) if abs(d[1]) < 0.99 * np.linalg.norm(d) else (1.0, 0.0, 0.0)
-        cam.up = up
-        cam.view_angle = 2.0 * light.cone_angle
-        pl.renderer.ResetCameraClippingRange()
-        pl.ren_win.Render()
-        depth = read_buffer(pl.ren_win, depth=True)
-    finally:
-        pl.close()
-    covered = depth < 1.0
-    out = np.ones_like(depth, dtype=np.float64)
-    if covered.any():
-        # Stretch the covered range so the relief is visible (raw depths crowd near 1).
-        lo, hi = float(depth[covered].min()), float(depth[covered].max())
-        out[covered] = (depth[covered] - lo) / max(hi - lo, 1e-12) * 0.9
-    return out

@@ -24,14 +24,26 @@ relief goes down to ``depth`` world units below it.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from meshlab_vis.defaults import MATERIALS
+from meshlab_vis.defaults import MATERIALS, SHADOWS
 from meshlab_vis.errors import OptionError
 from meshlab_vis.render import _vtk
-from meshlab_vis.render.scene import KeyLight
+from meshlab_vis.render.light import Light
 from meshlab_vis.render.shader_source import load_shader
+
+
+@runtime_checkable
+class Material(Protocol):
+    """What :func:`meshlab_vis.render.scene.make_actor` draws a mesh with: every class of
+    this module, or any object with a ``name`` and an ``apply(actor)`` that sets the
+    actor's Phong parameters, textures and shader replacements."""
+
+    name: str
+
+    def apply(self, actor: "_vtk.vtkActor") -> None: ...
 
 
 @dataclass(frozen=True)
@@ -101,6 +113,25 @@ class PhongMaterial:
         else:
             prop.SetInterpolationToPhong()
 
+
+@dataclass(frozen=True)
+class MatteMaterial:
+    """A matte colour: ``ambient`` of it from the ambient term, the rest diffuse, no
+    specular, drawn with ``opacity`` (below 1: translucent). VTK's default interpolation;
+    the shadow views' objects, drawn without normals, are lit by each face's normal."""
+
+    color: tuple[float, float, float] = (0.8, 0.8, 0.8)
+    ambient: float = SHADOWS.ambient
+    opacity: float = 1.0
+    name: str = "matte"
+
+    def apply(self, actor) -> None:
+        prop = actor.GetProperty()
+        prop.SetColor(*self.color)
+        prop.SetAmbient(self.ambient)
+        prop.SetDiffuse(1.0 - self.ambient)
+        prop.SetSpecular(0.0)
+        prop.SetOpacity(self.opacity)
 
 
 # --------------------------------------------------------------------------- shader plumbing
@@ -294,14 +325,14 @@ class TangentSpaceNormalMapMaterial:
     and the eye's directions into tangent space; the fragment stage decodes the map
     (2 rgb - 1) and evaluates Phong (ambient + diffuse + specular^shininess) there.
 
-    light : the scene's :class:`~meshlab_vis.render.scene.KeyLight` (its position and fill
+    light : the scene's key :class:`~meshlab_vis.render.light.Light` (its position and fill
         intensity; the key must be VTK light 0 and positional, as
         :func:`~meshlab_vis.render.scene.make_lights` makes it). VTK's lighting loop still
         runs, so the shadow pass's key-light factor is applied.
     """
 
     normal_map: np.ndarray
-    light: KeyLight
+    light: Light
     strength: float = 1.0
     surface: Surface = Surface()
     tiles: float = 1.0

@@ -1,4 +1,5 @@
-"""Off-screen rendering of one view: an image, a depth-derived mask and a frame time."""
+"""Off-screen renders: a material view (an image, a depth-derived mask and a frame time)
+and the depth seen from a light."""
 
 from __future__ import annotations
 
@@ -9,9 +10,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from meshlab_vis.errors import RenderError
-from meshlab_vis.render.live_shadows import LiveShadows, spot_light
+from meshlab_vis.mesh import Mesh
+from meshlab_vis.render.light import Light
+from meshlab_vis.render.live_shadows import LiveShadows
+from meshlab_vis.render.polydata import to_pyvista
 from meshlab_vis.render.readback import read_buffer
-from meshlab_vis.render.scene import Camera, KeyLight, make_lights
+from meshlab_vis.render.scene import make_lights
+from meshlab_vis.render.shadow_scene import Camera
+from meshlab_vis.render.shadows import ShadowTechnique
 
 BACKGROUND = (1.0, 1.0, 1.0)
 
@@ -42,21 +48,25 @@ def time_frames(window, *, max_frames: int, budget_s: float = 1.0) -> list[float
     return times
 
 
-def render_view(actors, camera: Camera, light: KeyLight, *, size: int = 1024, shadows=True,
-                repeats: int = 3, budget_s: float = 1.0, mode: str = "lit", multi_samples: int = 4) -> View:
+def render_view(actors, camera: Camera, light: Light, *, size: int = 1024,
+                shadows: bool | ShadowTechnique = True, repeats: int = 3, budget_s: float = 1.0,
+                mode: str = "lit", multi_samples: int = 4) -> View:
     """Render ``actors`` off-screen once, read colour and depth, then time re-renders.
 
+    ``light``: the key light (:func:`~meshlab_vis.render.light.key_light`) and its fill.
     ``multi_samples``: MSAA samples per pixel (4 = PyVista's default; 0 = off, about
     twice as fast on llvmpipe for dense meshes, with aliasing).
-    ``shadows``: False (none), True (VTK's shadow-map pass) or a technique of
-    :mod:`meshlab_vis.render.shadows` such as ``ShadowMap()`` (owned by this view), which
-    also offers ``mode="mask"`` (red = light visibility, green = a surface).
+    ``shadows``: False (none), True (VTK's shadow-map pass) or a
+    :class:`~meshlab_vis.render.shadows.ShadowTechnique` such as ``ShadowMap()`` (owned
+    by this view; it draws the key light as its
+    :meth:`~meshlab_vis.render.light.Light.uniform_cone`), which also offers
+    ``mode="mask"`` (red = light visibility, green = a surface).
     The first frame (shader compilation, uploads) is not timed; then between one and
     ``repeats`` frames are timed (see :func:`time_frames`); ``repeats=0`` times none.
     """
     import pyvista as pv
 
-    technique = shadows if hasattr(shadows, "install") else None
+    technique = shadows if isinstance(shadows, ShadowTechnique) else None
     if mode not in ("lit", "mask") or (mode == "mask" and technique is None):
         raise RenderError(f"render mode must be 'lit', or 'mask' with a shadow technique; got {mode!r}")
     pl = pv.Plotter(off_screen=True, window_size=(size, size), lighting="none")
@@ -68,12 +78,12 @@ def render_view(actors, camera: Camera, light: KeyLight, *, size: int = 1024, sh
         if technique is not None:
             # The technique adds the key light as VTK light 0; the camera fill comes after.
             # (It hooks itself to the renderer's render events, which keep it alive.)
-            LiveShadows(pl.renderer, pl.ren_win, list(actors), [], spot_light(light), technique, mode=mode)
-            for vtk_light in make_lights(light)[1:]:
-                pl.renderer.AddLight(vtk_light)
+            LiveShadows(pl.renderer, pl.ren_win, list(actors), [], light.uniform_cone(), technique, mode=mode)
+            for fill in make_lights(light)[1:]:
+                pl.renderer.AddLight(fill)
         else:
-            for vtk_light in make_lights(light):
-                pl.renderer.AddLight(vtk_light)
+            for vl in make_lights(light):
+                pl.renderer.AddLight(vl)
         camera.apply(pl.camera)
         pl.renderer.ResetCameraClippingRange()
         if shadows is True:
@@ -96,3 +106,37 @@ def render_view(actors, camera: Camera, light: KeyLight, *, size: int = 1024, sh
         raise RenderError("the rendered view is empty: the model is outside the camera's view")
     ft = statistics.median(times) if times else float("nan")
     return View(image=image, mask=mask, frame_time_s=ft, frame_times_s=tuple(times))
+
+
+def light_depth_image(meshes: list[Mesh], light: Light, size: int = 256) -> np.ndarray:
+    """Depth of ``meshes`` seen from the light's camera, (size, size) float in [0, 1]
+    (0 = nearest surface, 1 = nothing), top row first.
+
+    The view a shadow-map baker renders for a spot light: eye at the light, looking at
+    its focal point, the cone's full angle as the field of view.
+    """
+    import pyvista as pv
+
+    pl = pv.Plotter(off_screen=True, window_size=(size, size), lighting="none")
+    try:
+        for mesh in meshes:
+            pl.add_mesh(to_pyvista(mesh, attributes=False), color="white")
+        cam = pl.camera
+        cam.position = light.position
+        cam.focal_point = light.focal_point
+        d = np.subtract(light.focal_point, light.position)
+        up = (0.0, 1.0, 0.0) if abs(d[1]) < 0.99 * np.linalg.norm(d) else (1.0, 0.0, 0.0)
+        cam.up = up
+        cam.view_angle = 2.0 * light.cone_angle
+        pl.renderer.ResetCameraClippingRange()
+        pl.ren_win.Render()
+        depth = read_buffer(pl.ren_win, depth=True)
+    finally:
+        pl.close()
+    covered = depth < 1.0
+    out = np.ones_like(depth, dtype=np.float64)
+    if covered.any():
+        # Stretch the covered range so the relief is visible (raw depths crowd near 1).
+        lo, hi = float(depth[covered].min()), float(depth[covered].max())
+        out[covered] = (depth[covered] - lo) / max(hi - lo, 1e-12) * 0.9
+    return out

@@ -1,33 +1,24 @@
-"""Scene description (camera, key light) and VTK actors built from meshes.
+"""A view's VTK scene: actors from meshes and materials, VTK lights from a
+:class:`~meshlab_vis.render.light.Light`, and a default framing.
 
-A :class:`Camera` (the one of ``shadow_scene``, shared with the shadow techniques and the
-ray-traced references) and a :class:`KeyLight` are plain data shared by every view of a
-comparison, so the views differ only in the mesh and material.
+A :class:`~meshlab_vis.render.shadow_scene.Camera` and a key light (both plain data) are
+shared by every view of a comparison, so the views differ only in the mesh and material.
+:func:`make_actor` is the one actor builder and :func:`vtk_light` the one light builder
+of every view: the material views, the shadow techniques and the viewer.
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass
 
 import numpy as np
 
 from meshlab_vis.mesh import Mesh
 from meshlab_vis.render import _vtk
-from meshlab_vis.render.shadow_scene import Camera  # one camera type for every renderer
+from meshlab_vis.render.light import Light, key_light
+from meshlab_vis.render.materials import Material
+from meshlab_vis.render.polydata import TANGENT_ARRAY, to_pyvista
+from meshlab_vis.render.shadow_scene import Camera
 
-__all__ = ["Camera", "KeyLight", "framing", "polydata", "make_actor", "make_lights"]
-
-
-@dataclass(frozen=True)
-class KeyLight:
-    """A shadow-casting spot light aimed at ``focal_point`` plus a dim camera fill light
-    (``fill`` intensity; fills cast no shadows)."""
-
-    position: tuple[float, float, float]
-    focal_point: tuple[float, float, float]
-    cone_angle: float = 30.0
-    intensity: float = 1.0
-    fill: float = 0.3
+__all__ = ["framing", "make_actor", "vtk_light", "make_lights"]
 
 
 def _direction(azimuth: float, elevation: float) -> np.ndarray:
@@ -37,8 +28,9 @@ def _direction(azimuth: float, elevation: float) -> np.ndarray:
 
 
 def framing(V: np.ndarray, *, azimuth: float = 30.0, elevation: float = 15.0, view_angle: float = 30.0,
-            light_azimuth: float = -40.0, light_elevation: float = 50.0) -> tuple[Camera, KeyLight]:
-    """A camera that frames the points ``V`` (n, 3) and a key light above and to one side.
+            light_azimuth: float = -40.0, light_elevation: float = 50.0) -> tuple[Camera, Light]:
+    """A camera that frames the points ``V`` (n, 3) and a key light
+    (:func:`~meshlab_vis.render.light.key_light`) above and to one side.
 
     Y is up; the camera looks from +z rotated by ``azimuth`` about y.
     """
@@ -55,63 +47,49 @@ def framing(V: np.ndarray, *, azimuth: float = 30.0, elevation: float = 15.0, vi
     )
     light_distance = 4.0 * radius
     cone = float(np.degrees(np.arcsin(min(1.0, radius / light_distance)))) * 1.25
-    light = KeyLight(
-        position=tuple(center + light_distance * _direction(azimuth + light_azimuth, light_elevation)),
-        focal_point=tuple(center),
-        cone_angle=cone,
-    )
+    light = key_light(tuple(center + light_distance * _direction(azimuth + light_azimuth, light_elevation)),
+                      tuple(center), cone_angle=cone)
     return cam, light
 
 
-def polydata(mesh: Mesh, *, per_corner: bool | None = None) -> "_vtk.vtkPolyData":
-    """VTK polydata of a mesh with float32 normals, texture coordinates and ``tangent4``.
+def make_actor(mesh: Mesh, material: Material, *, attributes: bool = True,
+               exact_positions: bool = False) -> "_vtk.vtkActor":
+    """An actor for ``mesh`` drawn with ``material``.
 
-    With per-corner attributes (UVs, tangents) every corner becomes its own vertex, so
-    seams keep their split values exactly (cheap for LODs; the dense mesh stays indexed).
+    Parameters
+    ----------
+    mesh : Mesh
+    material : Material
+        Applied to the new actor (its Phong parameters, textures and shader code).
+    attributes : bool
+        Upload the mesh's normals, texture coordinates and tangents
+        (:func:`~meshlab_vis.render.polydata.to_pyvista`); tangents reach the shaders as
+        the vertex attribute ``tangentMC4``. False: positions and triangles only.
+    exact_positions : bool
+        Keep the mesh's float64 positions and upload them without VTK's coordinate shift
+        and scale, so geometry built from the same vertices elsewhere (shadow-volume caps
+        over their casters) gets bit-identical depths. Otherwise the positions are
+        rounded to float32 here.
+
+    Notes
+    -----
+    The GPU draws float32 positions either way; what the rounding here changes is the
+    bounds VTK computes from the points, to which its shadow-map baker fits the light's
+    frustum. The material views were drawn from float32 points, the shadow views
+    (``exact_positions``) from float64 ones; each keeps its own, so that no shadow edge
+    moves by a pixel.
     """
-    if per_corner is None:
-        per_corner = mesh.has_uv or mesh.tangents is not None
-    if per_corner:
-        points = mesh.V[mesh.F].reshape(-1, 3)
-        faces = np.arange(points.shape[0], dtype=np.int64).reshape(-1, 3)
-        normals = mesh.N[mesh.F].reshape(-1, 3) if mesh.N is not None else None
-        uv = mesh.UV[mesh.FUV].reshape(-1, 2) if mesh.has_uv else None
-        tangents = mesh.tangents.reshape(-1, 4) if mesh.tangents is not None else None
-    else:
-        points, faces, normals, uv, tangents = mesh.V, mesh.F, mesh.N, None, None
-    pd = _vtk.vtkPolyData()
-    pts = _vtk.vtkPoints()
-    pts.SetData(_vtk.numpy_to_vtk(np.ascontiguousarray(points, np.float32), deep=True))
-    pd.SetPoints(pts)
-    cells = _vtk.vtkCellArray()
-    offsets = np.arange(0, 3 * faces.shape[0] + 1, 3, dtype=np.int64)
-    cells.SetData(_vtk.numpy_to_vtk(offsets, deep=True), _vtk.numpy_to_vtk(np.ascontiguousarray(faces.ravel()), deep=True))
-    pd.SetPolys(cells)
-    pdata = pd.GetPointData()
-    if normals is not None:
-        arr = _vtk.numpy_to_vtk(np.ascontiguousarray(normals, np.float32), deep=True)
-        arr.SetName("Normals")
-        pdata.SetNormals(arr)
-    if uv is not None:
-        arr = _vtk.numpy_to_vtk(np.ascontiguousarray(uv, np.float32), deep=True)
-        arr.SetName("TCoords")
-        pdata.SetTCoords(arr)
-    if tangents is not None:
-        arr = _vtk.numpy_to_vtk(np.ascontiguousarray(tangents, np.float32), deep=True)
-        arr.SetName("tangent4")
-        pdata.AddArray(arr)
-    return pd
-
-
-def make_actor(mesh: Mesh, material) -> "_vtk.vtkActor":
-    """An actor for ``mesh`` drawn with ``material`` (an object with ``apply(actor)``)."""
-    pd = polydata(mesh)
+    poly = to_pyvista(mesh, attributes=attributes)
     mapper = _vtk.vtkOpenGLPolyDataMapper()
-    mapper.SetInputData(pd)
+    if exact_positions:
+        mapper.SetVBOShiftScaleMethod(0)
+    else:
+        poly.points = poly.points.astype(np.float32)
+    mapper.SetInputData(poly)
     mapper.ScalarVisibilityOff()
-    if pd.GetPointData().GetArray("tangent4") is not None:
+    if poly.GetPointData().GetArray(TANGENT_ARRAY) is not None:
         mapper.MapDataArrayToVertexAttribute(
-            "tangentMC4", "tangent4", _vtk.vtkDataObject.FIELD_ASSOCIATION_POINTS, -1
+            "tangentMC4", TANGENT_ARRAY, _vtk.vtkDataObject.FIELD_ASSOCIATION_POINTS, -1
         )
     actor = _vtk.vtkActor()
     actor.SetMapper(mapper)
@@ -119,18 +97,41 @@ def make_actor(mesh: Mesh, material) -> "_vtk.vtkActor":
     return actor
 
 
-def make_lights(light: KeyLight) -> list:
-    """VTK lights for a :class:`KeyLight`: the shadow-casting spot and the camera fill."""
-    key = _vtk.vtkLight()
-    key.SetLightTypeToSceneLight()
-    key.SetPositional(True)
-    key.SetPosition(*light.position)
-    key.SetFocalPoint(*light.focal_point)
-    key.SetConeAngle(light.cone_angle)
-    key.SetExponent(1.0)
-    key.SetIntensity(light.intensity)
-    key.SetAttenuationValues(1.0, 0.0, 0.0)
-    lights = [key]
+def vtk_light(light: Light, *, position=None, intensity: float | None = None) -> "_vtk.vtkLight":
+    """The VTK scene light of ``light`` (its fill, if any, is :func:`make_lights`'s).
+
+    Spot lights are positional with the light's cone, spot ``exponent`` and no distance
+    attenuation (1, 0, 0); point lights are positional with a cone of 180 degrees (VTK's
+    point light: it casts no shadow-map shadow); directional lights are not positional.
+
+    Parameters
+    ----------
+    light : Light
+    position : (3,) float, optional
+        Place the VTK light here instead of ``light.position`` (one sample of an area
+        light).
+    intensity : float, optional
+        Instead of ``light.intensity``.
+    """
+    vl = _vtk.vtkLight()
+    vl.SetLightTypeToSceneLight()
+    vl.SetPosition(*map(float, light.position if position is None else position))
+    vl.SetFocalPoint(*map(float, light.focal_point))
+    vl.SetIntensity(light.intensity if intensity is None else intensity)
+    if light.kind == "directional":
+        vl.SetPositional(False)
+    else:
+        vl.SetPositional(True)
+        vl.SetConeAngle(light.cone_angle if light.kind == "spot" else 180.0)
+        vl.SetExponent(light.exponent)
+        vl.SetAttenuationValues(1.0, 0.0, 0.0)
+    return vl
+
+
+def make_lights(light: Light) -> list:
+    """The VTK lights of a material view: :func:`vtk_light` of ``light`` (VTK light 0),
+    then a camera fill light of intensity ``light.fill`` if it is above 0."""
+    lights = [vtk_light(light)]
     if light.fill > 0:
         fill = _vtk.vtkLight()
         fill.SetLightTypeToCameraLight()

@@ -1,14 +1,15 @@
 """The scene every shadow technique and the ray-traced reference consume.
 
-A :class:`ShadowScene` holds meshes, one light and one camera as plain numpy data (no
-VTK), so that the renderer (:mod:`meshlab_vis.render.shadows`) and the reference
+A :class:`ShadowScene` holds meshes, one light (:class:`~meshlab_vis.render.light.Light`)
+and one camera as plain numpy data (no VTK), so that the renderer
+(:mod:`meshlab_vis.render.shadows`) and the reference
 (:mod:`meshlab_vis.analysis.shadow_reference`) see exactly the same geometry, light and
 pixel grid. The camera follows VTK's conventions (vertical view angle, view up
 orthogonalized, pixel centres at half-integers) so that a ray through pixel ``(row, col)``
 hits what the rasterizer draws there.
 
 Images are indexed ``[row, col]`` with row 0 at the top (as PNG files), whereas OpenGL
-reads pixels bottom-up; :mod:`meshlab_vis.render.shadows` flips once when reading back.
+reads pixels bottom-up; :func:`meshlab_vis.render.readback.read_buffer` flips once.
 """
 
 from __future__ import annotations
@@ -17,16 +18,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from meshlab_vis.errors import OptionError
 from meshlab_vis.mesh import Mesh, edge_topology
-
-
-def _unit(v) -> np.ndarray:
-    v = np.asarray(v, dtype=np.float64)
-    n = np.linalg.norm(v)
-    if not np.isfinite(n) or n == 0:
-        raise OptionError(f"a direction of zero length or with NaN: {v.tolist()}")
-    return v / n
+from meshlab_vis.render.light import Light, unit_vector
 
 
 @dataclass(frozen=True, eq=False)
@@ -58,87 +51,6 @@ class SceneMesh:
 
 
 @dataclass(frozen=True)
-class Light:
-    """A shadow-casting light.
-
-    Attributes
-    ----------
-    kind : "directional" or "spot"
-        A point light is a spot light whose cone covers the scene.
-    position : (3,) float
-        Spot: the light's position. Directional: any point on the side the light comes
-        from (only ``position - focal_point`` matters).
-    focal_point : (3,) float
-        Where the light points.
-    cone_angle : float, degrees
-        Half-angle of a spot light's cone (< 90; the shadow map covers this cone).
-    radius : float, world units
-        Radius of a spherical area light centred at ``position`` (0: a point light).
-        Only spot lights can be area lights.
-    """
-
-    kind: str = "directional"
-    position: tuple = (1.0, 1.0, 1.0)
-    focal_point: tuple = (0.0, 0.0, 0.0)
-    cone_angle: float = 30.0
-    radius: float = 0.0
-
-    def __post_init__(self):
-        if self.kind not in ("directional", "spot"):
-            raise OptionError(f"light kind must be 'directional' or 'spot', got {self.kind!r}")
-        if self.kind == "spot" and not 0.0 < self.cone_angle < 90.0:
-            raise OptionError(f"a spot light's cone angle must be in (0, 90) degrees, got {self.cone_angle}")
-        if self.radius < 0 or (self.radius > 0 and self.kind != "spot"):
-            raise OptionError("an area light (radius > 0) must be a spot light with radius >= 0")
-        _unit(np.subtract(self.position, self.focal_point))
-
-    @property
-    def direction(self) -> np.ndarray:
-        """Unit vector from the focal point towards the light, (3,)."""
-        return _unit(np.subtract(self.position, self.focal_point))
-
-    def to_light(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Directions from points to the light and the distance along them.
-
-        Parameters
-        ----------
-        points : (k, 3) float
-
-        Returns
-        -------
-        dirs : (k, 3) float, unit
-        dist : (k,) float, inf for a directional light
-        """
-        if self.kind == "directional":
-            dirs = np.broadcast_to(self.direction, points.shape).copy()
-            return dirs, np.full(points.shape[0], np.inf)
-        d = np.asarray(self.position, float) - points
-        dist = np.linalg.norm(d, axis=1)
-        return d / dist[:, None], dist
-
-    def disk_samples(self, n: int, *, seed: int = 0) -> np.ndarray:
-        """``n`` points spread over the light's disk as seen from its focal point, (n, 3).
-
-        A spherical light looks like a disk of the same radius from afar; the points are a
-        Fibonacci spiral (even area density) rotated by a seeded angle.
-        """
-        axis = self.direction
-        u, v = _frame(axis)
-        k = np.arange(n) + 0.5
-        r = self.radius * np.sqrt(k / n)
-        phi = k * np.pi * (3.0 - np.sqrt(5.0)) + np.random.default_rng(seed).uniform(0, 2 * np.pi)
-        return np.asarray(self.position, float) + r[:, None] * (np.cos(phi)[:, None] * u + np.sin(phi)[:, None] * v)
-
-
-def _frame(axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Two unit vectors completing ``axis`` to a right-handed orthonormal frame."""
-    helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    u = np.cross(axis, helper)
-    u /= np.linalg.norm(u)
-    return u, np.cross(axis, u)
-
-
-@dataclass(frozen=True)
 class Camera:
     """A perspective camera with VTK's conventions.
 
@@ -167,9 +79,9 @@ class Camera:
 
     def basis(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Right, up and forward unit vectors, each (3,)."""
-        forward = _unit(np.subtract(self.focal_point, self.position))
+        forward = unit_vector(np.subtract(self.focal_point, self.position))
         right = np.cross(forward, self.view_up)
-        right = _unit(right)
+        right = unit_vector(right)
         return right, np.cross(right, forward), forward
 
     def pixel_rays(self, size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
@@ -196,7 +108,7 @@ class Camera:
     def orbit(self, degrees: float) -> "Camera":
         """The camera turned about the view-up axis through the focal point."""
         a = np.radians(degrees)
-        axis = _unit(self.view_up)
+        axis = unit_vector(self.view_up)
         p = np.subtract(self.position, self.focal_point)
         rot = (p * np.cos(a) + np.cross(axis, p) * np.sin(a) + axis * np.dot(axis, p) * (1 - np.cos(a)))
         return Camera(tuple(np.add(self.focal_point, rot)), self.focal_point, self.view_up,

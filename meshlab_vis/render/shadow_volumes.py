@@ -25,10 +25,14 @@ import numpy as np
 
 from meshlab_vis.errors import MeshError, OptionError
 from meshlab_vis.geometry.normals import face_normals
+from meshlab_vis.mesh import Mesh
 from meshlab_vis.render import _vtk
+from meshlab_vis.render.light import Light
+from meshlab_vis.render.polydata import to_pyvista
+from meshlab_vis.render.scene import vtk_light
 from meshlab_vis.render.shader_source import load_shader
-from meshlab_vis.render.shadow_scene import Light, SceneMesh
-from meshlab_vis.render.shadows import make_actor, set_uniforms, vtk_light
+from meshlab_vis.render.shadow_scene import SceneMesh
+from meshlab_vis.render.shadows import TechniqueView, scene_actor, set_uniforms
 
 # OpenGL enums used with vtkOpenGLState.
 GL_STENCIL_TEST = 0x0B90
@@ -149,11 +153,12 @@ def closed_casters(meshes, *, open_casters: str = "error") -> list[SceneMesh]:
 
 
 def _volume_polydata(P: np.ndarray, T: np.ndarray):
-    import pyvista as pv
-
-    pd = pv.PolyData.from_regular_faces(np.ascontiguousarray(P[:, :3]), T)
-    pd.point_data["mlvW"] = P[:, 3].astype(np.float32)
-    return pd
+    """Polydata of a shadow volume: xyz as points, w as the point array ``mlvW``."""
+    # Valid by construction, and without triangles where no caster has a silhouette (the
+    # light inside them): no validation.
+    poly = to_pyvista(Mesh(V=np.ascontiguousarray(P[:, :3]), F=T), attributes=False)
+    poly.point_data["mlvW"] = P[:, 3].astype(np.float32)
+    return poly
 
 
 class ShadowVolumes:
@@ -180,7 +185,7 @@ class ShadowVolumes:
     def label(self) -> str:
         return f"volumes_{self.mode}"
 
-    def install(self, view) -> None:
+    def install(self, view: TechniqueView) -> None:
         casters = closed_casters(view.scene.meshes, open_casters=self.open_casters)
         win = view.window
         win.SetNumberOfLayers(3)
@@ -200,7 +205,7 @@ class ShadowVolumes:
             win.AddRenderer(ren)
         self.light = vtk_light(view.scene.light)
         self.lit_ren.AddLight(self.light)
-        self.lit_actors = [make_actor(sm) for sm in view.scene.meshes]
+        self.lit_actors = [scene_actor(sm) for sm in view.scene.meshes]
         for a in self.lit_actors:
             self._add_output(a, lit=1)
             a.GetMapper().AddObserver(_vtk.vtkCommand.StartEvent, self._lit_state)
@@ -285,7 +290,7 @@ class ShadowVolumes:
         st.vtkglDepthFunc(GL_LEQUAL)
 
     # -- per frame
-    def before_render(self, view, mode: str) -> None:
+    def before_render(self, view: TechniqueView, mode: str) -> None:
         light = view.scene.light
         key = (light.kind, tuple(light.position), tuple(light.focal_point))
         if key != self._light_key:
@@ -301,10 +306,13 @@ class ShadowVolumes:
             set_uniforms(a, mlvOutputMode=int(mode == "mask"))
             a.GetShaderProperty().GetFragmentCustomUniforms().SetUniform4f("mlvLightVC", lvc.tolist())
 
-    def after_render(self, view) -> None:
+    def after_render(self, view: TechniqueView) -> None:
         pass
 
-    def move_light(self, view, light: Light) -> None:
+    def release(self, view: TechniqueView) -> None:
+        pass
+
+    def move_light(self, view: TechniqueView, light: Light) -> None:
         """Move the light; the volumes are rebuilt before the next frame."""
         nl = vtk_light(light)
         self.light.SetPosition(nl.GetPosition())

@@ -19,14 +19,19 @@ reaching the visible point, green = covered) that the ray-traced reference compa
 from __future__ import annotations
 
 import time
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
 from meshlab_vis.defaults import SHADOWS
-from meshlab_vis.errors import OptionError, RenderError
+from meshlab_vis.errors import OptionError
 from meshlab_vis.render import _vtk
+from meshlab_vis.render.light import Light
+from meshlab_vis.render.materials import MatteMaterial
+from meshlab_vis.render.readback import read_buffer
+from meshlab_vis.render.scene import make_actor, vtk_light
 from meshlab_vis.render.shader_source import load_shader
-from meshlab_vis.render.shadow_scene import Camera, Light, SceneMesh, ShadowScene
+from meshlab_vis.render.shadow_scene import Camera, SceneMesh, ShadowScene
 
 #: PCF kernels by name -> the shader's ``MLV_KERNEL``.
 KERNELS = {"1": 0, "3x3": 1, "5x5": 2, "poisson": 3}
@@ -59,54 +64,75 @@ def lookup_source(kernel: str, pcss: bool, radius: float = 1.0, gather: bool = T
             f"#define MLV_GATHER {int(gather)}\n" + load_shader("shadow_map_lookup"))
 
 
+# --------------------------------------------------------------------------- the protocols
+
+
+@runtime_checkable
+class TechniqueView(Protocol):
+    """What a shadow technique draws into: a :class:`ShadowView`, or
+    :class:`~meshlab_vis.render.live_shadows.LiveShadows` over a caller's renderer.
+
+    Attributes
+    ----------
+    scene : ShadowScene
+        The meshes (as plain data) and the light.
+    renderer, window
+        The vtkRenderer the actors are in and its vtkRenderWindow.
+    actors : list of vtkActor
+        One per scene mesh drawn (the technique adds its shader code to theirs).
+    """
+
+    scene: ShadowScene
+    renderer: object
+    window: object
+    actors: list
+
+
+@runtime_checkable
+class ShadowTechnique(Protocol):
+    """A shadow technique: :class:`NoShadows`, :class:`ShadowMap`, :class:`PCSS`,
+    :class:`MultiSampleAreaLight`,
+    :class:`~meshlab_vis.render.shadow_volumes.ShadowVolumes`.
+
+    An instance belongs to one view once installed (it holds that window's GPU state).
+
+    Attributes
+    ----------
+    label : str
+        Names the technique and its settings in reports and file names.
+    needs_stencil : bool
+        The window needs a stencil buffer (asked before its first frame).
+    """
+
+    label: str
+    needs_stencil: bool
+
+    def install(self, view: TechniqueView) -> None:
+        """Add the technique's lights, render passes, layers and shader code to the view."""
+
+    def before_render(self, view: TechniqueView, mode: str) -> None:
+        """Per-frame state before the view draws ``mode`` ("lit" or "mask")."""
+
+    def after_render(self, view: TechniqueView) -> None:
+        """Per-frame bookkeeping after the view drew."""
+
+    def move_light(self, view: TechniqueView, light: Light) -> None:
+        """Move the technique's lights to ``light`` (same kind and radius)."""
+
+    def release(self, view: TechniqueView) -> None:
+        """Free the GPU resources the technique holds in the view's window."""
+
+
 # --------------------------------------------------------------------------- scene -> VTK
 
 
-def polydata(mesh) -> "_vtk.vtkPolyData":
-    """A vtkPolyData of the mesh's triangles (no normals: shading uses the geometric one)."""
-    import pyvista as pv
-
-    return pv.PolyData.from_regular_faces(mesh.V, mesh.F)
-
-
-def make_actor(sm: SceneMesh) -> "_vtk.vtkActor":
-    """An actor for one scene mesh: flat grey-ish material, scalar colouring off."""
-    mapper = _vtk.vtkOpenGLPolyDataMapper()
-    mapper.SetInputData(polydata(sm.mesh))
-    mapper.ScalarVisibilityOff()
-    # No coordinate shift/scale: shadow-volume caps must get bit-identical depths.
-    mapper.SetVBOShiftScaleMethod(0)
-    actor = _vtk.vtkActor()
-    actor.SetMapper(mapper)
-    prop = actor.GetProperty()
-    prop.SetColor(*sm.color)
-    prop.SetAmbient(SHADOWS.ambient)
-    prop.SetDiffuse(1.0 - SHADOWS.ambient)
-    prop.SetSpecular(0.0)
-    prop.SetOpacity(sm.opacity)
-    return actor
-
-
-def vtk_light(light: Light, *, position=None, intensity: float = 1.0) -> "_vtk.vtkLight":
-    """A VTK scene light for ``light`` (optionally moved to ``position``)."""
-    vl = _vtk.vtkLight()
-    vl.SetLightTypeToSceneLight()
-    pos = light.position if position is None else position
-    vl.SetPosition(*map(float, pos))
-    vl.SetFocalPoint(*map(float, light.focal_point))
-    vl.SetIntensity(intensity)
-    if light.kind == "spot":
-        vl.SetPositional(True)
-        vl.SetConeAngle(light.cone_angle)
-        vl.SetExponent(0.0)
-        vl.SetAttenuationValues(1.0, 0.0, 0.0)
-    else:
-        vl.SetPositional(False)
-    return vl
-
-
-def set_vtk_camera(cam: "_vtk.vtkCamera", camera: Camera) -> None:
-    camera.apply(cam)
+def scene_actor(sm: SceneMesh) -> "_vtk.vtkActor":
+    """The actor of one scene mesh: its colour and opacity, matte
+    (:class:`~meshlab_vis.render.materials.MatteMaterial`, ambient ``SHADOWS.ambient``),
+    positions and triangles only, uploaded exactly (shadow-volume caps must get
+    bit-identical depths)."""
+    material = MatteMaterial(tuple(sm.color), ambient=SHADOWS.ambient, opacity=sm.opacity)
+    return make_actor(sm.mesh, material, attributes=False, exact_positions=True)
 
 
 def plain_light_code(actors, lights: list) -> None:
@@ -116,10 +142,10 @@ def plain_light_code(actors, lights: list) -> None:
     uniform branch: a software rasterizer runs both), distance attenuation
     ``1 / (a + b d + c d^2)``, and for a spot light a cosine of its cone angle and
     ``pow(coneDot, exponent)`` per fragment. The lights of the shadow techniques
-    (:func:`vtk_light`) are directional, or spot lights with exponent 0 and attenuation
-    (1, 0, 0): for them that code computes the direction towards the light and a cone test,
-    which ``shaders/shadow_light_spot.glsl`` and ``shadow_light_directional.glsl`` compute
-    without the rest (the same values; the cone's cosine is a uniform). Each replaces the
+    (:func:`~meshlab_vis.render.scene.vtk_light`) are directional, or spot lights with
+    exponent 0 and attenuation (1, 0, 0): for them that code computes the direction
+    towards the light and a cone test, which ``shaders/shadow_light_spot.glsl`` and
+    ``shadow_light_directional.glsl`` compute without the rest (the same values; the cone's cosine is a uniform). Each replaces the
     text VTK writes for its light (``shadow_light_vtk.glsl``, VTK 9's text); lights of
     other kinds keep VTK's code, and so does every light if VTK writes other text. An
     actor whose material has no specular term (the ground) skips the specular power per
@@ -175,7 +201,7 @@ class NoShadows:
     #: Replace VTK's light code with the exact, cheaper one (:func:`plain_light_code`).
     plain_lights = True
 
-    def install(self, view: "ShadowView") -> None:
+    def install(self, view: TechniqueView) -> None:
         light = vtk_light(view.scene.light)
         view.renderer.AddLight(light)
         for a in view.actors:
@@ -184,15 +210,18 @@ class NoShadows:
         if self.plain_lights:
             plain_light_code(view.actors, [light])
 
-    def before_render(self, view: "ShadowView", mode: str) -> None:
+    def before_render(self, view: TechniqueView, mode: str) -> None:
         for a in view.actors:
             set_uniforms(a, mlvOutputMode=int(mode == "mask"))
 
-    def after_render(self, view: "ShadowView") -> None:
+    def after_render(self, view: TechniqueView) -> None:
         pass
 
-    def move_light(self, view: "ShadowView", light: Light) -> None:
+    def move_light(self, view: TechniqueView, light: Light) -> None:
         _move_vtk_lights(view.renderer, [vtk_light(light)])
+
+    def release(self, view: TechniqueView) -> None:
+        pass
 
 
 def _move_vtk_lights(renderer, new: list) -> None:
@@ -263,7 +292,7 @@ class ShadowMap:
     def shadow_lights(self, light: Light) -> list:
         return [vtk_light(light)]
 
-    def install(self, view: "ShadowView") -> None:
+    def install(self, view: TechniqueView) -> None:
         lights = self.shadow_lights(view.scene.light)
         for vl in lights:
             view.renderer.AddLight(vl)
@@ -306,7 +335,7 @@ class ShadowMap:
                     mlvLightRadius=scene.light.radius, mlvPcssMaxRadius=SHADOWS.pcss_max_radius,
                     mlvAspect=1.0, mlvOutputMode=0)
 
-    def set_resolution(self, resolution: int, view: "ShadowView") -> None:
+    def set_resolution(self, resolution: int, view: TechniqueView) -> None:
         """Change the map size (the baker allocates its maps once: release them)."""
         if int(resolution) != self.resolution:
             self.resolution = int(resolution)
@@ -316,7 +345,7 @@ class ShadowMap:
             # maps are gone now, so make it bake (the shadow pass would read freed maps).
             view.renderer.GetLights().GetItemAsObject(0).Modified()
 
-    def configure(self, view: "ShadowView", **options) -> None:
+    def configure(self, view: TechniqueView, **options) -> None:
         """Change kernel / radius / bias options between frames (no re-bake needed; a new
         kernel or radius recompiles the lookup)."""
         for k, v in options.items():
@@ -334,20 +363,25 @@ class ShadowMap:
                                if k not in ("mlvAspect", "mlvOutputMode")})
 
     # -- per frame
-    def before_render(self, view: "ShadowView", mode: str) -> None:
+    def before_render(self, view: TechniqueView, mode: str) -> None:
         w, h = view.renderer.GetSize()
         aspect = w / h
         for a in view.actors:
             set_uniforms(a, mlvOutputMode=int(mode == "mask"), mlvAspect=aspect)
 
-    def move_light(self, view: "ShadowView", light: Light) -> None:
+    def move_light(self, view: TechniqueView, light: Light) -> None:
         """Move the light(s); the next frame re-bakes (the lights are newer than the map)."""
         _move_vtk_lights(view.renderer, self.shadow_lights(light))
 
-    def after_render(self, view: "ShadowView") -> None:
+    def after_render(self, view: TechniqueView) -> None:
         # The baker counts the props it drew; zero on frames that reused the map.
         if self.baker.GetNumberOfRenderedProps() > 0:
             self.bakes += 1
+
+    def release(self, view: TechniqueView) -> None:
+        """Free the baker's shadow maps."""
+        if self.baker is not None:
+            self.baker.ReleaseGraphicsResources(view.window)
 
 
 class PCSS(ShadowMap):
@@ -368,7 +402,7 @@ class PCSS(ShadowMap):
     def label(self) -> str:
         return f"pcss_{self.resolution}_poisson"
 
-    def install(self, view: "ShadowView") -> None:
+    def install(self, view: TechniqueView) -> None:
         light = view.scene.light
         if light.kind != "spot" or light.radius <= 0:
             raise OptionError("PCSS needs an area light: a spot light with radius > 0")
@@ -402,7 +436,7 @@ class MultiSampleAreaLight(ShadowMap):
         if light.kind != "spot" or light.radius <= 0:
             raise OptionError("a multi-sample area light needs a spot light with radius > 0")
         pts = light.disk_samples(self.samples)
-        return [vtk_light(light, position=p, intensity=1.0 / self.samples) for p in pts]
+        return [vtk_light(light, position=p, intensity=light.intensity / self.samples) for p in pts]
 
 
 # --------------------------------------------------------------------------- the view
@@ -414,7 +448,7 @@ class ShadowView:
     Parameters
     ----------
     scene : ShadowScene
-    technique : NoShadows, ShadowMap, PCSS, MultiSampleAreaLight or ShadowVolumes
+    technique : ShadowTechnique
         Owned by this view from now on (it holds per-window GPU state).
     size : (width, height) int, pixels
         Size of the view (the tile, when ``tile`` is given).
@@ -424,7 +458,7 @@ class ShadowView:
         views). The rest of the window is drawn by a plain background renderer.
     """
 
-    def __init__(self, scene: ShadowScene, technique, size: tuple[int, int] = (512, 512),
+    def __init__(self, scene: ShadowScene, technique: ShadowTechnique, size: tuple[int, int] = (512, 512),
                  tile: tuple[int, int, int, int] | None = None):
         self.scene = scene
         self.technique = technique
@@ -450,7 +484,7 @@ class ShadowView:
             self._other = other
             self.window.AddRenderer(other)
         self.window.AddRenderer(self.renderer)
-        self.actors = [make_actor(sm) for sm in scene.meshes]
+        self.actors = [scene_actor(sm) for sm in scene.meshes]
         for a in self.actors:
             self.renderer.AddActor(a)
         self.set_camera(scene.camera)
@@ -465,7 +499,7 @@ class ShadowView:
 
     def set_camera(self, camera: Camera) -> None:
         self.scene = self.scene.with_camera(camera)
-        set_vtk_camera(self.renderer.GetActiveCamera(), camera)
+        camera.apply(self.renderer.GetActiveCamera())
 
     def move_light(self, light: Light) -> None:
         """Move the scene's light (same kind and radius expected)."""
@@ -483,13 +517,8 @@ class ShadowView:
         return self.read_pixels()
 
     def read_pixels(self) -> np.ndarray:
-        w, h = self.size
-        x0, y0 = self.origin
-        arr = _vtk.vtkUnsignedCharArray()
-        if not self.window.GetRGBACharPixelData(x0, y0, x0 + w - 1, y0 + h - 1, 1, arr):
-            raise RenderError("could not read the rendered image back from OpenGL")
-        img = _vtk.vtk_to_numpy(arr).reshape(h, w, 4)
-        return np.ascontiguousarray(img[::-1])
+        """The view's pixels of the last frame, (height, width, 4) uint8, row 0 at the top."""
+        return read_buffer(self.window, alpha=True, region=(*self.origin, *self.size))
 
     def mask(self) -> tuple[np.ndarray, np.ndarray]:
         """Render the visibility mask.

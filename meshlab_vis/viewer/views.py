@@ -25,6 +25,7 @@ from vtkmodules.qt.QVTKRenderWindowInteractor import QVTKRenderWindowInteractor
 from meshlab_vis.defaults import VIEWER
 from meshlab_vis.render import _vtk
 from meshlab_vis.render.live_shadows import LiveShadows, reset_actor
+from meshlab_vis.render.readback import read_buffer
 from meshlab_vis.render.scene import make_actor
 from meshlab_vis.render.shadows import NoShadows
 
@@ -139,16 +140,7 @@ class RenderView(QWidget):
         The frame is drawn again without swapping buffers and read from the back buffer
         (after a swap, the back buffer of an on-screen window is undefined).
         """
-        grab = _vtk.vtkWindowToImageFilter()
-        grab.SetInput(self.window)
-        grab.ReadFrontBufferOff()
-        grab.ShouldRerenderOn()
-        grab.SetInputBufferTypeToRGB()
-        grab.Update()
-        out = grab.GetOutput()
-        w, h, _ = out.GetDimensions()
-        arr = _vtk.vtk_to_numpy(out.GetPointData().GetScalars()).reshape(h, w, -1)
-        return np.ascontiguousarray(arr[::-1, :, :3])
+        return read_buffer(self.window, rerender=True)
 
     def close_canvas(self) -> None:
         """Release the render window (before the widget goes away)."""

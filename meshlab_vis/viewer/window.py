@@ -45,8 +45,9 @@ from meshlab_vis.pipeline.comparison import render_comparison
 from meshlab_vis.pipeline.demo import comparison_result
 from meshlab_vis.pipeline.options import Options
 from meshlab_vis.progress import Progress
-from meshlab_vis.render.live_shadows import GROUND_COLOR, ground_plane, light_depth_image, spot_light
+from meshlab_vis.render.live_shadows import GROUND_COLOR, ground_plane
 from meshlab_vis.render.materials import PhongMaterial, Surface
+from meshlab_vis.render.offscreen import light_depth_image
 from meshlab_vis.render.scene import framing, make_actor
 from meshlab_vis.render.shadow_scene import SceneMesh
 from meshlab_vis.report.demo import write_demo
@@ -621,7 +622,7 @@ class MainWindow(QMainWindow):
     def _light(self):
         entry = self.shadows.entry()
         camera, key = self._key_light()
-        return camera, spot_light(key, entry.light_radius(self.shadows.knobs(), self._diagonal()))
+        return camera, key.uniform_cone(entry.light_radius(self.shadows.knobs(), self._diagonal()))
 
     def _shading_changed(self) -> None:
         if self.lod is not None:

@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-from test_render import plane, view_setup  # noqa: F401  (shared fixtures)
-from test_render import tilted as tilt
+from test_offscreen import plane, view_setup  # noqa: F401  (shared fixtures)
+from test_offscreen import tilted as tilt
 
 from data_gen.textures import bricks, crossed_quads, height_normals, ramp, tile_plane
 from meshlab_vis.bake.images import encode_normals
@@ -12,8 +12,9 @@ from meshlab_vis.errors import OptionError
 from meshlab_vis.geometry.tangents import compute_tangents
 from meshlab_vis.render import materials as M
 from meshlab_vis.render.offscreen import render_view
-from meshlab_vis.render.scene import Camera, KeyLight, framing, make_actor
-from meshlab_vis.render.shadow_scene import Camera as RayCamera
+from meshlab_vis.render.light import key_light
+from meshlab_vis.render.scene import framing, make_actor
+from meshlab_vis.render.shadow_scene import Camera
 from meshlab_vis.render.shadows import ShadowMap
 
 SIZE = 128
@@ -169,7 +170,7 @@ def test_parallax_offset_is_zero_at_normal_incidence():
     h, _ = bricks(128)
     depth, wpu = 0.1, 2.0
     nm = encode_normals(height_normals(h, depth, wpu))
-    light = KeyLight(position=(-1.0, 1.0, 3.0), focal_point=(0.0, 0.0, 0.0), cone_angle=50.0)
+    light = key_light(position=(-1.0, 1.0, 3.0), focal_point=(0.0, 0.0, 0.0), cone_angle=50.0)
     head_on = Camera(position=(0.0, 0.0, 120.0), focal_point=(0.0, 0.0, 0.0), view_up=(0.0, 1.0, 0.0), view_angle=1.0)
     oblique = Camera(position=(0.0, -2.5, 2.5), focal_point=(0.0, 0.0, 0.0), view_up=(0.0, 1.0, 0.0), view_angle=30.0)
     for camera, same in ((head_on, True), (oblique, False)):
@@ -199,7 +200,7 @@ def test_relief_of_a_planar_height_field_is_the_tilted_plane(steps):
     a = np.radians(55.0)
     camera = Camera(position=(-2.6 * np.sin(a) / np.sqrt(2), -2.6 * np.sin(a) / np.sqrt(2), 2.6 * np.cos(a)),
                     focal_point=(0.0, 0.0, -0.1), view_up=(0.0, 0.0, 1.0), view_angle=30.0)
-    light = KeyLight(position=(-1.0, 1.0, 3.0), focal_point=(0.0, 0.0, 0.0), cone_angle=50.0)
+    light = key_light(position=(-1.0, 1.0, 3.0), focal_point=(0.0, 0.0, 0.0), cone_angle=50.0)
     lo, hi, refine = steps
     relief = render(compute_tangents(tile_plane(1)), M.ReliefMaterial(
         h, np.full((4, 4, 3), 0.5), depth, wpu, min_steps=lo, max_steps=hi, refine_steps=refine, self_shadow=False,
@@ -251,7 +252,7 @@ def test_alpha_test_removes_exactly_texels_below_threshold():
     threshold = 0.5
     mesh = tile_plane(1)
     camera = Camera(position=(0.0, 0.0, 3.0), focal_point=(0.0, 0.0, 0.0), view_up=(0.0, 1.0, 0.0), view_angle=45.0)
-    light = KeyLight(position=(0.0, 0.0, 3.0), focal_point=(0.0, 0.0, 0.0), cone_angle=60.0)
+    light = key_light(position=(0.0, 0.0, 3.0), focal_point=(0.0, 0.0, 0.0), cone_angle=60.0)
     kept = render(mesh, M.AlphaMapMaterial(alpha, threshold), camera, light, size=256)
     full = render(mesh, M.PhongMaterial(), camera, light, size=256)
     # Pixel -> uv on the quad (an affine map: the quad is parallel to the image plane).
@@ -279,13 +280,13 @@ def test_cut_out_casts_its_own_shadow_with_shadow_map():
     card = card.replace(V=card.V + [0.0, 0.0, 0.5])
     checker = (np.add.outer(np.arange(4), np.arange(4)) % 2).astype(float)
     lamp = np.array([2.5, 0.0, 6.0])
-    light = KeyLight(position=tuple(lamp), focal_point=(0.0, 0.0, 0.0), cone_angle=30.0, fill=0.0)
+    light = key_light(position=tuple(lamp), focal_point=(0.0, 0.0, 0.0), cone_angle=30.0, fill=0.0)
     camera = Camera(position=(0.0, 0.0, 4.0), focal_point=(0.0, 0.0, 0.0), view_up=(0.0, 1.0, 0.0), view_angle=36.0)
     size = 192
     actors = [make_actor(ground, M.PhongMaterial()), make_actor(card, M.AlphaMapMaterial(checker, 0.5))]
     view = render_view(actors, camera, light, size=size, shadows=ShadowMap(1024, "1"), repeats=0, mode="mask")
     visibility = view.image[..., 0] / 255.0
-    origin, dirs = RayCamera(camera.position, camera.focal_point, camera.view_up, camera.view_angle).pixel_rays((size, size))
+    origin, dirs = camera.pixel_rays((size, size))
 
     def opaque(p):  # p (..., 3) on the card's plane: 1 where the checker is solid
         uv = p[..., :2] + 0.5
@@ -343,7 +344,7 @@ def test_crossed_quads_are_double_sided():
     mesh = crossed_quads(0.5)
     alpha = np.ones((4, 4))
     camera = Camera(position=(2.0, 2.5, 0.5), focal_point=(0.0, 0.0, 0.5), view_up=(0.0, 0.0, 1.0))
-    light = KeyLight(position=(1.0, -2.0, 3.0), focal_point=(0.0, 0.0, 0.5), cone_angle=40.0)
+    light = key_light(position=(1.0, -2.0, 3.0), focal_point=(0.0, 0.0, 0.5), cone_angle=40.0)
     view = render(mesh, M.AlphaMapMaterial(alpha), camera, light)
     # Both quads are seen (from the side they face away from, too), none culled.
     assert view.mask.mean() > 0.05

@@ -14,15 +14,12 @@ import numpy as np
 import pytest
 
 from data_gen.scenes import (
-    camera_in_shadow,
     cap_overlap,
-    ground,
     icosphere,
     sphere_area_light_scene,
     sphere_penumbra_image,
     square_occluder_scene,
     square_shadow_mask,
-    sweep_scene,
 )
 from meshlab_vis.analysis.shadow_reference import (
     area_light_visibility,
@@ -34,9 +31,9 @@ from meshlab_vis.analysis.shadow_reference import (
     visibility_error,
 )
 from meshlab_vis.errors import OptionError
-from meshlab_vis.mesh import edge_topology
-from meshlab_vis.render.shadow_scene import Light, SceneMesh, ShadowScene
-from meshlab_vis.render.shadow_volumes import OpenCasterError, ShadowVolumes, shadow_volume, silhouette_edges
+from meshlab_vis.render.light import Light
+from meshlab_vis.render.shadow_scene import SceneMesh, ShadowScene
+from meshlab_vis.render.shadow_volumes import ShadowVolumes
 from meshlab_vis.render.shadows import KERNELS, PCSS, MultiSampleAreaLight, NoShadows, ShadowMap, ShadowView
 
 SQUARE_SIZE = (200, 150)  # non-square on purpose: VTK's own shadow pass is wrong there
@@ -49,18 +46,18 @@ def square():
     return scene, exact, ground_px
 
 
-def _ground_error(vis, cov, exact, ground_px) -> float:
+def ground_error(vis, cov, exact, ground_px) -> float:
     g = ground_px & cov
     return mask_error((vis > 0.5) & g, g, exact & g, g).overall
 
 
-def _lit_and_error(square, technique) -> tuple[float, float]:
+def lit_and_error(square, technique) -> tuple[float, float]:
     """Brightest shaded value and the mask's error on the ground of the square scene."""
     scene, exact, ground_px = square
     with ShadowView(scene, technique, SQUARE_SIZE) as v:
         img = v.render("lit")
         vis, cov = v.mask()
-    return float(img[..., :3].max()), _ground_error(vis, cov, exact, ground_px)
+    return float(img[..., :3].max()), ground_error(vis, cov, exact, ground_px)
 
 
 # --------------------------------------------------------------------------- analytic truth
@@ -121,7 +118,7 @@ def test_shadow_map_matches_parallelogram_in_non_square_view(square):
     scene, exact, ground_px = square
     with ShadowView(scene, ShadowMap(2048, "5x5"), SQUARE_SIZE) as v:
         vis, cov = v.mask()
-    assert _ground_error(vis, cov, exact, ground_px) <= 0.003
+    assert ground_error(vis, cov, exact, ground_px) <= 0.003
 
 
 def test_shadow_map_error_falls_with_resolution(square):
@@ -130,7 +127,7 @@ def test_shadow_map_error_falls_with_resolution(square):
         errors = []
         for res in (64, 256, 1024):
             v.technique.set_resolution(res, v)
-            errors.append(_ground_error(*v.mask(), exact, ground_px))
+            errors.append(ground_error(*v.mask(), exact, ground_px))
     assert errors[0] > errors[1] > errors[2]
     assert errors[0] > 3 * errors[2]  # 64 texels: visible jaggies
 
@@ -138,12 +135,12 @@ def test_shadow_map_error_falls_with_resolution(square):
 def test_bias_extremes_show_acne_and_peter_panning(square):
     scene, exact, ground_px = square
     with ShadowView(scene, ShadowMap(1024, "1"), SQUARE_SIZE) as v:
-        good = _ground_error(*v.mask(), exact, ground_px)
+        good = ground_error(*v.mask(), exact, ground_px)
         v.technique.configure(v, bias_constant=0.0, bias_slope=0.0, receiver_plane=False)
-        acne = _ground_error(*v.mask(), exact, ground_px)
+        acne = ground_error(*v.mask(), exact, ground_px)
         # More bias than the gap between slab and ground (about 0.4 along the light).
         v.technique.configure(v, bias_constant=0.45, bias_slope=0.0, receiver_plane=True)
-        huge = _ground_error(*v.mask(), exact, ground_px)
+        huge = ground_error(*v.mask(), exact, ground_px)
     assert good < 0.002
     assert acne > 0.05  # the lit ground shadows itself
     assert huge > 5 * good  # the shadow detaches from the occluder
@@ -171,7 +168,7 @@ def test_shadow_map_cache_counter():
 
 @pytest.mark.parametrize("kernel", list(KERNELS))
 def test_each_kernel_renders(kernel, square):
-    brightest, error = _lit_and_error(square, ShadowMap(1024, kernel))
+    brightest, error = lit_and_error(square, ShadowMap(1024, kernel))
     assert brightest > 100
     assert error <= 0.004
 
@@ -235,74 +232,6 @@ def test_multisample_light_against_analytic_penumbra(penumbra_truth):
     assert err["mae"] <= 0.02
 
 
-# --------------------------------------------------------------------------- shadow volumes
-
-
-def test_volume_geometry_is_closed_and_outward():
-    sphere = icosphere(2, 0.3, (0.0, 0.0, 1.0))
-    for light in (Light("directional", (0.3, 0.2, 1.0), (0, 0, 0)), Light("spot", (0.2, 0.1, 3.0), (0, 0, 0))):
-        P, T = shadow_volume(sphere.V, sphere.F, light)
-        topo = edge_topology(T)
-        assert topo["boundary_edges"] == 0
-        # Replace the points at infinity by far finite points: the volume is positive.
-        Q = np.where(P[:, 3:] > 0, P[:, :3], P[:, :3] / np.linalg.norm(P[:, :3], axis=1, keepdims=True) * 50.0
-                     + (np.asarray(light.position) if light.kind == "spot" else 0.0))
-        signed = np.einsum("ij,ij->i", Q[T[:, 0]], np.cross(Q[T[:, 1]], Q[T[:, 2]])).sum() / 6.0
-        assert signed > 0
-    lit = np.zeros(sphere.n_faces, bool)
-    assert silhouette_edges(sphere.F, lit).shape == (0, 2)
-
-
-@pytest.mark.parametrize("mode", ["zpass", "zfail"])
-def test_volumes_match_parallelogram(mode, square):
-    brightest, error = _lit_and_error(square, ShadowVolumes(mode))
-    assert brightest > 100
-    assert error <= 0.002
-
-
-def test_volumes_on_sweep_scene_within_goal():
-    scene = sweep_scene()
-    size = (160, 160)
-    ref, ref_cov = hard_shadow_mask(scene, size)
-    with ShadowView(scene, ShadowVolumes("zfail"), size) as v:
-        vis, cov = v.mask()
-    assert mask_error(vis > 0.5, cov, ref, ref_cov).overall <= 0.002
-
-
-def test_zfail_works_with_the_camera_in_shadow():
-    scene = camera_in_shadow(square_occluder_scene())
-    size = (96, 96)
-    ref, ref_cov = hard_shadow_mask(scene, size)
-    assert (~ref & ref_cov).mean() > 0.03  # the eye looks out of the shadow it stands in
-    errors = {}
-    for mode in ("zpass", "zfail"):
-        with ShadowView(scene, ShadowVolumes(mode), size) as v:
-            vis, cov = v.mask()
-        errors[mode] = mask_error(vis > 0.5, cov, ref, ref_cov).overall
-    assert errors["zfail"] <= 0.002
-    assert errors["zpass"] > 0.1  # the known failure of z-pass
-
-
-def _open_scene():
-    base = square_occluder_scene()
-    lid = ground(0.2)
-    lid = lid.replace(V=lid.V + [0.0, 0.0, 0.4])
-    return ShadowScene(base.meshes + (SceneMesh("open lid", lid),), base.light, base.camera)
-
-
-def test_open_caster_is_an_error_naming_it():
-    with pytest.raises(OpenCasterError, match="open lid"):
-        ShadowView(_open_scene(), ShadowVolumes("zfail"), (32, 32))
-
-
-def test_open_caster_can_be_skipped_with_a_warning():
-    with pytest.warns(UserWarning, match="open lid"):
-        v = ShadowView(_open_scene(), ShadowVolumes("zfail", open_casters="skip"), (64, 48))
-    with v:
-        vis, cov = v.mask()
-    assert cov.any() and (vis[cov] < 0.5).any()  # the closed square still casts
-
-
 def test_no_shadows_baseline_renders():
     with ShadowView(square_occluder_scene(), NoShadows(), (64, 48)) as v:
         vis, cov = v.mask()
@@ -346,7 +275,7 @@ def test_shadows_are_right_in_a_tile_of_a_larger_window(square, technique):
     with ShadowView(scene, technique(), SQUARE_SIZE, tile=(130, 90, w + 170, h + 110)) as v:
         vis, cov = v.mask()
     assert vis.shape == (h, w)
-    assert _ground_error(vis, cov, exact, ground_px) <= 0.003
+    assert ground_error(vis, cov, exact, ground_px) <= 0.003
 
 
 def test_tile_must_fit_its_window(square):
@@ -420,4 +349,4 @@ def test_gathered_box_kernels_match_single_taps(square, kernel):
         assert diff.max() <= 1.5 / 255
     else:
         assert (diff > 1.5 / 255).mean() < 0.002
-    assert _ground_error(gathered, cov2, exact, ground_px) <= _ground_error(single, cov, exact, ground_px) + 0.001
+    assert ground_error(gathered, cov2, exact, ground_px) <= ground_error(single, cov, exact, ground_px) + 0.001

@@ -26,13 +26,14 @@ def _scene():
     """The shared plane (with tangents), camera 50 degrees from the normal and key light."""
     from data_gen.textures import tile_plane
     from meshlab_vis.geometry.tangents import compute_tangents
-    from meshlab_vis.render.scene import Camera, KeyLight
+    from meshlab_vis.render.light import key_light
+    from meshlab_vis.render.shadow_scene import Camera
 
     plane = compute_tangents(tile_plane(16))
     a = np.radians(50.0)
     camera = Camera(position=(0.0, -2.6 * np.sin(a), 2.6 * np.cos(a)), focal_point=(0.0, 0.0, 0.0),
                     view_up=(0.0, 1.0, 0.0), view_angle=30.0)
-    light = KeyLight(position=(-1.2, 1.6, 2.4), focal_point=(0.0, 0.0, 0.0), cone_angle=45.0)
+    light = key_light(position=(-1.2, 1.6, 2.4), focal_point=(0.0, 0.0, 0.0), cone_angle=45.0)
     return plane, camera, light
 
 

@@ -1,13 +1,16 @@
-"""The project's normal-mapping shader against exact lighting."""
+"""Off-screen views: the normal-mapping shader against exact lighting, frame times, the
+depth seen from a light."""
 
 import numpy as np
 import pytest
 
 from data_gen import flat_plane
 from meshlab_vis.bake.images import encode_normals
+from meshlab_vis.errors import RenderError
 from meshlab_vis.geometry.tangents import compute_tangents
+from meshlab_vis.render.light import Light
 from meshlab_vis.render.materials import NormalMapMaterial, PhongMaterial
-from meshlab_vis.render.offscreen import render_view
+from meshlab_vis.render.offscreen import light_depth_image, render_view
 from meshlab_vis.render.scene import framing, make_actor
 
 SIZE = 160
@@ -75,3 +78,22 @@ def test_frame_time_is_measured(plane, view_setup):
     camera, light = view_setup
     view = render_view([make_actor(plane, PhongMaterial())], camera, light, size=96, repeats=2)
     assert len(view.frame_times_s) == 2 and view.frame_time_s > 0
+
+
+def test_mask_mode_needs_a_shadow_technique(plane, view_setup):
+    camera, light = view_setup
+    with pytest.raises(RenderError, match="mask"):
+        render_view([make_actor(plane, PhongMaterial())], camera, light, size=32, shadows=True, repeats=0, mode="mask")
+
+
+def test_light_depth_image_of_a_plane_seen_at_an_angle():
+    """A square seen from a light above its -y edge: covered in the middle, depths
+    stretched to [0, 0.9], nearest at the bottom (the -y side, towards the light)."""
+    light = Light("spot", (0.0, -2.0, 2.0), (0.0, 0.0, 0.0), cone_angle=40.0)
+    depth = light_depth_image([flat_plane(1)], light, size=64)
+    assert depth.shape == (64, 64)
+    covered = depth < 1.0
+    assert covered[32, 32] and not covered[0, 0] and not covered[63, 63]
+    assert depth[covered].min() == 0.0 and depth[covered].max() == pytest.approx(0.9)
+    column = depth[:, 32][covered[:, 32]]
+    assert column[0] > 0.8 and column[-1] < 0.1 and np.all(np.diff(column) <= 1e-6)
