@@ -16,6 +16,7 @@ from numba import njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
+
 @njit(cache=True, nogil=True)
 def interpolate(W, face, bary, p, n, t4):  # pragma: no cover - compiled
     """Barycentric interpolation of per-corner attributes.

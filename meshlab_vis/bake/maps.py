@@ -38,19 +38,10 @@ from meshlab_vis.geometry.normals import vertex_normals
 from meshlab_vis.geometry.rays import RayScene
 from meshlab_vis.mesh import Mesh
 from meshlab_vis.progress import Progress, silent
+from meshlab_vis.render.light import Light
 
 #: Bytes per texel sample the baker holds at its peak (positions, frames, hits).
 BYTES_PER_SAMPLE = 120
-
-
-@dataclass(frozen=True)
-class BakeLight:
-    """A light for light-map baking: a sphere of ``radius`` (0 = point light) at
-    ``position`` (model units); ``samples`` shadow rays per texel sample for area lights."""
-
-    position: tuple[float, float, float]
-    radius: float = 0.0
-    samples: int = 16
 
 
 @dataclass(frozen=True, eq=False)
@@ -126,7 +117,7 @@ def bake_maps(
     cage: float,
     ao_rays: int = 0,
     ao_distance: float | None = None,
-    light: BakeLight | None = None,
+    light: Light | None = None,
     object_space: bool = True,
     scene: RayScene | None = None,
     progress: Progress | None = None,
@@ -151,7 +142,7 @@ def bake_maps(
         Cosine-weighted occlusion rays per texel (spread over its samples); 0 = no AO.
     ao_distance : float, optional
         Occlusion ray length (default ``BAKE.ao_distance_rel`` of the bbox diagonal).
-    light : BakeLight, optional
+    light : Light, optional
         Bake a light map of this light's direct irradiance with shadow rays.
     object_space : bool
         Also bake the object-space normal map (``normal_os``; None otherwise).

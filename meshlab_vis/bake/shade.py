@@ -10,7 +10,6 @@ columns a :class:`~meshlab_vis.bake.channels.ChannelLayout` names.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol
 
 import numpy as np
 
@@ -19,15 +18,7 @@ from meshlab_vis.bake.channels import ChannelLayout
 from meshlab_vis.geometry.rays import RayScene
 from meshlab_vis.geometry.tangents import fragment_frame, perpendicular_frame
 from meshlab_vis.mesh import Mesh
-
-
-class SphereLight(Protocol):
-    """A light the light map is baked for: a sphere of ``radius`` (0 = point light) at
-    ``position`` (model units), ``samples`` shadow rays per sample for area lights."""
-
-    position: tuple[float, float, float]
-    radius: float
-    samples: int
+from meshlab_vis.render.light import Light
 
 
 class CornerData:
@@ -107,7 +98,7 @@ def ambient_occlusion(scene: RayScene, q, nh, rays: int, distance: float, eps: f
     return 1.0 - blocked.reshape(-1, rays).mean(axis=1)
 
 
-def direct_light(scene: RayScene, q, nh, light: SphereLight, eps: float, rng) -> np.ndarray:
+def direct_light(scene: RayScene, q, nh, light: Light, eps: float, rng) -> np.ndarray:
     """Direct irradiance factor cos(theta) * visibility at points q (k, 3) with unit
     normals nh (k, 3), averaged over points spread on a sphere light's surface; (k,)."""
     count = light.samples if light.radius > 0 else 1
@@ -135,7 +126,7 @@ class ShadeOptions:
 
     ao_rays: int = 0
     ao_distance: float = 0.0
-    light: SphereLight | None = None
+    light: Light | None = None
     eps: float = 1e-5
     seed: int = 0
     object_space: bool = True

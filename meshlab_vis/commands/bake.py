@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from meshlab_vis.bake.images import encode_normals, height_to_unit
-from meshlab_vis.bake.maps import BakeLight, default_cage
+from meshlab_vis.bake.maps import default_cage
 from meshlab_vis.bake.raster import overlapping_faces
 from meshlab_vis.defaults import BAKE, DEMO, OUT
 from meshlab_vis.geometry.normals import vertex_normals
@@ -28,6 +28,7 @@ from meshlab_vis.mesh import Mesh
 from meshlab_vis.pipeline.options import Options
 from meshlab_vis.pipeline.stages import run_stages
 from meshlab_vis.progress import Progress
+from meshlab_vis.render.light import Light
 from meshlab_vis.report.figures import coverage_image
 
 MAPS = ("normal", "object_normal", "height", "ao", "light")
@@ -68,11 +69,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quiet", action="store_true")
 
 
-def _default_light(high: Mesh) -> BakeLight:
+def _default_light(high: Mesh) -> Light:
     """A light above the model, to its left and in front, a fifth of its size across."""
     lo, hi = high.V.min(0), high.V.max(0)
     centre, radius = (lo + hi) / 2, np.linalg.norm(hi - lo) / 2
-    return BakeLight(position=tuple(centre + radius * np.array([-1.0, 2.5, 1.5])), radius=0.2 * radius)
+    return Light("point", position=tuple(centre + radius * np.array([-1.0, 2.5, 1.5])), radius=0.2 * radius)
 
 
 def run(args) -> int:
@@ -84,7 +85,7 @@ def run(args) -> int:
         high = load_mesh(args.high)
         low = load_mesh(args.low)
     if "light" in args.maps:
-        light = _default_light(high) if args.light is None else BakeLight(
+        light = _default_light(high) if args.light is None else Light("point",
             position=args.light[:3], radius=args.light[3] if len(args.light) == 4 else 0.0)
         options = replace(options, light=light)
     light = options.light

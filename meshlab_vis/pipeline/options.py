@@ -11,13 +11,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from meshlab_vis.bake.maps import BakeLight, check_resolution
+from meshlab_vis.bake.maps import check_resolution
 from meshlab_vis.bake.raster import sample_offsets
 from meshlab_vis.defaults import DEMO, MAX_VIEW_SIZE, MIN_VIEW_SIZE
 from meshlab_vis.errors import OptionError
 from meshlab_vis.geometry.atlas import check_atlas_options
 from meshlab_vis.geometry.simplify import check_faces
 from meshlab_vis.mesh import Mesh
+from meshlab_vis.render.light import Light
 
 
 @dataclass(frozen=True)
@@ -38,7 +39,7 @@ class Options:
         Ray distance of the bake in model units; None: from the Hausdorff distance.
     ao_rays : int
         Ambient-occlusion rays per sample (0: no AO map).
-    light : BakeLight or None
+    light : Light or None
         Light of the light map (None: no light map).
     object_space : bool
         Also bake the object-space normal map.
@@ -53,7 +54,7 @@ class Options:
     gutter: int = DEMO.gutter
     cage: float | None = None
     ao_rays: int = 0
-    light: BakeLight | None = None
+    light: Light | None = None
     object_space: bool = False
     view_size: int = DEMO.view_size
     frame_repeats: int = DEMO.frame_repeats

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from data_gen import displaced_plane, displaced_sphere, flat_plane
-from meshlab_vis.bake.maps import BakeLight, bake_maps, check_inputs, check_resolution, default_cage
+from meshlab_vis.bake.maps import bake_maps, check_inputs, check_resolution, default_cage
 from meshlab_vis.bake.raster import rasterize_uv
 from meshlab_vis.bake.shade import CornerData
 from meshlab_vis.errors import BakeError, MeshError, OptionError
@@ -13,6 +13,7 @@ from meshlab_vis.geometry.distance import hausdorff
 from meshlab_vis.geometry.simplify import simplify
 from meshlab_vis.geometry.tangents import compute_tangents
 from meshlab_vis.mesh import as_mesh
+from meshlab_vis.render.light import Light
 
 
 def test_baked_plane_normals_match_analytic_normals():
@@ -89,7 +90,7 @@ def test_light_map_cosine_falloff_and_shadow():
     H = 2.0
     res = 64
     lit = bake_maps(floor, compute_tangents(floor), res=res, samples=1, cage=0.05,
-                    light=BakeLight(position=(0.0, 0.0, H)))
+                    light=Light("point", position=(0.0, 0.0, H)))
     c = (np.arange(res) + 0.5) / res * 2 - 1
     X, Y = np.meshgrid(c, c, indexing="xy")
     expected = H / np.sqrt(H**2 + X**2 + Y**2)
@@ -101,7 +102,7 @@ def test_light_map_cosine_falloff_and_shadow():
     F = np.concatenate([floor.F, occ.F + floor.n_vertices])
     scene_mesh = as_mesh(V, F, N=np.tile([0.0, 0.0, 1.0], (len(V), 1)))
     shadowed = bake_maps(scene_mesh, compute_tangents(floor), res=res, samples=1, cage=0.05,
-                         light=BakeLight(position=(0.0, 0.0, H)))
+                         light=Light("point", position=(0.0, 0.0, H)))
     inside = (np.abs(X) < 0.45) & (np.abs(Y) < 0.45)
     outside = (np.abs(X) > 0.55) | (np.abs(Y) > 0.55)
     assert shadowed.light[inside].max() == 0.0
