@@ -10,9 +10,9 @@ cheap (no VTK, no solvers) until a stage is called::
 
     import meshlab_vis as mv
 
-    high = mv.load_mesh("model.ply")
+    high = mv.load_mesh("model.ply")          # or mv.from_pyvista(polydata)
     lod = mv.build_lod(high, mv.Options(faces=500, res=1024, samples=4))
-    mv.save_obj(lod.low, "lod.obj")
+    mv.write_obj_bundle("lod.obj", lod.low, mv.encode_normals(lod.bake.normal_ts))
 """
 
 from __future__ import annotations
@@ -44,6 +44,16 @@ _LAZY = {
     "default_cage": "meshlab_vis.bake.maps",
     "render_comparison": "meshlab_vis.pipeline.comparison",
     "compare": "meshlab_vis.pipeline.comparison",
+    # rendering and PyVista interop
+    "Light": "meshlab_vis.render.light",
+    "to_pyvista": "meshlab_vis.render.polydata",
+    "from_pyvista": "meshlab_vis.render.polydata",
+    "make_actor": "meshlab_vis.render.scene",
+    "framing": "meshlab_vis.render.scene",
+    "PhongMaterial": "meshlab_vis.render.materials",
+    "NormalMapMaterial": "meshlab_vis.render.materials",
+    "texture_from_array": "meshlab_vis.render.materials",
+    "render_view": "meshlab_vis.render.offscreen",
     # files
     "save_obj": "meshlab_vis.io.obj",
     "write_obj_bundle": "meshlab_vis.io.obj",

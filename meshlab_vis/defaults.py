@@ -214,6 +214,10 @@ VIEWER = ViewerDefaults()
 
 @dataclass(frozen=True)
 class MaterialDefaults:
+    #: The models' diffuse colour, linear RGB: every material's ``Surface`` and the
+    #: exported LOD's MTL ``Kd`` and glTF ``baseColorFactor`` (a warm clay that shows
+    #: shading detail better than white).
+    surface_color: tuple = (0.82, 0.70, 0.55)
     #: Relief (parallax occlusion) linear steps at normal incidence and at grazing angles,
     #: bisection steps after them (before the final interpolation), and the self-shadow
     #: march's steps per relief depth (a march from the deepest point takes that many, from

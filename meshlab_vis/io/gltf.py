@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from meshlab_vis.defaults import MATERIALS
 from meshlab_vis.errors import MeshError, OutputError
 from meshlab_vis.io.images import png_bytes, quantize
 from meshlab_vis.mesh import Mesh
@@ -73,7 +74,7 @@ def _pad4(data: bytes, fill: bytes = b"\0") -> bytes:
     return data + fill * (-len(data) % 4)
 
 
-def gltf_buffers(mesh: Mesh, normal_png: bytes, *, base_color=(0.82, 0.70, 0.55),
+def gltf_buffers(mesh: Mesh, normal_png: bytes, *, base_color=MATERIALS.surface_color,
                  name: str = "lod") -> tuple[dict, bytes]:
     """The glTF document and its binary buffer for ``mesh`` with a normal map.
 
@@ -206,7 +207,7 @@ def read_glb_mesh(data: bytes) -> dict:
     return out
 
 
-def write_glb(path: str | os.PathLike, mesh: Mesh, normal_rgb: np.ndarray, *, base_color=(0.82, 0.70, 0.55)) -> Path:
+def write_glb(path: str | os.PathLike, mesh: Mesh, normal_rgb: np.ndarray, *, base_color=MATERIALS.surface_color) -> Path:
     """Write ``mesh`` with its normal map (``normal_rgb`` (h, w, 3) in [0, 1], indexed
     ``[y, x]`` with y growing with v, as the bake stores it) to a ``.glb``, atomically."""
     path = Path(path)

@@ -12,10 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
+from meshlab_vis.defaults import MATERIALS
 from meshlab_vis.errors import OutputError
 from meshlab_vis.io.images import save_map
 from meshlab_vis.mesh import Mesh
-from meshlab_vis.render.materials import Surface
 
 
 def save_obj(mesh: Mesh, path: str | os.PathLike, *, mtllib: str | None = None, material: str | None = None) -> None:
@@ -92,7 +92,7 @@ def write_obj_bundle(path: str | os.PathLike, mesh: Mesh, normal_rgb: np.ndarray
     try:
         save_map(png, normal_rgb)
         save_obj(mesh, tmp_obj, mtllib=mtl.name, material=stem)
-        tmp_mtl.write_text(mtl_text(stem, png.name, color or Surface().color), encoding="ascii")
+        tmp_mtl.write_text(mtl_text(stem, png.name, color or MATERIALS.surface_color), encoding="ascii")
         os.replace(tmp_mtl, mtl)
         os.replace(tmp_obj, path)
     except OSError as exc:

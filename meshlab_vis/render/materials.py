@@ -50,7 +50,7 @@ class Material(Protocol):
 class Surface:
     """Phong reflectance shared by every material (colours are linear RGB in [0, 1])."""
 
-    color: tuple[float, float, float] = (0.82, 0.70, 0.55)
+    color: tuple[float, float, float] = MATERIALS.surface_color
     ambient: float = 0.22
     diffuse: float = 0.85
     specular: float = 0.25

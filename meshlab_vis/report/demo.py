@@ -11,11 +11,11 @@ from pathlib import Path
 
 from meshlab_vis.analysis.uv_figures import atlas_image
 from meshlab_vis.bake.images import encode_normals
+from meshlab_vis.defaults import MATERIALS
 from meshlab_vis.io.images import save_map, write_png_atomic
 from meshlab_vis.io.npz import save_npz
 from meshlab_vis.io.obj import mtl_text, save_obj
 from meshlab_vis.io.output import staged_output, write_json
-from meshlab_vis.render.materials import Surface
 from meshlab_vis.report.figures import heatmap, labelled_row
 
 DEMO_FILES = (
@@ -55,7 +55,7 @@ def write_demo(result, out_dir: str | os.PathLike, progress=None) -> Path:
         )
         save_obj(low, stage / "lod.obj", mtllib="lod.mtl", material="lod")
         save_npz(low, stage / "lod.npz")  # with the per-corner tangents the map was baked in
-        (stage / "lod.mtl").write_text(mtl_text("lod", "normal_map.png", Surface().color), encoding="ascii")
+        (stage / "lod.mtl").write_text(mtl_text("lod", "normal_map.png", MATERIALS.surface_color), encoding="ascii")
         write_json(stage / "metrics.json", m)
         (stage / "report.html").write_text(demo_html(m), encoding="utf-8")
     return Path(out_dir)
