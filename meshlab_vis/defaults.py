@@ -206,6 +206,62 @@ class ViewerDefaults:
     recent_files: int = 8
     #: Largest side of the UV-layout and map images shown, pixels.
     map_preview: int = 512
+    #: Pipeline panel ranges. Faces: from 4, the smallest closed LOD (``check_faces``), to
+    #: a million (more than an interactive LOD needs), in steps of 100 (a fifth of the
+    #: 500-face start). Map resolutions: powers of two, 64 to
+    #: 4096 texels. Bake samples: the square sample grids of the bake (1, 2x2, 3x3, 4x4
+    #: per texel). Gutter: 1 texel (charts never touch) to 64.
+    faces_range: tuple = (4, 1_000_000)
+    faces_step: int = 100
+    map_resolutions: tuple = (64, 128, 256, 512, 1024, 2048, 4096)
+    bake_samples: tuple = (1, 4, 9, 16)
+    gutter_range: tuple = (1, 64)
+    #: Views shown on first start (later starts restore the last choice): all three, the
+    #: comparison the viewer is for.
+    views: int = 3
+    #: Views with more triangles than this redraw only once the linked camera rests: the
+    #: default model's 3.6M-triangle original takes 0.5-0.7 s a frame on llvmpipe, and a
+    #: drag must redraw the LOD views at 10 fps or more.
+    cheap_triangles: int = 200_000
+    #: Sliders, each (start, lowest, highest, step). Light direction, degrees: azimuth
+    #: relative to the camera, starting where ``render.scene.framing`` puts the batch
+    #: report's key light, and elevation above the ground, kept above the ground plane
+    #: that receives the shadow and short of straight overhead.
+    light_azimuth: tuple = (-40, -180, 180, 1)
+    light_elevation: tuple = (50, 5, 89, 1)
+    #: Normal-map strength: 1, the baked normals as they are, up to 2, the relief doubled.
+    normal_map_strength: tuple = (1.0, 0.0, 2.0, 0.05)
+    #: Constant shadow bias, thousandths of the bounding-box diagonal: the library's
+    #: ``SHADOWS.bias_constant`` (0.002 world units on scenes about 2 units across), up
+    #: to five times that. The slope-scaled bias: the library's, up to four times that.
+    shadow_bias: tuple = (2.0, 0.0, 10.0, 0.1)
+    slope_bias: tuple = (SHADOWS.bias_slope, 0.0, 4.0 * SHADOWS.bias_slope, 0.1)
+    #: PCF kernel radius, texels: 1 is the box kernels' own tap spacing (their 2x2-gather
+    #: lookup needs exactly 1), up to 6 for wide soft edges.
+    pcf_radius: tuple = (1.0, 0.5, 6.0, 0.25)
+    #: Light radius of PCSS and the area light, percent of the bounding-box diagonal: a
+    #: light a twentieth of the model's size softens the far ends of the shadows and
+    #: keeps contact shadows sharp.
+    light_size: tuple = (5.0, 0.5, 25.0, 0.5)
+    #: Shadow-map side on start, texels, and the choices offered (up to
+    #: ``SHADOWS.max_resolution``): 1024 gives about one texel per pixel over an
+    #: 800 x 600 view, and the views bake the map again whenever the light or a knob
+    #: changes (the library's 2048 would cost four times as much per bake).
+    shadow_resolution: int = 1024
+    shadow_resolutions: tuple = (256, 512, 1024, 2048, 4096)
+    #: Multi-sample area light: each light sample bakes and looks up its own map, so it
+    #: starts at 4 samples (the slider goes to the library's most) of 512 texels, which
+    #: keep a drag above 10 fps (``benchmarks/bench_viewer.py``); the batch comparison
+    #: uses ``SHADOWS.area_samples`` of ``SHADOWS.area_resolution``.
+    area_samples: tuple = (4, 1, SHADOWS.max_area_samples, 1)
+    area_resolution: int = 512
+    #: Status-bar messages, milliseconds: notices (busy, cancelled), results (a load, a
+    #: run, an export, a report), errors (longest: they say what went wrong and why).
+    notice_ms: int = 5000
+    result_ms: int = 10_000
+    error_ms: int = 15_000
+    #: Closing the window waits this long for a cancelled job's thread to stop, ms.
+    close_wait_ms: int = 10_000
 
 
 VIEWER = ViewerDefaults()

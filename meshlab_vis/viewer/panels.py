@@ -25,34 +25,22 @@ from PySide6.QtWidgets import (
 )
 
 from meshlab_vis.defaults import DEMO, VIEWER
-from meshlab_vis.geometry.parametrize import UNFOLD_METHODS
+from meshlab_vis.geometry.atlas import ATLAS_METHODS
 from meshlab_vis.pipeline.options import Options
 from meshlab_vis.viewer.techniques import MATERIALS, SHADOW_TECHNIQUES, Knob
 
 #: The pipeline panel's start values (``defaults.VIEWER``).
 DEFAULT_OPTIONS = Options(faces=VIEWER.faces, res=VIEWER.res, samples=VIEWER.samples)
 
-RESOLUTIONS = (64, 128, 256, 512, 1024, 2048, 4096)
-SAMPLES = (1, 4, 9, 16)
-
 
 class MethodCombo(QComboBox):
-    """The parametrization methods, listed when the list first opens: the names come from
-    the unfolding module, whose import (scipy, libigl) would cost the viewer's start
-    about half a second."""
+    """The atlas methods of :func:`~meshlab_vis.geometry.atlas.build_atlas`
+    (``ATLAS_METHODS``, ``"auto"`` first), each shown by its name."""
 
     def __init__(self, parent=None):
         super().__init__(parent)
-        self.addItem("auto", "auto")
-        self._listed = False
-
-    def showPopup(self) -> None:
-        if not self._listed:
-            self._listed = True
-            for m in UNFOLD_METHODS:
-                if self.findData(m) < 0:
-                    self.addItem(m, m)
-        super().showPopup()
+        for m in ATLAS_METHODS:
+            self.addItem(m, m)
 
 
 class KnobSlider(QWidget):
@@ -149,20 +137,20 @@ class PipelinePanel(QGroupBox):
     def __init__(self, parent=None):
         super().__init__("Pipeline", parent)
         self.faces = QSpinBox()
-        self.faces.setRange(4, 1_000_000)
-        self.faces.setSingleStep(100)
+        self.faces.setRange(*VIEWER.faces_range)
+        self.faces.setSingleStep(VIEWER.faces_step)
         self.faces.setValue(VIEWER.faces)
         self.method = MethodCombo()
         self.res = QComboBox()
-        for r in RESOLUTIONS:
+        for r in VIEWER.map_resolutions:
             self.res.addItem(f"{r} px", r)
-        self.res.setCurrentIndex(RESOLUTIONS.index(VIEWER.res))
+        self.res.setCurrentIndex(VIEWER.map_resolutions.index(VIEWER.res))
         self.samples = QComboBox()
-        for s in SAMPLES:
+        for s in VIEWER.bake_samples:
             self.samples.addItem(f"{s} per texel", s)
-        self.samples.setCurrentIndex(SAMPLES.index(VIEWER.samples))
+        self.samples.setCurrentIndex(VIEWER.bake_samples.index(VIEWER.samples))
         self.gutter = QSpinBox()
-        self.gutter.setRange(1, 64)
+        self.gutter.setRange(*VIEWER.gutter_range)
         self.gutter.setValue(DEMO.gutter)
         self.run_button = QPushButton("Run")
         self.cancel_button = QPushButton("Cancel")
@@ -283,8 +271,8 @@ class ShadowsPanel(_RegistryPanel):
 
     def __init__(self, parent=None):
         super().__init__("Shadows and light", SHADOW_TECHNIQUES, parent)
-        self.azimuth = KnobSlider(Knob("azimuth", "light azimuth", -40, -180, 180, 1))
-        self.elevation = KnobSlider(Knob("elevation", "light elevation", 50, 5, 89, 1))
+        self.azimuth = KnobSlider(Knob("azimuth", "light azimuth", *VIEWER.light_azimuth))
+        self.elevation = KnobSlider(Knob("elevation", "light elevation", *VIEWER.light_elevation))
         self.show_depth = QCheckBox("show shadow map (depth from the light)")
         form = QFormLayout()
         form.addRow("light azimuth", self.azimuth)

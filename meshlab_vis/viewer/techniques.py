@@ -6,7 +6,8 @@ Qt, so the tables are usable (and tested) without a display.
 
 Knob values are in the units the panel shows; the factories convert them to the library's
 units (shadow biases and light sizes scale with the model's size, so they are given as
-fractions of the bounding-box diagonal).
+fractions of the bounding-box diagonal). Start values and ranges are ``defaults.VIEWER``'s
+(which says why each is what it is) or the library's own defaults.
 """
 
 from __future__ import annotations
@@ -15,10 +16,10 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from meshlab_vis.bake.images import encode_normals
-from meshlab_vis.defaults import SHADOWS
+from meshlab_vis.defaults import SHADOWS, VIEWER
 from meshlab_vis.render.materials import NormalMapMaterial, PhongMaterial
 from meshlab_vis.render.shadow_volumes import ShadowVolumes
-from meshlab_vis.render.shadows import PCSS, MultiSampleAreaLight, NoShadows, ShadowMap
+from meshlab_vis.render.shadows import KERNELS, PCSS, MultiSampleAreaLight, NoShadows, ShadowMap
 
 
 @dataclass(frozen=True)
@@ -96,18 +97,20 @@ register_material(MaterialEntry(
     (Knob("flat", "flat shading", False, choices=(False, True)),), needs_maps=False))
 register_material(MaterialEntry(
     "normal_map", "Normal map", _normal_map,
-    (Knob("strength", "strength", 1.0, 0.0, 2.0, 0.05),)))
+    (Knob("strength", "strength", *VIEWER.normal_map_strength),)))
 
 
 # --------------------------------------------------------------------------- shadows
 
-_RESOLUTIONS = (256, 512, 1024, 2048, 4096)
-_RES = Knob("resolution", "map resolution", 1024, choices=_RESOLUTIONS)
+_RES = Knob("resolution", "map resolution", VIEWER.shadow_resolution, choices=VIEWER.shadow_resolutions)
 #: Constant bias in thousandths of the diagonal (the library's default scene is 2 units
 #: across, so its world bias of 0.002 is 1/1000 of that).
-_BIAS = Knob("bias", "bias (1/1000 diagonal)", 2.0, 0.0, 10.0, 0.1)
-_SLOPE = Knob("slope", "slope bias", SHADOWS.bias_slope, 0.0, 4.0, 0.1)
-_LIGHT = Knob("light_size", "light radius (% diagonal)", 5.0, 0.5, 25.0, 0.5)
+_BIAS = Knob("bias", "bias (1/1000 diagonal)", *VIEWER.shadow_bias)
+_SLOPE = Knob("slope", "slope bias", *VIEWER.slope_bias)
+_LIGHT = Knob("light_size", "light radius (% diagonal)", *VIEWER.light_size)
+#: The PCF kernels the panel offers: the library's, less the one-tap kernel (that is
+#: "Shadow map (hard)").
+_PCF_KERNELS = tuple(k for k in KERNELS if k != "1")
 
 
 def _map_options(knobs, diagonal) -> dict:
@@ -156,12 +159,12 @@ register_shadow(ShadowEntry("none", "No shadows", _none,
                             why_no_depth_map="no shadow map: this mode draws no shadows"))
 register_shadow(ShadowEntry("shadow_map", "Shadow map (hard)", _hard, (_RES, _BIAS, _SLOPE)))
 register_shadow(ShadowEntry("pcf", "Shadow map + PCF", _pcf, (
-    _RES, Knob("kernel", "PCF kernel", "5x5", choices=("3x3", "5x5", "poisson")),
-    Knob("radius", "kernel radius (texels)", 1.0, 0.5, 6.0, 0.25), _BIAS, _SLOPE)))
+    _RES, Knob("kernel", "PCF kernel", SHADOWS.kernel, choices=_PCF_KERNELS),
+    Knob("radius", "kernel radius (texels)", *VIEWER.pcf_radius), _BIAS, _SLOPE)))
 register_shadow(ShadowEntry("pcss", "PCSS (soft)", _pcss, (_RES, _BIAS, _SLOPE, _LIGHT), light_radius=_light_radius))
 register_shadow(ShadowEntry("area_light", "Area light (many maps)", _area, (
-    Knob("resolution", "map resolution", 512, choices=_RESOLUTIONS),
-    Knob("samples", "light samples", 4, 1, SHADOWS.max_area_samples, 1), _BIAS, _SLOPE, _LIGHT),
+    Knob("resolution", "map resolution", VIEWER.area_resolution, choices=VIEWER.shadow_resolutions),
+    Knob("samples", "light samples", *VIEWER.area_samples), _BIAS, _SLOPE, _LIGHT),
     light_radius=_light_radius))
 register_shadow(ShadowEntry("shadow_volume", "Stencil shadow volumes", _volumes, (
     Knob("mode", "stencil test", "zfail", choices=("zfail", "zpass")),),

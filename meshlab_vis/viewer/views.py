@@ -28,8 +28,9 @@ from meshlab_vis.render.live_shadows import LiveShadows, reset_actor
 from meshlab_vis.render.scene import make_actor
 from meshlab_vis.render.shadows import NoShadows
 
-#: Views with more triangles than this redraw only when the linked camera rests.
-CHEAP_TRIANGLES = 200_000
+#: Views with more triangles than this redraw only when the linked camera rests
+#: (``VIEWER.cheap_triangles``).
+CHEAP_TRIANGLES = VIEWER.cheap_triangles
 
 
 class Canvas(QVTKRenderWindowInteractor):
