@@ -156,14 +156,16 @@ def startup_child(cache_dir: str, res: int) -> int:
             marks.setdefault(view.key, time.monotonic())
         # Done when every view shows its model, or the original does and no LOD is coming
         # (nothing cached: no pipeline job was started).
-        if all(k in marks for k in win.row.views) or ("high" in marks and win.lod is None and win.job is None):
+        if all(k in marks for k in win.row.views) or ("high" in marks and win.controller.lod is None
+                                                       and win.controller.job is None):
             QTimer.singleShot(0, app.quit)
 
     for view in win.row.views.values():
         view.rendered.connect(drawn)
     QTimer.singleShot(120_000, app.quit)
     app.exec()
-    print(json.dumps({"marks": marks, "loaded": win.cache.loaded, "ran": win.cache.ran, "errors": win.errors}))
+    c = win.controller
+    print(json.dumps({"marks": marks, "loaded": c.cache.loaded, "ran": c.cache.ran, "errors": c.errors}))
     win.close()
     return 0
 
@@ -213,16 +215,17 @@ def main() -> int:
     win = MainWindow(settings=QSettings(f"{scratch.name}/v.ini", QSettings.IniFormat), quiet_errors=True,
                      preload=True, disk_cache=DiskCache(Path(cache_dir)))
     win.show()
-    win.job_failed.connect(lambda m: print("error:", m))
+    win.controller.job_failed.connect(lambda m: print("error:", m))
     if not wait_for(win.loaded, 300):
         return 1
     win.pipeline.set_options(Options(faces=VIEWER.faces, res=args.res, samples=1))
     t = time.perf_counter()
     win.run_pipeline()
-    if not wait_for(win.lod_ready, 600) or win.lod is None:
+    if not wait_for(win.lod_ready, 600) or win.controller.lod is None:
         return 1
-    print(f"pipeline on the default model ({win.high.n_faces:,} triangles): {time.perf_counter() - t:.1f} s, "
-          f"LOD {win.lod.low.n_faces} triangles, {args.res} px maps (written to the disk cache)")
+    print(f"pipeline on the default model ({win.controller.high.n_faces:,} triangles): "
+          f"{time.perf_counter() - t:.1f} s, LOD {win.controller.lod.low.n_faces} triangles, {args.res} px maps "
+          "(written to the disk cache)")
 
     # Each view exactly 800 x 600: fix the render widgets' size and let the window fit them.
     size = (VIEWER.view_width, VIEWER.view_height)

@@ -112,15 +112,15 @@ def run(args) -> int:
 
         def shoot():
             win.save_screenshot(Path(args.screenshot))
-            status["code"] = 1 if win.errors else 0
-            for e in win.errors:
+            status["code"] = 1 if win.controller.errors else 0
+            for e in win.controller.errors:
                 print(f"error: {e}", file=sys.stderr)
             app.quit()
 
         win.loaded.connect(lambda: QTimer.singleShot(0, win.run_pipeline))
         win.lod_ready.connect(lambda: QTimer.singleShot(50, shoot))
-        win.job_failed.connect(fail)
-        win.job_cancelled.connect(lambda: fail("cancelled"))
+        win.controller.job_failed.connect(fail)
+        win.controller.job_cancelled.connect(lambda: fail("cancelled"))
     app.exec()
     if scripted:
         win.close()
