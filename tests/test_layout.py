@@ -101,5 +101,11 @@ def test_at_most_six_modules_at_the_package_root():
     assert len(root) <= 6, root
 
 
+def test_test_files_have_unique_names():
+    """pytest imports test files by their base name: two of one name cannot both run."""
+    names = [p.name for p in (ROOT / "tests").rglob("test_*.py")]
+    assert sorted({n for n in names if names.count(n) > 1}) == []
+
+
 def test_cycle_finder_finds_a_cycle():
     assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
