@@ -38,6 +38,35 @@ DEMO = DemoDefaults()
 
 
 @dataclass(frozen=True)
+class FramingDefaults:
+    """Where the comparison views' camera and key light stand (``render.scene.framing``)."""
+
+    #: Camera direction about the model's up axis (y) and above the horizon, degrees:
+    #: a three-quarter view that shows two sides and the top.
+    azimuth: float = 30.0
+    elevation: float = 15.0
+    #: Full vertical field of view, degrees.
+    view_angle: float = 30.0
+    #: The bounding sphere fills this fraction of the view's height (a small margin).
+    fill: float = 0.92
+    #: Key light relative to the camera, degrees: from the upper left, so shading and
+    #: the shadow on the ground both show.
+    light_azimuth: float = -40.0
+    light_elevation: float = 50.0
+    #: The key light stands this many bounding radii from the centre; its cone covers
+    #: the bounding sphere with this margin.
+    light_distance: float = 4.0
+    cone_margin: float = 1.25
+    #: Intensity of the camera fill light beside the key light (what the key misses is
+    #: not black) and the key light's spot falloff (VTK's cosine falloff inside the cone).
+    key_fill: float = 0.3
+    key_exponent: float = 1.0
+
+
+FRAMING = FramingDefaults()
+
+
+@dataclass(frozen=True)
 class OutputDefaults:
     """Each command's output directory (``--out``)."""
 
@@ -228,8 +257,8 @@ class ViewerDefaults:
     #: relative to the camera, starting where ``render.scene.framing`` puts the batch
     #: report's key light, and elevation above the ground, kept above the ground plane
     #: that receives the shadow and short of straight overhead.
-    light_azimuth: tuple = (-40, -180, 180, 1)
-    light_elevation: tuple = (50, 5, 89, 1)
+    light_azimuth: tuple = (int(FRAMING.light_azimuth), -180, 180, 1)
+    light_elevation: tuple = (int(FRAMING.light_elevation), 5, 89, 1)
     #: Normal-map strength: 1, the baked normals as they are, up to 2, the relief doubled.
     normal_map_strength: tuple = (1.0, 0.0, 2.0, 0.05)
     #: Constant shadow bias, thousandths of the bounding-box diagonal: the library's

@@ -20,6 +20,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from meshlab_vis.defaults import FRAMING
 from meshlab_vis.errors import OptionError
 from meshlab_vis.geometry.tangents import perpendicular_frame
 
@@ -27,10 +28,9 @@ from meshlab_vis.geometry.tangents import perpendicular_frame
 KINDS = ("directional", "spot", "point")
 
 #: Intensity of the camera fill light that comes with a material view's key light
-#: (:func:`key_light`): it lights what the key misses, so unlit sides are not black.
-KEY_FILL = 0.3
-#: Spot falloff of a material view's key light: VTK's cosine falloff inside the cone.
-KEY_EXPONENT = 1.0
+#: (:func:`key_light`), and the key light's spot falloff (``defaults.FRAMING``).
+KEY_FILL = FRAMING.key_fill
+KEY_EXPONENT = FRAMING.key_exponent
 
 
 def unit_vector(v) -> np.ndarray:

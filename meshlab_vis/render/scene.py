@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from meshlab_vis.defaults import FRAMING
 from meshlab_vis.mesh import Mesh
 from meshlab_vis.render import _vtk
 from meshlab_vis.render.light import Light, key_light
@@ -27,8 +28,9 @@ def _direction(azimuth: float, elevation: float) -> np.ndarray:
     return np.array([np.cos(e) * np.sin(a), np.sin(e), np.cos(e) * np.cos(a)])
 
 
-def framing(V: np.ndarray, *, azimuth: float = 30.0, elevation: float = 15.0, view_angle: float = 30.0,
-            light_azimuth: float = -40.0, light_elevation: float = 50.0) -> tuple[Camera, Light]:
+def framing(V: np.ndarray, *, azimuth: float = FRAMING.azimuth, elevation: float = FRAMING.elevation,
+            view_angle: float = FRAMING.view_angle, light_azimuth: float = FRAMING.light_azimuth,
+            light_elevation: float = FRAMING.light_elevation) -> tuple[Camera, Light]:
     """A camera that frames the points ``V`` (n, 3) and a key light
     (:func:`~meshlab_vis.render.light.key_light`) above and to one side.
 
@@ -37,7 +39,7 @@ def framing(V: np.ndarray, *, azimuth: float = 30.0, elevation: float = 15.0, vi
     lo, hi = V.min(axis=0), V.max(axis=0)
     center = (lo + hi) / 2
     radius = float(np.linalg.norm(hi - lo)) / 2 or 1.0
-    distance = radius / np.sin(np.radians(view_angle) / 2) * 0.92
+    distance = radius / np.sin(np.radians(view_angle) / 2) * FRAMING.fill
     cam = Camera(
         position=tuple(center + distance * _direction(azimuth, elevation)),
         focal_point=tuple(center),
@@ -45,8 +47,8 @@ def framing(V: np.ndarray, *, azimuth: float = 30.0, elevation: float = 15.0, vi
         view_angle=view_angle,
         clipping_range=(max(distance - 1.5 * radius, 1e-3 * distance), distance + 1.5 * radius),
     )
-    light_distance = 4.0 * radius
-    cone = float(np.degrees(np.arcsin(min(1.0, radius / light_distance)))) * 1.25
+    light_distance = FRAMING.light_distance * radius
+    cone = float(np.degrees(np.arcsin(min(1.0, radius / light_distance)))) * FRAMING.cone_margin
     light = key_light(tuple(center + light_distance * _direction(azimuth + light_azimuth, light_elevation)),
                       tuple(center), cone_angle=cone)
     return cam, light

@@ -31,7 +31,7 @@ class Knob:
 
     key: str
     label: str
-    default: object
+    default: float | int | bool | str
     lo: float = 0.0
     hi: float = 1.0
     step: float = 0.01
