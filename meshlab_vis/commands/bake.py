@@ -16,7 +16,6 @@ from pathlib import Path
 import numpy as np
 
 from meshlab_vis.bake.images import encode_normals, height_to_unit
-from meshlab_vis.bake.maps import default_cage
 from meshlab_vis.bake.raster import overlapping_faces
 from meshlab_vis.defaults import BAKE, DEMO, OUT
 from meshlab_vis.geometry.normals import vertex_normals
@@ -26,7 +25,7 @@ from meshlab_vis.io.output import staged_output, write_json
 from meshlab_vis.io.read import load_mesh
 from meshlab_vis.mesh import Mesh
 from meshlab_vis.pipeline.options import Options
-from meshlab_vis.pipeline.stages import run_stages
+from meshlab_vis.pipeline.stages import bake_cage, run_stages
 from meshlab_vis.progress import Progress
 from meshlab_vis.render.light import Light
 from meshlab_vis.report.figures import coverage_image
@@ -85,8 +84,10 @@ def run(args) -> int:
         high = load_mesh(args.high)
         low = load_mesh(args.low)
     if "light" in args.maps:
-        light = _default_light(high) if args.light is None else Light("point",
-            position=args.light[:3], radius=args.light[3] if len(args.light) == 4 else 0.0)
+        if args.light is None:
+            light = _default_light(high)
+        else:
+            light = Light("point", position=args.light[:3], radius=args.light[3] if len(args.light) == 4 else 0.0)
         options = replace(options, light=light)
     light = options.light
     low = low.replace(N=vertex_normals(low.V, low.F))
@@ -107,7 +108,7 @@ def run(args) -> int:
     t_work = time.perf_counter()
     results = run_stages(high, options, until="bake", given=given, progress=progress)
     result, low = results["bake"], results["tangents"]
-    cage = args.cage if args.cage is not None else default_cage(results["hausdorff"].max, high.bbox_diagonal())
+    cage = bake_cage(high, options, results["hausdorff"])
     work_s = time.perf_counter() - t_work
 
     files = [f"{name}.png" for name in args.maps] + ["mask.png", "bake.json"] + (["low_uv.obj"] if parametrized else [])

@@ -99,9 +99,15 @@ class Stage:
     describe: Callable[[Run], str] | None = None
 
 
+def bake_cage(high: Mesh, options: Options, distance: Hausdorff | None) -> float:
+    """The bake's ray distance (model units): ``options.cage``, or from the Hausdorff
+    ``distance`` between ``high`` and the LOD when that is None."""
+    return options.cage if options.cage is not None else default_cage(distance.max, high.bbox_diagonal())
+
+
 def _bake(run: Run) -> BakeResult:
     o = run.options
-    cage = o.cage if o.cage is not None else default_cage(run.results["hausdorff"].max, run.high.bbox_diagonal())
+    cage = bake_cage(run.high, o, run.results["hausdorff"])
     return bake_maps(run.high, run.results["tangents"], res=o.res, samples=o.samples, cage=cage,
                      ao_rays=o.ao_rays, light=o.light, object_space=o.object_space, scene=run.ray_scene(),
                      progress=run.progress)
