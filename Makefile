@@ -53,8 +53,9 @@ sysdeps:
 	  fi; \
 	fi
 
+# The suite runs on every core (pytest-xdist; idle workers take tests from busy ones).
 test: test-venv compiled sysdeps
-	xvfb-run -a -s "-screen 0 1920x1080x24" $(PY) -m pytest $(PYTEST_ARGS)
+	xvfb-run -a -s "-screen 0 1920x1080x24" $(PY) -m pytest -n auto --dist worksteal $(PYTEST_ARGS)
 
 bench: venv compiled
 	$(PY) benchmarks/bench_pipeline.py
