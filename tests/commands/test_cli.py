@@ -143,3 +143,21 @@ def test_bake_command_refuses_meshes_that_do_not_overlap(tmp_path, capsys):
     assert code == 2
     assert "do not overlap" in capsys.readouterr().err
     assert not (tmp_path / "o" / "normal.png").exists()
+
+
+def test_a_reader_that_stops_early_ends_the_command_quietly():
+    """``meshlab-vis info MESH | head -1``: the reader has gone when the command writes;
+    no traceback, no 'internal error'."""
+    import os
+    import subprocess
+    import sys
+
+    read, write = os.pipe()
+    os.close(read)  # every write of the command then fails with a broken pipe
+    try:
+        done = subprocess.run([sys.executable, "-m", "apps.batch", "info", str(bunny_path())], stdout=write,
+                              stderr=subprocess.PIPE, timeout=120)
+    finally:
+        os.close(write)
+    assert done.returncode == 141
+    assert done.stderr.decode() == ""
