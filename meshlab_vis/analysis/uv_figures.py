@@ -2,7 +2,7 @@
 (charts, checkerboard) and the mesh rendered with them.
 
 Atlas-space images are indexed ``[y, x]`` with y growing with v (the convention of
-``bake.images.save_map`` and ``render.materials.texture_from_array``); functions that
+``io.images.save_map`` and ``render.materials.texture_from_array``); functions that
 return display images (top row = v = 1) say so.
 """
 

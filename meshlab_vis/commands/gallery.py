@@ -1,6 +1,6 @@
 """``meshlab-vis gallery [--out DIR]``: every surface-detail material beside its reference.
 
-Writes, into DIR (atomically, through :func:`meshlab_vis.report.staged_output`):
+Writes, into DIR (atomically, through :func:`meshlab_vis.io.output.staged_output`):
 
 * one sheet per comparison: ``normal_map.png`` (flat LOD | LOD + normal map | original),
   ``bump.png`` (no bump | bump (a) | bump (b) | normal map, tiled bricks),

@@ -5,7 +5,7 @@ face corner becomes its own glTF vertex: exact, and cheap for the few hundred tr
 an LOD. The file carries POSITION, NORMAL, TANGENT (xyz + handedness w, bitangent =
 w * cross(N, T) as the baker builds it), TEXCOORD_0 and a material whose
 ``normalTexture`` is the baked map as an embedded PNG. glTF's texture origin is the top
-left corner, so v becomes 1 - v; the PNG's top row is v = 1 (``bake.images.save_map``),
+left corner, so v becomes 1 - v; the PNG's top row is v = 1 (``io.images.save_map``),
 so both flips cancel and the image is the one the renderer samples.
 
 Pure functions: :func:`gltf_buffers` builds the JSON document and binary chunk,

@@ -168,7 +168,7 @@ class RenderView(QWidget):
         ----------
         items : list of (Mesh, material, SceneMesh)
         technique : a fresh shadow technique instance
-        light : shadow_scene.Light
+        light : render.light.Light
         camera : scene.Camera or None
             Applied to the (shared) camera, e.g. for the first frame of a model.
 
