@@ -140,6 +140,7 @@ def startup_child(cache_dir: str, res: int) -> int:
     from PySide6.QtWidgets import QApplication
 
     from meshlab_vis.commands.view import add_arguments, make_window
+    from meshlab_vis.commands.inputs import INPUTS
     from meshlab_vis.defaults import VIEWER
     from meshlab_vis.pipeline.disk_cache import DiskCache
 
@@ -213,7 +214,7 @@ def main() -> int:
     scratch = tempfile.TemporaryDirectory()
     cache_dir = str(Path(scratch.name) / "cache")
     win = MainWindow(settings=QSettings(f"{scratch.name}/v.ini", QSettings.IniFormat), quiet_errors=True,
-                     preload=True, disk_cache=DiskCache(Path(cache_dir)))
+                     preload=True, disk_cache=DiskCache(Path(cache_dir)), source=INPUTS)
     win.show()
     win.controller.job_failed.connect(lambda m: print("error:", m))
     if not wait_for(win.loaded, 300):

@@ -28,3 +28,17 @@ def describe_input(path: Path | None) -> str:
 def default_input_path() -> Path:
     """Where the built-in model is cached (it may not exist yet)."""
     return default_model_path()
+
+
+class Inputs:
+    """The commands' inputs as the viewer takes them
+    (:class:`~meshlab_vis.viewer.controller.ModelSource`): files, and the built-in model."""
+
+    def load(self, path: Path | None, progress: Progress) -> tuple[Mesh, Path]:
+        return load_input(path, progress)
+
+    def default_path(self) -> Path:
+        return default_input_path()
+
+
+INPUTS = Inputs()

@@ -12,6 +12,7 @@ import os
 import sys
 from pathlib import Path
 
+from meshlab_vis.commands.inputs import INPUTS
 from meshlab_vis.defaults import VIEWER
 from meshlab_vis.errors import MeshlabVisError, OptionError
 from meshlab_vis.pipeline.disk_cache import DiskCache, default_directory
@@ -68,7 +69,7 @@ def make_window(args, *, settings=None, quiet_errors: bool = False, disk_cache=N
     """A shown :class:`~meshlab_vis.viewer.window.MainWindow` with the options of ``args``,
     already loading ``args.path``."""
     win = MainWindow(settings=settings, quiet_errors=quiet_errors, preload=True, path=args.path,
-                     disk_cache=disk_cache)
+                     disk_cache=disk_cache, source=INPUTS)
     o = win.pipeline.options()
     win.pipeline.set_options(type(o)(faces=args.faces or o.faces, method=o.method, res=args.res or o.res,
                                      samples=args.samples or o.samples, gutter=o.gutter))

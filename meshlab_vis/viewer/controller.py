@@ -15,18 +15,19 @@ from __future__ import annotations
 import os
 import threading
 from pathlib import Path
+from typing import Protocol
 
 import numpy as np
 from PySide6.QtCore import QObject, Signal
 
-from data_gen import default_model_path
 from meshlab_vis.bake.images import encode_normals
-from meshlab_vis.commands.inputs import load_input
 from meshlab_vis.defaults import VIEWER
-from meshlab_vis.errors import MeshlabVisError, OutputError
+from meshlab_vis.errors import MeshError, MeshlabVisError, OutputError
 from meshlab_vis.geometry.normals import vertex_normals
 from meshlab_vis.io.gltf import write_glb
 from meshlab_vis.io.obj import write_obj_bundle
+from meshlab_vis.io.read import load_mesh
+from meshlab_vis.mesh import Mesh
 from meshlab_vis.pipeline.cache import StageCache
 from meshlab_vis.pipeline.comparison import render_comparison
 from meshlab_vis.pipeline.demo import comparison_result
@@ -58,6 +59,29 @@ def _file_key(path) -> tuple:
     """What identifies a file's contents for the caches: resolved path, mtime, size."""
     st = os.stat(path)
     return (str(Path(path).resolve()), st.st_mtime_ns, st.st_size)
+
+
+class ModelSource(Protocol):
+    """Where the viewer's models come from: mesh files, and a built-in model when there is
+    one (``meshlab-vis view`` passes the command line's, ``commands.inputs.INPUTS``)."""
+
+    def load(self, path: Path | None, progress: Progress) -> tuple[Mesh, Path]:
+        """The mesh at ``path`` (None: the built-in model) and the file it came from."""
+
+    def default_path(self) -> Path | None:
+        """Where the built-in model is cached (it may not exist yet), or None."""
+
+
+class FileSource:
+    """Mesh files only: no built-in model."""
+
+    def load(self, path: Path | None, progress: Progress) -> tuple[Mesh, Path]:
+        if path is None:
+            raise MeshError("this viewer has no built-in model: open a mesh file (File > Open)")
+        return load_mesh(path), Path(path)
+
+    def default_path(self) -> Path | None:
+        return None
 
 
 class ViewerController(QObject):
@@ -126,8 +150,9 @@ class ViewerController(QObject):
     error_raised = Signal(str)
     status = Signal(str, int)
 
-    def __init__(self, disk_cache=None, parent: QObject | None = None):
+    def __init__(self, disk_cache=None, parent: QObject | None = None, *, source: ModelSource | None = None):
         super().__init__(parent)
+        self.source = source or FileSource()
         self.disk_cache = disk_cache
         self.cache = StageCache(disk=disk_cache)
         self.high = None
@@ -226,22 +251,20 @@ class ViewerController(QObject):
         Emits ``loaded`` when done, ``job_failed`` when the file cannot be read. Returns
         False if it could not start (another job runs).
         """
-        if path is None:
-            if not default_model_path().exists():
-                init_pymeshlab_on_main_thread()  # building the default model uses pymeshlab
+        default = self.source.default_path() if path is None else None
+        if default is not None and not default.exists():
+            init_pymeshlab_on_main_thread()  # building the built-in model uses pymeshlab
 
         disk = self.disk_cache
 
         def load(progress):
             with progress.stage("load", str(path) if path else "default model"):
-                real = path
-                if real is None:
-                    real = default_model_path()
-                key = _file_key(real) if os.path.exists(real) else None
+                real = path if path is not None else default
+                key = _file_key(real) if real is not None and os.path.exists(real) else None
                 mesh = disk.get_mesh(key) if disk is not None and key is not None else None
                 fresh = mesh is None
                 if fresh:
-                    mesh, real = load_input(path, progress)
+                    mesh, real = self.source.load(path, progress)
                     if mesh.N is None:
                         mesh = mesh.replace(N=vertex_normals(mesh.V, mesh.F))
                     key = _file_key(real)

@@ -76,12 +76,14 @@ class MainWindow(QMainWindow):
     lod_ready = Signal()
 
     def __init__(self, *, settings: QSettings | None = None, quiet_errors: bool = False,
-                 preload: bool = False, path: Path | None = None, disk_cache=None):
+                 preload: bool = False, path: Path | None = None, disk_cache=None, source=None):
         """``preload``: start loading ``path`` (None: the default model) at once, so the
         file is read while the render views (and their imports) are being built.
         ``disk_cache``: a :class:`~meshlab_vis.pipeline.disk_cache.DiskCache` for loaded
         meshes and pipeline results between runs (None: memory only). When it holds every
-        stage for the pipeline options, the LOD views are drawn as soon as a model loads."""
+        stage for the pipeline options, the LOD views are drawn as soon as a model loads.
+        ``source``: where models come from (:class:`~meshlab_vis.viewer.controller.ModelSource`;
+        None: mesh files only)."""
         super().__init__()
         self.setWindowTitle("meshlab-vis viewer")
         self.setAcceptDrops(True)
@@ -104,7 +106,7 @@ class MainWindow(QMainWindow):
         # A fixed width: panel texts that change (notes, stage names) must not resize the views.
         side_scroll.setFixedWidth(370)
 
-        self.controller = ViewerController(disk_cache, self)
+        self.controller = ViewerController(disk_cache, self, source=source)
         self._connect_controller()
         if preload:
             # The result is queued to this thread: it is handled once the window is built.

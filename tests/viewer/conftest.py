@@ -50,16 +50,16 @@ def wait_for(qtbot):
 
 @pytest.fixture
 def make_controller(qtbot):
-    """``make_controller(disk_cache=None)``: a controller (no window), shut down and
-    deleted at the end of the test."""
+    """``make_controller(disk_cache=None, source=None)``: a controller (no window), shut
+    down and deleted at the end of the test."""
     import shiboken6
 
     from meshlab_vis.viewer.controller import ViewerController
 
     made = []
 
-    def make(disk_cache=None):
-        made.append(ViewerController(disk_cache))
+    def make(disk_cache=None, source=None):
+        made.append(ViewerController(disk_cache, source=source))
         return made[-1]
 
     yield make
@@ -81,11 +81,12 @@ def make_window(qtbot, tmp_path, small_options):
     ``tmp_path`` and the small pipeline options."""
     from PySide6.QtCore import QSettings
 
+    from meshlab_vis.commands.inputs import INPUTS
     from meshlab_vis.viewer.window import MainWindow
 
     def make(disk_cache=None):
         win = MainWindow(settings=QSettings(str(tmp_path / "viewer.ini"), QSettings.IniFormat), quiet_errors=True,
-                         disk_cache=disk_cache)
+                         disk_cache=disk_cache, source=INPUTS)
         win.resize(1200, 520)
         win.pipeline.set_options(small_options)
         qtbot.addWidget(win)

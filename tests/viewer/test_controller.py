@@ -11,7 +11,8 @@ import shutil
 import numpy as np
 import pytest
 
-from data_gen import bunny_path
+from data_gen import bunny_path, flat_plane
+from meshlab_vis.io.npz import save_npz
 from meshlab_vis.pipeline.options import Options
 from meshlab_vis.pipeline.stages import LOD_STAGES
 
@@ -48,6 +49,28 @@ def test_load_gives_the_model_its_key_bounds_and_ground(wait_for, controller, tm
     before = c.high_key
     _open(wait_for, c, path)
     assert c.high_key != before and c.high_key[2] == before[2]
+
+
+def test_the_built_in_model_comes_from_the_source_it_is_given(wait_for, make_controller, tmp_path):
+    """The viewer imports no command: ``meshlab-vis view`` hands it the command line's
+    inputs; without them there is no built-in model, only files."""
+    plane = flat_plane(n=4)
+    built_in = tmp_path / "built-in.npz"
+    save_npz(plane, built_in)
+
+    class Source:
+        def load(self, path, progress):
+            return (plane, built_in) if path is None else (None, path)
+
+        def default_path(self):
+            return built_in
+
+    c = make_controller(source=Source())
+    _open(wait_for, c, None)
+    assert c.high.n_faces == plane.n_faces and c.high_path == built_in
+    plain = make_controller()
+    message = wait_for(plain.job_failed, lambda: plain.open_path(None))[0]
+    assert "no built-in model" in message and plain.high is None
 
 
 def test_pipeline_reruns_only_the_stages_downstream(qtbot, wait_for, controller, small_options):
