@@ -96,6 +96,13 @@ def test_lower_packages_never_import_the_apps_above_them():
     assert bad == []
 
 
+def test_only_the_commands_use_data_gen_and_nothing_below_the_cli_imports_them():
+    graph = import_graph()
+    library = [m for m in graph if m.startswith("meshlab_vis") and not m.startswith("meshlab_vis.commands")]
+    assert [(a, b) for a in library for b in graph[a] if b.startswith("data_gen")] == []
+    assert [(a, b) for a in library for b in graph[a] if b.startswith("meshlab_vis.commands")] == []
+
+
 def test_at_most_six_modules_at_the_package_root():
     root = sorted(p.name for p in (ROOT / "meshlab_vis").glob("*.py"))
     assert len(root) <= 6, root
