@@ -14,7 +14,7 @@ from collections import OrderedDict
 from meshlab_vis.defaults import VIEWER
 from meshlab_vis.mesh import Mesh
 from meshlab_vis.pipeline.options import Options
-from meshlab_vis.pipeline.stages import LOD_STAGES, LodResult, build_lod, needed, stage_keys
+from meshlab_vis.pipeline.stages import LodResult, build_lod, needed, stage_keys
 from meshlab_vis.progress import Progress
 
 
@@ -88,5 +88,3 @@ class StageCache:
         time) for ``options``, computing only the stages not cached."""
         return build_lod(high, options, cache=self, mesh_key=mesh_key, progress=progress)
 
-
-__all__ = ["StageCache", "LOD_STAGES"]
