@@ -17,6 +17,7 @@ import numpy as np
 from meshlab_vis.defaults import SHADOWS
 from meshlab_vis.geometry.normals import face_normals
 from meshlab_vis.geometry.rays import RayScene
+from meshlab_vis.geometry.tangents import perpendicular_frame
 from meshlab_vis.progress import Progress, silent
 from meshlab_vis.render.shadow_scene import ShadowScene
 
@@ -171,11 +172,9 @@ def area_light_visibility(scene: ShadowScene, size: tuple[int, int], *, samples:
         cos_t = 1.0 - u1 * (1.0 - cos_max[:, None])
         sin_t = np.sqrt(np.clip(1.0 - cos_t**2, 0.0, 1.0))
         phi = 2.0 * np.pi * u2
-        # Per-pixel frame around the axis (vectorized version of _frame).
-        helper = np.where(np.abs(axis[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
-        e1 = np.cross(axis, helper)
-        e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
-        e2 = np.cross(axis, e1)
+        # Per-pixel frame around the axis: the common frame turned half about the axis,
+        # as the light's disk samples use it (Light.disk_samples).
+        e1, e2 = (-v for v in perpendicular_frame(axis))
         # float32 from here: these are the big (pixels x samples x 3) arrays.
         cos_t, sin_t, phi = cos_t.astype(np.float32), sin_t.astype(np.float32), phi.astype(np.float32)
         axis, e1, e2 = axis.astype(np.float32), e1.astype(np.float32), e2.astype(np.float32)

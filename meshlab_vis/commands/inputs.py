@@ -25,11 +25,6 @@ def describe_input(path: Path | None) -> str:
     return "default model" + ("" if default_model_path().exists() else " (first run: building and caching it, ~15 s)")
 
 
-def default_input_path() -> Path:
-    """Where the built-in model is cached (it may not exist yet)."""
-    return default_model_path()
-
-
 class Inputs:
     """The commands' inputs as the viewer takes them
     (:class:`~meshlab_vis.viewer.controller.ModelSource`): files, and the built-in model."""
@@ -38,7 +33,8 @@ class Inputs:
         return load_input(path, progress)
 
     def default_path(self) -> Path:
-        return default_input_path()
+        """Where the built-in model is cached (it may not exist yet)."""
+        return default_model_path()
 
 
 INPUTS = Inputs()
