@@ -21,7 +21,7 @@ import importlib
 
 from meshlab_vis.errors import BakeError, MeshError, MeshlabVisError, OptionError, OutputError, RenderError
 from meshlab_vis.io.read import load_mesh
-from meshlab_vis.mesh import Mesh, as_mesh
+from meshlab_vis.mesh import Material, Mesh, as_material, as_mesh
 
 __version__ = "0.1.0"
 
@@ -63,7 +63,7 @@ _LAZY = {
     "encode_normals": "meshlab_vis.bake.images",
 }
 
-__all__ = ["Mesh", "as_mesh", "load_mesh", "MeshlabVisError", "MeshError", "OptionError", "BakeError",
+__all__ = ["Mesh", "as_mesh", "Material", "as_material", "load_mesh", "MeshlabVisError", "MeshError", "OptionError", "BakeError",
            "RenderError", "OutputError", "__version__", *_LAZY]
 
 

@@ -18,6 +18,62 @@ SUPPORTED_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".npz")
 
 
 @dataclass(frozen=True, eq=False)
+class Material:
+    """One surface material: a base colour and an optional base-colour texture.
+
+    Attributes
+    ----------
+    name : str
+        The material's name in its file ("" when unnamed).
+    base_color : (4,) float64
+        Linear RGBA factor in [0, 1] (glTF ``baseColorFactor``, OBJ ``Kd`` with alpha ``d``);
+        it multiplies the texture.
+    texture : (h, w, 4) uint8 or None
+        Base-colour texture, sRGB-encoded RGBA, row 0 at the top (v = 1).
+    texture_source : str or None
+        Where the texture came from (a file name or a glTF image name), for messages.
+    """
+
+    name: str = ""
+    base_color: np.ndarray = dataclasses.field(default_factory=lambda: np.ones(4))
+    texture: np.ndarray | None = None
+    texture_source: str | None = None
+
+
+def as_material(name="", base_color=(1.0, 1.0, 1.0, 1.0), texture=None, texture_source=None) -> Material:
+    """Validate a material's colour (3 or 4 values in [0, 1]) and texture ((h, w), (h, w, 3)
+    or (h, w, 4) of uint8, or floats in [0, 1]); MeshError otherwise."""
+    color = np.asarray(base_color, np.float64).ravel()
+    if color.size == 3:
+        color = np.append(color, 1.0)
+    if color.size != 4 or not np.isfinite(color).all():
+        raise MeshError(f"material {name!r}: base colour needs 3 or 4 finite values, got {color.size}")
+    color = np.clip(color, 0.0, 1.0)
+    if texture is not None:
+        texture = np.asarray(texture)
+        if texture.ndim == 2:
+            texture = texture[:, :, None]
+        if texture.ndim != 3 or texture.shape[2] not in (1, 2, 3, 4) or min(texture.shape[:2]) < 1:
+            raise MeshError(f"material {name!r}: texture must be an (h, w[, channels]) image, got {texture.shape}")
+        if texture.dtype != np.uint8:
+            t = np.asarray(texture, np.float64)
+            if not np.isfinite(t).all():
+                raise MeshError(f"material {name!r}: texture has NaN or infinite values")
+            if np.issubdtype(texture.dtype, np.integer):
+                t = t / max(float(np.iinfo(texture.dtype).max), 1.0)
+            texture = np.round(np.clip(t, 0.0, 1.0) * 255.0).astype(np.uint8)
+        channels = texture.shape[2]
+        if channels == 1:
+            texture = np.repeat(texture, 3, axis=2)
+        elif channels == 2:  # grey + alpha
+            texture = np.concatenate([np.repeat(texture[:, :, :1], 3, axis=2), texture[:, :, 1:]], axis=2)
+        if texture.shape[2] == 3:
+            texture = np.concatenate([texture, np.full(texture.shape[:2] + (1,), 255, np.uint8)], axis=2)
+        texture = np.ascontiguousarray(texture)
+    return Material(name=str(name), base_color=color, texture=texture, texture_source=texture_source)
+
+
+@dataclass(frozen=True, eq=False)
 class Mesh:
     """A triangle mesh with optional per-vertex normals and per-corner attributes.
 
@@ -35,6 +91,12 @@ class Mesh:
         Per-corner indices into ``UV`` (seams split UV vertices, not positions).
     tangents : (m, 3, 4) float64 or None
         Per-corner tangent xyz and handedness w = +-1 (bitangent = w * cross(N, T)).
+    colors : (n, 4) float32 or None
+        Per-vertex RGBA in [0, 1], sRGB-encoded as files store them (alpha linear).
+    materials : tuple of Material
+        The surface materials; empty when the file names none.
+    face_material : (m,) int32 or None
+        Index into ``materials`` of every face; None means material 0 for every face.
     """
 
     V: np.ndarray
@@ -43,6 +105,9 @@ class Mesh:
     UV: np.ndarray | None = None
     FUV: np.ndarray | None = None
     tangents: np.ndarray | None = None
+    colors: np.ndarray | None = None
+    materials: tuple["Material", ...] = ()
+    face_material: np.ndarray | None = None
 
     @property
     def n_vertices(self) -> int:
@@ -55,6 +120,21 @@ class Mesh:
     @property
     def has_uv(self) -> bool:
         return self.UV is not None and self.FUV is not None
+
+    @property
+    def has_texture(self) -> bool:
+        """True when a material has a base-colour texture and the mesh has UVs to read it."""
+        return self.has_uv and any(m.texture is not None for m in self.materials)
+
+    @property
+    def has_color(self) -> bool:
+        """True when the surface carries colour: vertex colours, a texture, or a material
+        whose base colour is not plain white."""
+        return (
+            self.colors is not None
+            or self.has_texture
+            or any(not np.allclose(m.base_color[:3], 1.0) for m in self.materials)
+        )
 
     def replace(self, **changes) -> "Mesh":
         """A copy with some fields replaced (validated again)."""
@@ -76,7 +156,9 @@ def _finite_or_raise(name: str, a: np.ndarray) -> None:
         )
 
 
-def as_mesh(V, F, N=None, UV=None, FUV=None, tangents=None) -> Mesh:
+def as_mesh(
+    V, F, N=None, UV=None, FUV=None, tangents=None, colors=None, materials=(), face_material=None
+) -> Mesh:
     """Validate arrays and build a :class:`Mesh` (the single conversion point).
 
     Raises
@@ -138,7 +220,39 @@ def as_mesh(V, F, N=None, UV=None, FUV=None, tangents=None) -> Mesh:
         if tangents.shape != (F.shape[0], 3, 4):
             raise MeshError(f"tangents must have shape {(F.shape[0], 3, 4)}, got {tangents.shape}")
         _finite_or_raise("tangent array", tangents.reshape(-1, 4))
-    return Mesh(V=V, F=F, N=N, UV=UV, FUV=FUV, tangents=tangents)
+    colors, materials, face_material = _appearance(V.shape[0], F.shape[0], colors, materials, face_material)
+    return Mesh(
+        V=V, F=F, N=N, UV=UV, FUV=FUV, tangents=tangents,
+        colors=colors, materials=materials, face_material=face_material,
+    )
+
+
+def _appearance(n: int, m: int, colors, materials, face_material):
+    """Validate vertex colours ((n, 3|4), uint8 or floats in [0, 1]), the materials and the
+    per-face material index; return them in the Mesh's types."""
+    if colors is not None:
+        c = np.asarray(colors)
+        if c.ndim != 2 or c.shape[0] != n or c.shape[1] not in (3, 4):
+            raise MeshError(f"vertex colours must have shape ({n}, 3) or ({n}, 4), got {c.shape}")
+        if np.issubdtype(c.dtype, np.integer):
+            c = c / max(float(np.iinfo(c.dtype).max), 1.0)
+        c = np.asarray(c, np.float32)
+        _finite_or_raise("vertex colour array", c)
+        if c.shape[1] == 3:
+            c = np.concatenate([c, np.ones((n, 1), np.float32)], axis=1)
+        colors = np.ascontiguousarray(np.clip(c, 0.0, 1.0))
+    materials = tuple(materials or ())
+    for mat in materials:
+        if not isinstance(mat, Material):
+            raise MeshError(f"materials must be Material objects (see as_material), got {type(mat).__name__}")
+    if face_material is not None:
+        fm = np.asarray(face_material)
+        if fm.shape != (m,) or not np.issubdtype(fm.dtype, np.integer):
+            raise MeshError(f"face_material must be ({m},) integers, got {fm.shape} {fm.dtype}")
+        if m and (fm.min() < 0 or fm.max() >= max(len(materials), 1)):
+            raise MeshError(f"face_material references materials outside 0..{max(len(materials), 1) - 1}")
+        face_material = np.ascontiguousarray(fm, dtype=np.int32)
+    return colors, materials, face_material
 
 
 # --------------------------------------------------------------------------- statistics
@@ -194,5 +308,6 @@ def mesh_stats(mesh: Mesh) -> dict:
         "closed": topo["boundary_edges"] == 0 and topo["nonmanifold_edges"] == 0,
         "euler_characteristic": int(used.sum() - topo["edges"] + F.shape[0]),
         "has_uv": mesh.has_uv,
+        "has_color": mesh.has_color,
     }
     return stats
