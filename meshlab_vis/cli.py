@@ -13,6 +13,7 @@ import argparse
 import importlib
 import os
 import sys
+import warnings
 
 from meshlab_vis.errors import MeshlabVisError
 
@@ -55,8 +56,14 @@ def _command_of(argv: list[str]) -> str | None:
     return word if word in COMMANDS else None
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Warnings (e.g. a reader's missing texture) as one ``warning:`` line, no source line."""
+    print(f"warning: {message}", file=sys.stderr if file is None else file)
+
+
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
+    warnings.showwarning = _show_warning
     args = build_parser(_command_of(argv)).parse_args(argv)
     try:
         return int(args.func(args) or 0)

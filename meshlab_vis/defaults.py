@@ -338,3 +338,12 @@ class MaterialDefaults:
 
 
 MATERIALS = MaterialDefaults()
+
+
+# --------------------------------------------------------------------------- reading files
+#: Largest coordinate magnitude a reader accepts. VTK and the GPU hold positions as
+#: float32 (largest value 3.4e38) and square them (lengths, dot products), so the square
+#: of a coordinate must fit: 1e18**2 = 1e36. In float64 (the library's own arithmetic) a
+#: product of up to 17 such coordinates stays finite. Real models (millimetres to
+#: kilometres, geographic coordinates) are many orders of magnitude below it.
+MAX_COORDINATE = 1e18

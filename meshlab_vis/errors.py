@@ -28,3 +28,8 @@ class RenderError(MeshlabVisError):
 
 class OutputError(MeshlabVisError):
     """An output location cannot be written (or would overwrite an input)."""
+
+
+class MeshWarning(UserWarning):
+    """A reader loaded the file but left something out (e.g. a missing texture file); the
+    message names it. The CLI prints it as one ``warning:`` line."""

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from meshlab_vis.analysis import uv_figures as fig
+from meshlab_vis.commands.inputs import MESH_HELP, add_input_options
 from meshlab_vis.commands.precompile import warm_atlas
 from meshlab_vis.defaults import ATLAS, OUT
 from meshlab_vis.geometry.atlas import ATLAS_METHODS, build_atlas
@@ -45,7 +46,8 @@ VIEW_SIZE = 640
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``meshlab-vis atlas``."""
-    parser.add_argument("input", type=Path, help="OBJ, PLY, STL, OFF or .npz mesh")
+    parser.add_argument("input", type=Path, help=MESH_HELP)
+    add_input_options(parser)
     parser.add_argument("--method", choices=ATLAS_METHODS, default="auto",
                         help="chart unfolding (default auto: LSCM, SLIM where LSCM stretches)")
     parser.add_argument("--res", type=int, default=ATLAS.resolution,
@@ -90,7 +92,7 @@ def run(args) -> int:
     """Run ``meshlab-vis atlas``; returns the exit status. Library errors propagate."""
     progress = Progress(stream=None if args.quiet else sys.stderr)
     with progress.stage("load", str(args.input)):
-        mesh = load_mesh(args.input)
+        mesh = load_mesh(args.input, weld=args.weld)
     if args.compare:
         return _run_compare(args, mesh, progress)
     with progress.stage("atlas", f"{args.method}, {args.res} px, gutter {args.gutter}"):

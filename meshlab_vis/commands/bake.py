@@ -17,6 +17,7 @@ import numpy as np
 
 from meshlab_vis.bake.images import encode_normals, height_to_unit
 from meshlab_vis.bake.raster import overlapping_faces
+from meshlab_vis.commands.inputs import MESH_HELP, add_input_options
 from meshlab_vis.defaults import BAKE, DEMO, OUT
 from meshlab_vis.geometry.normals import vertex_normals
 from meshlab_vis.io.images import save_map, write_png_atomic
@@ -52,8 +53,9 @@ def _light(text: str) -> tuple[float, ...]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("high", type=Path, help="high-resolution source mesh")
+    parser.add_argument("high", type=Path, help=f"high-resolution source mesh ({MESH_HELP})")
     parser.add_argument("low", type=Path, help="low-poly target mesh (its UVs are kept if present)")
+    add_input_options(parser)
     parser.add_argument("--maps", type=_maps, default=("normal",), help=f"comma-separated: {','.join(MAPS)}")
     parser.add_argument("--res", type=int, default=DEMO.res, help=f"map size in texels (default {DEMO.res})")
     parser.add_argument("--samples", type=int, default=DEMO.samples, help="samples per texel: 1, 4, 9 or 16")
@@ -81,8 +83,8 @@ def run(args) -> int:
                       ao_rays=args.ao_rays if "ao" in args.maps else 0, object_space="object_normal" in args.maps)
     options.validate()  # before the loads
     with progress.stage("load"):
-        high = load_mesh(args.high)
-        low = load_mesh(args.low)
+        high = load_mesh(args.high, weld=args.weld)
+        low = load_mesh(args.low, weld=args.weld)
     if "light" in args.maps:
         if args.light is None:
             light = _default_light(high)

@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 
 from meshlab_vis.commands.arguments import positive_int
-from meshlab_vis.commands.inputs import describe_input, load_input
+from meshlab_vis.commands.inputs import MESH_HELP, add_input_options, describe_input, load_input
 from meshlab_vis.defaults import DEMO, OUT
 from meshlab_vis.pipeline.demo import run_demo
 from meshlab_vis.pipeline.options import Options
@@ -18,7 +18,8 @@ from meshlab_vis.report.demo import write_demo
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--input", metavar="PATH", help="mesh file (default: the built-in scaly bunny, 3.6M faces)")
+    p.add_argument("--input", metavar="PATH", help=f"{MESH_HELP} file (default: the built-in scaly bunny, 3.6M faces)")
+    add_input_options(p)
     p.add_argument("--faces", type=positive_int, default=DEMO.faces, help=f"LOD face count (default {DEMO.faces})")
     p.add_argument("--res", type=positive_int, default=DEMO.res, help=f"normal map size (default {DEMO.res})")
     p.add_argument("--samples", type=positive_int, default=DEMO.samples,
@@ -50,7 +51,7 @@ def run(args) -> int:
     if not args.quiet:
         print(f"meshlab-vis demo -> {args.out}", file=sys.stderr)
     with progress.stage("load", describe_input(input_path)):
-        high, source = load_input(input_path, progress)
+        high, source = load_input(input_path, progress, args.weld)
     result = run_demo(high, source, options, progress)
     with progress.stage("write", str(args.out)):
         write_demo(result, args.out)

@@ -6,22 +6,28 @@ import argparse
 import json
 from pathlib import Path
 
-from meshlab_vis.io.read import load_mesh
+from meshlab_vis.commands.inputs import MESH_HELP, add_input_options
+from meshlab_vis.io.read import read_mesh
 from meshlab_vis.mesh import mesh_stats
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("path", type=Path, help="OBJ, PLY, STL, OFF or .npz mesh")
+    parser.add_argument("path", type=Path, help=MESH_HELP)
     parser.add_argument("--json", action="store_true", help="print JSON")
+    add_input_options(parser)
 
 
 def run(args) -> int:
-    mesh = load_mesh(args.path)
+    mesh, weld = read_mesh(args.path, weld=args.weld)
     stats = mesh_stats(mesh)
+    if weld is not None:
+        stats = {"vertices_in_file": weld.before, **stats}
     if args.json:
         print(json.dumps({"path": str(args.path), **stats}, indent=2))
         return 0
     print(f"{args.path}: valid triangle mesh")
+    if weld is not None:
+        print(f"  {weld.describe()}")
     width = max(len(k) for k in stats)
     for key, value in stats.items():
         if isinstance(value, float):

@@ -12,7 +12,7 @@ import os
 import sys
 from pathlib import Path
 
-from meshlab_vis.commands.inputs import INPUTS
+from meshlab_vis.commands.inputs import MESH_HELP, Inputs, add_input_options
 from meshlab_vis.defaults import VIEWER
 from meshlab_vis.errors import MeshlabVisError, OptionError
 from meshlab_vis.pipeline.disk_cache import DiskCache, default_directory
@@ -26,7 +26,8 @@ def _choices():
 
 def add_arguments(parser) -> None:
     materials, shadows = _choices()
-    parser.add_argument("path", nargs="?", type=Path, help="OBJ, PLY, STL, OFF or .npz mesh (default: the built-in model)")
+    parser.add_argument("path", nargs="?", type=Path, help=f"{MESH_HELP} (default: the built-in model)")
+    add_input_options(parser)
     parser.add_argument("--screenshot", type=Path, metavar="OUT.png",
                         help="run the pipeline, save the window to OUT.png and exit")
     parser.add_argument("--technique", choices=materials, help="shading technique of the LOD + maps view")
@@ -69,7 +70,7 @@ def make_window(args, *, settings=None, quiet_errors: bool = False, disk_cache=N
     """A shown :class:`~meshlab_vis.viewer.window.MainWindow` with the options of ``args``,
     already loading ``args.path``."""
     win = MainWindow(settings=settings, quiet_errors=quiet_errors, preload=True, path=args.path,
-                     disk_cache=disk_cache, source=INPUTS)
+                     disk_cache=disk_cache, source=Inputs(getattr(args, "weld", None)))
     o = win.pipeline.options()
     win.pipeline.set_options(type(o)(faces=args.faces or o.faces, method=o.method, res=args.res or o.res,
                                      samples=args.samples or o.samples, gutter=o.gutter))

@@ -1,30 +1,87 @@
 """The project's mesh archive: ``.npz`` with ``V``, ``F`` and the optional ``N``, ``UV``,
-``FUV`` and per-corner ``tangents`` arrays (uncompressed: it loads in well under a second)."""
+``FUV``, per-corner ``tangents`` and the appearance: ``colors``, ``face_material`` and the
+materials as ``material_names`` (k,) str, ``material_colors`` (k, 4) and one
+``material_texture_<i>`` (h, w, 4) uint8 per textured material (uncompressed: it loads in
+well under a second)."""
 
 from __future__ import annotations
 
 import os
+import zipfile
 from pathlib import Path
 
 import numpy as np
 
 from meshlab_vis.errors import MeshError
-from meshlab_vis.mesh import Mesh, as_mesh
+from meshlab_vis.mesh import Mesh, as_material, as_mesh
+
+ARRAYS = ("V", "F", "N", "UV", "FUV", "tangents", "colors", "face_material")
 
 
 def load_npz(path: Path) -> Mesh:
     """Read and validate a mesh ``.npz``; :class:`MeshError` if it is not one."""
+    return as_mesh(**read_npz(path))
+
+
+def _members(source) -> dict[str, np.ndarray]:
+    """Every ``.npy`` member of the archive, each checked against its stored size before
+    its array is allocated (a header may declare any shape)."""
+    from numpy.lib import format as npy
+
+    arrays = {}
+    with zipfile.ZipFile(source) as archive:
+        for info in archive.infolist():
+            name = info.filename[:-4] if info.filename.endswith(".npy") else info.filename
+            with archive.open(info) as member:
+                version = npy.read_magic(member)
+                if version not in ((1, 0), (2, 0)):
+                    raise MeshError(f"member {info.filename!r} is not a .npy array of format 1.0 or 2.0")
+                read_header = npy.read_array_header_1_0 if version == (1, 0) else npy.read_array_header_2_0
+                shape, fortran, dtype = read_header(member)
+                if dtype.hasobject:
+                    raise MeshError(f"member {info.filename!r} holds Python objects, which are not read")
+                need = int(np.prod(shape, dtype=object)) * dtype.itemsize
+                if need > info.file_size:
+                    raise MeshError(f"member {info.filename!r} declares {need:,} bytes of data but holds "
+                                    f"{info.file_size:,}; the archive is corrupt")
+            with archive.open(info) as member:
+                arrays[name] = npy.read_array(member, allow_pickle=False)
+    return arrays
+
+
+def read_npz(source) -> dict:
+    """The arrays of :func:`~meshlab_vis.mesh.as_mesh` from a mesh ``.npz`` (a path or a
+    binary file object)."""
     try:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {k: data[k] for k in data.files}
-    except Exception as exc:  # zipfile / pickle / value errors from a corrupt archive
-        raise MeshError(f"{path}: not a readable .npz mesh ({exc})") from None
+        arrays = _members(source)
+    except MeshError:
+        raise
+    except Exception as exc:  # zipfile / format / value / EOF errors from a corrupt archive
+        raise MeshError(f"not a readable .npz mesh ({type(exc).__name__}: {str(exc)[:200]})") from None
     if "V" not in arrays or "F" not in arrays:
-        raise MeshError(f"{path}: a mesh .npz needs arrays 'V' and 'F', found {sorted(arrays)}")
-    return as_mesh(**{k: arrays.get(k) for k in ("V", "F", "N", "UV", "FUV", "tangents")})
+        raise MeshError(f"a mesh .npz needs arrays 'V' and 'F', found {sorted(arrays)}")
+    out = {k: arrays[k] for k in ARRAYS if k in arrays}
+    if "material_names" in arrays:
+        names = arrays["material_names"]
+        colors = arrays.get("material_colors")
+        if names.ndim != 1 or names.dtype.kind != "U" or colors is None or colors.shape != (names.size, 4):
+            raise MeshError("the .npz materials need material_names (k,) and material_colors (k, 4)")
+        out["materials"] = [
+            as_material(str(name), colors[i], texture=arrays.get(f"material_texture_{i}"),
+                        texture_source=f"{name} (from the .npz)" if f"material_texture_{i}" in arrays else None)
+            for i, name in enumerate(names)
+        ]
+    return out
 
 
 def save_npz(mesh: Mesh, path: str | os.PathLike) -> None:
-    """Write the mesh and its attributes to ``path`` (``.npz``, uncompressed for speed)."""
-    arrays = {k: getattr(mesh, k) for k in ("V", "F", "N", "UV", "FUV", "tangents")}
-    np.savez(path, **{k: v for k, v in arrays.items() if v is not None})
+    """Write the mesh, its attributes and appearance to ``path`` (``.npz``, uncompressed)."""
+    arrays = {k: getattr(mesh, k) for k in ARRAYS}
+    arrays = {k: v for k, v in arrays.items() if v is not None}
+    if mesh.materials:
+        arrays["material_names"] = np.array([m.name for m in mesh.materials], dtype=np.str_)
+        arrays["material_colors"] = np.stack([m.base_color for m in mesh.materials])
+        for i, mat in enumerate(mesh.materials):
+            if mat.texture is not None:
+                arrays[f"material_texture_{i}"] = mat.texture
+    np.savez(path, **arrays)

@@ -1,29 +1,44 @@
-"""Reading mesh files: OBJ, PLY, STL, OFF and the project's ``.npz``.
+"""Reading mesh files: OBJ (+ MTL), PLY, STL, OFF, glTF / GLB and the project's ``.npz``.
 
-Files are read with trimesh (pure Python/numpy readers: a malformed file raises an
-exception instead of crashing the process, as some native readers do) after a sniff of
-the file itself; every array is then validated by :func:`~meshlab_vis.mesh.as_mesh`
-before any native library sees it.
+:func:`load_mesh` is the entry point. Each format has its own module (:mod:`.obj_read`,
+:mod:`.mtl`, :mod:`.ply`, :mod:`.stl`, :mod:`.off`, :mod:`.gltf_read`, :mod:`.npz`) that
+turns the file's bytes into arrays; here they are validated by
+:func:`~meshlab_vis.mesh.as_mesh`, coordinates are checked against
+``defaults.MAX_COORDINATE`` and soups are welded (:mod:`.weld`), before any native
+library sees them. Every refusal is a :class:`~meshlab_vis.errors.MeshError` that names
+the file; what a reader leaves out (a missing texture) is a
+:class:`~meshlab_vis.errors.MeshWarning`.
 """
 
 from __future__ import annotations
 
+import io
 import os
-import warnings
 from pathlib import Path
 
 import numpy as np
 
-from meshlab_vis.defaults import MAX_FILE_BYTES
+from meshlab_vis.defaults import MAX_COORDINATE, MAX_FILE_BYTES
 from meshlab_vis.errors import MeshError
-from meshlab_vis.io.npz import load_npz
+from meshlab_vis.io.gltf_read import read_gltf
+from meshlab_vis.io.npz import read_npz
+from meshlab_vis.io.obj_read import read_obj
+from meshlab_vis.io.off import read_off
+from meshlab_vis.io.ply import read_ply
+from meshlab_vis.io.stl import read_stl
+from meshlab_vis.io.weld import Weld, weld_mesh
 from meshlab_vis.mesh import Mesh, as_mesh
 
-SUPPORTED_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".npz")
+SUPPORTED_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".gltf", ".glb", ".npz")
+#: The formats welded by position unless ``weld=False``: STL is a triangle soup, glTF
+#: splits a vertex at every UV or normal seam (the UVs stay per corner, so seams stay).
+WELD_BY_DEFAULT = (".stl", ".gltf", ".glb")
+#: "OBJ, PLY, STL, OFF, glTF, GLB or .npz": how help texts name the formats.
+FORMATS_TEXT = "OBJ, PLY, STL, OFF, glTF, GLB or .npz"
 
 
 def _sniff(path: Path) -> str:
-    """Check the file exists, is not empty or huge, and has a known format; return suffix."""
+    """Check the file exists, is not empty or huge, and has a known suffix; return it."""
     if not path.exists():
         raise MeshError(f"{path}: no such file")
     if path.is_dir():
@@ -38,64 +53,82 @@ def _sniff(path: Path) -> str:
     if size == 0:
         raise MeshError(f"{path}: the file is empty")
     if size > MAX_FILE_BYTES:
-        raise MeshError(f"{path}: {size / 1024**3:.1f} GiB is larger than the supported 4 GiB")
-    try:
-        with open(path, "rb") as fh:
-            head = fh.read(512)
-    except OSError as exc:
-        raise MeshError(f"{path}: cannot be read ({exc.strerror})") from None
-    if suffix == ".ply" and not head.startswith(b"ply"):
-        raise MeshError(f"{path}: not a PLY file (it does not start with 'ply')")
-    if suffix == ".off" and not head.lstrip().upper().startswith((b"OFF", b"NOFF", b"COFF", b"CNOFF")):
-        raise MeshError(f"{path}: not an OFF file (it does not start with 'OFF')")
-    if suffix == ".stl" and not head.lstrip().startswith(b"solid"):
-        # Binary STL: the size must match the triangle count exactly.
-        if size < 84:
-            raise MeshError(f"{path}: truncated binary STL ({size} bytes, the header alone is 84)")
-        count = int(np.frombuffer(head[80:84], dtype="<u4")[0])
-        if size != 84 + 50 * count:
-            raise MeshError(
-                f"{path}: binary STL declares {count:,} triangles ({84 + 50 * count:,} bytes) "
-                f"but the file has {size:,} bytes; it is truncated or not an STL file"
-            )
-    if suffix in (".obj", ".off") and b"\x00" in head:
-        raise MeshError(f"{path}: binary data in a text {suffix[1:].upper()} file")
+        raise MeshError(f"{path}: {size / 1024**3:.1f} GiB is larger than the supported "
+                        f"{MAX_FILE_BYTES / 1024**3:.0f} GiB")
     return suffix
 
 
-def load_mesh(path: str | os.PathLike) -> Mesh:
-    """Read an OBJ, PLY, STL, OFF or mesh ``.npz`` file and validate it.
+def _arrays(data: bytes, suffix: str, base_dir: Path | None, path: Path | None) -> dict:
+    if suffix == ".obj":
+        return read_obj(data, base_dir)
+    if suffix == ".ply":
+        return read_ply(data, base_dir, path)
+    if suffix == ".stl":
+        return read_stl(data)
+    if suffix == ".off":
+        return read_off(data)
+    if suffix in (".gltf", ".glb"):
+        return read_gltf(data, base_dir, binary_container=suffix == ".glb")
+    if suffix == ".npz":
+        return read_npz(io.BytesIO(data))
+    raise MeshError(f"unsupported format '{suffix}'")
 
-    Polygons are triangulated (fan). Raises :class:`MeshError` with the reason for any
-    unreadable, empty, non-triangle, non-finite or out-of-range input.
+
+def check_coordinates(V: np.ndarray) -> None:
+    """Refuse coordinates beyond ``MAX_COORDINATE`` (finite values; ``as_mesh`` refuses
+    NaN and infinity)."""
+    big = np.abs(V) > MAX_COORDINATE
+    if big.any():
+        row = int(np.nonzero(big.any(axis=1))[0][0])
+        raise MeshError(
+            f"vertex {row} has a coordinate of magnitude {float(np.abs(V[row]).max()):.3g}, beyond the supported "
+            f"{MAX_COORDINATE:.0e} (products of such coordinates overflow); rescale the model")
+
+
+def parse_mesh(data: bytes, suffix: str, *, base_dir: Path | None = None, path: Path | None = None,
+               weld: bool | None = None) -> tuple[Mesh, Weld | None]:
+    """A mesh from a file's bytes (``suffix`` says the format).
+
+    ``base_dir`` is where the files it names (MTL, textures, glTF buffers) are looked for
+    (None: none are read); ``path``, when the bytes are that file, lets readers map it.
+    ``weld``: merge vertices of equal position (None: for the formats of
+    ``WELD_BY_DEFAULT``). Returns the mesh and what the weld did (None: no weld).
     """
+    suffix = suffix.lower()
+    # Readers do arithmetic on values not yet checked (a glTF node transform, colour
+    # scaling); whatever overflows is refused below, so numpy need not warn about it.
+    with np.errstate(all="ignore"):
+        arrays = _arrays(data, suffix, base_dir, path)
+    mesh = as_mesh(**arrays)
+    check_coordinates(mesh.V)
+    if weld is None:
+        weld = suffix in WELD_BY_DEFAULT
+    if not weld:
+        return mesh, None
+    return weld_mesh(mesh)
+
+
+def read_mesh(path: str | os.PathLike, weld: bool | None = None) -> tuple[Mesh, Weld | None]:
+    """:func:`load_mesh` and what its weld did (None when there was none)."""
     path = Path(path)
     suffix = _sniff(path)
-    if suffix == ".npz":
-        return load_npz(path)
-    import trimesh  # deferred: import cost only when a file is read
-
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            loaded = trimesh.load(str(path), file_type=suffix[1:], process=False, force="mesh")
-    except MeshError:
-        raise
-    except Exception as exc:  # trimesh raises many exception types for malformed input
-        raise MeshError(f"{path}: cannot parse as {suffix[1:].upper()} ({type(exc).__name__}: {exc})") from None
-    faces = getattr(loaded, "faces", None)
-    verts = getattr(loaded, "vertices", None)
-    if faces is None or verts is None or len(faces) == 0:
-        raise MeshError(f"{path}: contains no triangles (a point cloud or lines only?); a triangle mesh is needed")
-    V, F = np.asarray(verts), np.asarray(faces)
-    uv = getattr(getattr(loaded, "visual", None), "uv", None)
+        data = path.read_bytes()
+    except OSError as exc:
+        raise MeshError(f"{path}: cannot be read ({exc.strerror})") from None
     try:
-        if uv is not None and len(uv) == len(V) and np.isfinite(np.asarray(uv, float)).all():
-            # trimesh splits vertices along UV seams; weld positions back so shading
-            # normals stay smooth across seams, and keep the UVs per corner.
-            welded, remap = np.unique(np.asarray(V, np.float64), axis=0, return_inverse=True)
-            F_int = np.asarray(F, np.int64)
-            return as_mesh(welded, remap.ravel()[F_int], UV=np.asarray(uv, np.float64), FUV=F_int)
-        return as_mesh(V, F)
+        return parse_mesh(data, suffix, base_dir=path.parent, path=path, weld=weld)
     except MeshError as exc:
         raise MeshError(f"{path}: {exc}") from None
+
+
+def load_mesh(path: str | os.PathLike, weld: bool | None = None) -> Mesh:
+    """Read an OBJ, PLY, STL, OFF, glTF, GLB or mesh ``.npz`` file and validate it.
+
+    Polygons are triangulated (fan), triangle strips unrolled; colours, materials,
+    textures and texture coordinates fill the Mesh's appearance fields. ``weld`` merges
+    vertices of exactly equal position (default: STL and glTF only). Raises
+    :class:`MeshError` with the reason for any unreadable, empty, non-triangle,
+    non-finite, out-of-range or oversized input.
+    """
+    return read_mesh(path, weld)[0]
