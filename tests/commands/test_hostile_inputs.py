@@ -55,8 +55,8 @@ def test_hostile_file_gets_one_line_error(files, tmp_path, capsys, cmd, name):
     assert not out.exists()
 
 
-@pytest.mark.parametrize("cmd, name", zip(COMMANDS, ("near_max.obj", "billions.ply", "truncated.glb",
-                                                   "overflow_scale.glb", "index0.obj", "float32_max.stl")))
+@pytest.mark.parametrize("cmd, name", list(zip(COMMANDS, ("near_max.obj", "billions.ply", "truncated.glb",
+                                                   "overflow_scale.glb", "index0.obj", "float32_max.stl"))))
 def test_hostile_files_end_to_end_with_python_warnings_as_errors(files, tmp_path, cmd, name):
     """A real process with ``-W error``: nothing but the one error line on stderr."""
     out = tmp_path / "out"
