@@ -11,7 +11,7 @@ SYS_PKGS := xvfb xauth libgl1 libegl1 libglx-mesa0 libgl1-mesa-dri libxcb-cursor
             libfontconfig1
 PYTEST_ARGS ?=
 
-.PHONY: demo test venv test-venv compiled sysdeps bench clean
+.PHONY: demo test venv test-venv compiled sysdeps bench clean fuzz
 
 $(VENV)/.stamp-base: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -56,6 +56,21 @@ sysdeps:
 # The suite runs on every core (pytest-xdist; idle workers take tests from busy ones).
 test: test-venv compiled sysdeps
 	xvfb-run -a -s "-screen 0 1920x1080x24" $(PY) -m pytest -n auto --dist worksteal $(PYTEST_ARGS)
+
+# Coverage-guided fuzzing of every reader (atheris), one after the other: FUZZ_RUNS inputs
+# each, a finding being an unexpected exception or warning, a crash, an input over 10 s
+# or over 2 GB. Corpora grow in out/fuzz/corpus/READER; findings land in out/fuzz/.
+FUZZ_RUNS    ?= 1000000
+FUZZ_READERS ?= obj mtl ply stl off gltf glb npz
+fuzz: test-venv
+	@mkdir -p out/fuzz
+	@for r in $(FUZZ_READERS); do \
+	  echo "fuzzing $$r: $(FUZZ_RUNS) runs"; \
+	  $(PY) tests/fuzz/fuzz_readers.py $$r -runs=$(FUZZ_RUNS) -timeout=10 -rss_limit_mb=2048 \
+	    -print_final_stats=1 -artifact_prefix=out/fuzz/$$r- out/fuzz/corpus/$$r > out/fuzz/$$r.log 2>&1; \
+	  status=$$?; grep -E "^(Done|==[0-9]+== ERROR)|Test unit written" out/fuzz/$$r.log; \
+	  [ $$status -eq 0 ] || { echo "finding: see out/fuzz/$$r.log"; exit 1; }; \
+	done
 
 bench: venv compiled
 	$(PY) benchmarks/bench_pipeline.py

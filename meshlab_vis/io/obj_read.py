@@ -10,6 +10,7 @@ number.
 from __future__ import annotations
 
 import warnings
+from itertools import repeat
 from pathlib import Path
 
 import numpy as np
@@ -50,20 +51,22 @@ def _numbers(tokens: list[str], dtype, what: str, lines: list[int], counts: np.n
 def _corner_fields(tokens: list[str], lines: list[int], counts: np.ndarray) -> np.ndarray:
     """(k, 3) int64 of v, vt, vn per face corner (``_MISSING`` where absent)."""
     n = len(tokens)
-    joined = " ".join(tokens)
-    slashes = joined.count("/")
-    doubles = joined.count("//")
-    if slashes == 0:
-        v = _numbers(tokens, np.int64, "vertex index", lines, counts)
-        return np.stack([v, np.full(n, _MISSING), np.full(n, _MISSING)], axis=1)
-    if slashes == n and doubles == 0:  # v/vt everywhere
-        vt = _numbers(joined.replace("/", " ").split(), np.int64, "index", lines, np.repeat(counts, 2)).reshape(-1, 2)
-        return np.concatenate([vt, np.full((n, 1), _MISSING)], axis=1)
-    if slashes == 2 * n and doubles == n:  # v//vn everywhere
-        vn = _numbers(joined.replace("//", " ").split(), np.int64, "index", lines, np.repeat(counts, 2)).reshape(-1, 2)
-        return np.stack([vn[:, 0], np.full(n, _MISSING), vn[:, 1]], axis=1)
-    if slashes == 2 * n and doubles == 0:  # v/vt/vn everywhere
-        return _numbers(joined.replace("/", " ").split(), np.int64, "index", lines, np.repeat(counts, 3)).reshape(-1, 3)
+    slashes = np.fromiter(map(str.count, tokens, repeat("/")), np.int64, n)
+    doubles = np.fromiter(map(str.count, tokens, repeat("//")), np.int64, n)
+    s, d = (int(slashes[0]), int(doubles[0])) if n else (0, 0)
+    if n and (slashes == s).all() and (doubles == d).all() and (s, d) in ((0, 0), (1, 0), (2, 1), (2, 0)):
+        # One form for every corner: v, v/vt, v//vn or v/vt/vn.
+        fields = 1 + s - d
+        flat = " ".join(tokens).replace("//", " ").replace("/", " ").split()
+        if len(flat) == n * fields:
+            values = _numbers(flat, np.int64, "index", lines, counts * fields).reshape(n, fields)
+            out = np.full((n, 3), _MISSING, np.int64)
+            out[:, 0] = values[:, 0]
+            if (s, d) == (1, 0) or (s, d) == (2, 0):
+                out[:, 1] = values[:, 1]
+            if s == 2:
+                out[:, 2] = values[:, -1]
+            return out
     out = np.full((n, 3), _MISSING, np.int64)  # mixed forms: corner by corner
     owner = np.repeat(np.arange(len(lines)), counts)
     for i, tok in enumerate(tokens):

@@ -13,6 +13,7 @@ before anything is allocated.
 from __future__ import annotations
 
 import io
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -43,10 +44,10 @@ def _header(data: bytes):
     body = len(data) if newline < 0 else newline + 1
     try:
         header = plyfile.PlyData._parse_header(io.BytesIO(data[:body]))
-    except plyfile.PlyParseError as exc:
-        raise MeshError(f"bad PLY header ({exc})") from None
     except UnicodeDecodeError:
         raise MeshError("the PLY header is not ASCII text") from None
+    except (plyfile.PlyParseError, ValueError) as exc:  # plyfile's ValueErrors: duplicate names, bad types
+        raise MeshError(f"bad PLY header ({exc})") from None
     return header, body
 
 
@@ -91,14 +92,11 @@ def read_ply(data: bytes, base_dir: Path | None = None, path: Path | None = None
         for e in header.elements if e.name == "face"
     }
     try:
-        try:
-            ply = plyfile.PlyData.read(str(path) if path is not None else io.BytesIO(data), known_list_len=fixed)
-        except plyfile.PlyElementParseError as exc:
-            if not any(fixed.values()):
-                raise
-            # Polygons of several sizes (or a short file): plyfile reads row by row and
-            # says where it stopped.
-            ply = plyfile.PlyData.read(io.BytesIO(data))
+        with warnings.catch_warnings():
+            # plyfile reads an ASCII list of length 0 with numpy's loadtxt, which warns
+            # that it got no data; the empty face is refused below.
+            warnings.filterwarnings("ignore", message="loadtxt: input contained no data", category=UserWarning)
+            ply = _read(plyfile, data, path, fixed)
     except plyfile.PlyParseError as exc:
         raise MeshError(f"malformed PLY data ({exc})") from None
     except (ValueError, TypeError, UnicodeDecodeError, OverflowError, IndexError) as exc:
@@ -133,6 +131,19 @@ def read_ply(data: bytes, base_dir: Path | None = None, path: Path | None = None
         texture = load_texture_file(base_dir, texture_names[0], "the PLY file's TextureFile comment")
         out["materials"] = [as_material(Path(texture_names[0]).stem, texture=texture, texture_source=texture_names[0])]
     return out
+
+
+def _read(plyfile, data: bytes, path: Path | None, fixed: dict):
+    """plyfile's read: memory-mapped rows of the fixed list lengths ``fixed`` first when
+    the file is on disk, row by row when a list has another length."""
+    try:
+        return plyfile.PlyData.read(str(path) if path is not None else io.BytesIO(data), known_list_len=fixed)
+    except plyfile.PlyElementParseError:
+        if not any(fixed.values()):
+            raise
+        # Polygons of several sizes (or a short file): plyfile reads row by row and
+        # says where it stopped.
+        return plyfile.PlyData.read(io.BytesIO(data))
 
 
 def _indices(element, what: str):
