@@ -14,8 +14,6 @@ import numpy as np
 from meshlab_vis.defaults import DEGENERATE_AREA_REL, MAX_FACES
 from meshlab_vis.errors import MeshError
 
-SUPPORTED_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".npz")
-
 
 @dataclass(frozen=True, eq=False)
 class Material:
