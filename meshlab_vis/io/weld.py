@@ -34,13 +34,32 @@ def weld_map(V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     remap : (n,) int64
         For every input vertex, its index into ``keep``.
     """
-    # + 0.0 turns -0.0 into 0.0, so both compare equal as bytes.
-    rows = np.ascontiguousarray(V + 0.0).view(np.dtype((np.void, V.dtype.itemsize * 3))).ravel()
-    _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
-    order = np.argsort(first, kind="stable")  # distinct positions in order of appearance
-    rank = np.empty_like(order)
-    rank[order] = np.arange(order.size)
-    return first[order], rank[inverse.ravel()]
+    n = V.shape[0]
+    if n == 0:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    # Equal positions have equal bits once -0.0 became 0.0 (+ 0.0 does that). One sort of
+    # a 64-bit hash of the bits (three sort keys cost 8x more) brings equal positions
+    # together; a stable sort keeps each position's first vertex first in its run. Runs
+    # end wherever the bits change, so two positions are never merged; a hash collision
+    # (odds ~n^2 / 2^64) could at worst leave one position unwelded.
+    bits = np.ascontiguousarray(V + 0.0, dtype=np.float64).view(np.uint64)
+    h = bits[:, 0] * np.uint64(0x9E3779B97F4A7C15)
+    h ^= bits[:, 1] * np.uint64(0xC2B2AE3D27D4EB4F)
+    h ^= bits[:, 2] * np.uint64(0x165667B19E3779F9)
+    h ^= h >> np.uint64(29)
+    order = np.argsort(h, kind="stable")
+    s = bits[order]
+    starts = np.ones(n, bool)
+    starts[1:] = (s[1:] != s[:-1]).any(axis=1)
+    group = np.cumsum(starts) - 1
+    first = order[starts]
+    inverse = np.empty(n, np.int64)
+    inverse[order] = group
+    # Number the distinct positions in the order they first appear in the file.
+    by_appearance = np.argsort(first, kind="stable")
+    rank = np.empty_like(by_appearance)
+    rank[by_appearance] = np.arange(by_appearance.size)
+    return first[by_appearance], rank[inverse]
 
 
 def weld_mesh(mesh: Mesh) -> tuple[Mesh, Weld]:

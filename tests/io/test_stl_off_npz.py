@@ -138,3 +138,17 @@ def test_fan_and_strip_helpers():
     assert strip_triangles([-1, 0, 1, -1, 2]).shape == (0, 3)
     with pytest.raises(MeshError, match="at least 3"):
         fan_triangles([3, 2])
+
+
+def test_info_reports_the_weld(tmp_path, capsys):
+    from meshlab_vis.cli import main
+
+    (tmp_path / "t.stl").write_bytes(binary_stl(TET_V, TET_F))
+    assert main(["info", str(tmp_path / "t.stl")]) == 0
+    out = capsys.readouterr().out
+    assert "welded 12 -> 4 vertices" in out and "closed" in out
+    assert main(["info", "--no-weld", "--json", str(tmp_path / "t.stl")]) == 0
+    import json
+
+    stats = json.loads(capsys.readouterr().out)
+    assert stats["vertices"] == 12 and "vertices_in_file" not in stats
