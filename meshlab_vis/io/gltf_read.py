@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from meshlab_vis.defaults import MAX_FACES
+from meshlab_vis.defaults import MAX_FACES, MAX_FILE_BYTES
 from meshlab_vis.errors import MeshError, MeshWarning
 from meshlab_vis.io.colorspace import srgb_encode
 from meshlab_vis.io.gltf import CHUNK_BIN, CHUNK_JSON, GLB_MAGIC
@@ -125,6 +125,9 @@ class _Document:
             return None
         path = self.base_dir / urllib.parse.unquote(uri)
         try:
+            # Only regular files of a sane size: a device or a FIFO would never end.
+            if not path.is_file() or path.stat().st_size > MAX_FILE_BYTES:
+                return None
             return path.read_bytes()
         except (OSError, ValueError):
             return None

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from meshlab_vis.defaults import MAX_TEXTURE_RES
+from meshlab_vis.defaults import MAX_FILE_BYTES, MAX_TEXTURE_RES
 from meshlab_vis.errors import MeshWarning
 
 
@@ -77,6 +77,8 @@ def load_texture_file(base_dir: Path | None, name: str, referrer: str) -> np.nda
                       MeshWarning, stacklevel=2)
         return None
     try:
+        if path.stat().st_size > MAX_FILE_BYTES:
+            raise OSError(27, "file too large")
         data = path.read_bytes()
     except OSError as exc:
         warnings.warn(f"texture file '{path}' of {referrer} cannot be read ({exc.strerror}); "

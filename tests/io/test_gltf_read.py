@@ -206,3 +206,14 @@ def test_plain_glb_loads_without_warnings(tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert load_mesh(_doc_glb(tmp_path, lambda b: None)).n_faces == 1
+
+
+@pytest.mark.parametrize("uri", [".", "missing.bin", "/dev/zero"])
+def test_buffer_uri_that_is_not_a_readable_file(tmp_path, uri):
+    b = Builder()
+    b.mesh([triangle_primitive(b, TRI, [[0, 1, 2]])])
+    b.node(mesh=0)
+    text, _ = b.gltf("placeholder.bin")
+    (tmp_path / "u.gltf").write_text(text.replace("placeholder.bin", uri))
+    with pytest.raises(MeshError, match="not found next to the glTF file"):
+        load_mesh(tmp_path / "u.gltf")
