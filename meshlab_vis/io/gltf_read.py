@@ -294,6 +294,8 @@ def _instances(doc: _Document) -> list[tuple[int, np.ndarray]]:
             raise MeshError(f"glTF nodes[{index}] is reached twice (a cycle, or a node with two parents)")
         seen.add(index)
         world = parent @ _node_matrix(doc, node, f"nodes[{index}]")
+        if not np.isfinite(world).all():
+            raise MeshError(f"glTF nodes[{index}]: the product of the node transforms overflows")
         if "mesh" in node:
             out.append((node["mesh"], world))
         children = node.get("children", [])
@@ -329,11 +331,12 @@ def _check_extensions(doc: _Document) -> None:
     required = doc.doc.get("extensionsRequired", [])
     if not isinstance(required, list):
         raise MeshError("glTF 'extensionsRequired' is not a list")
+    required = [str(e) for e in required]
     compressed = [e for e in required if e in COMPRESSION]
     if compressed:
         raise MeshError(f"the glTF file is compressed with {', '.join(map(str, compressed))}, which is not supported; "
                         "decompress it first (e.g. gltf-transform copy in.glb out.glb)")
-    unknown = [str(e) for e in required if e not in HARMLESS]
+    unknown = [e for e in required if e not in HARMLESS]
     if unknown:
         raise MeshError(f"the glTF file requires the extension(s) {', '.join(unknown)}, which are not supported")
 
@@ -439,7 +442,7 @@ def _assemble(doc: _Document) -> dict:
         else:
             Ns.append(None)
         Cs.append(_color(doc, attrs, n, where))
-        key = prim.get("material", -1)
+        key = doc.field(prim, "material", int, -1, where=where)
         if key not in mat_of:
             if key == -1:
                 mat, coord = as_material("default"), None

@@ -80,6 +80,8 @@ def parse_mtl(text: str, base_dir: Path | None) -> dict[str, Material]:
             if words and words[0].lower() in ("spectral", "xyz"):
                 continue  # spectral / CIE XYZ colours: rare; the default colour stays
             values = _floats(words, number, key)
+            if len(values) == 2:
+                raise MeshError(f"MTL line {number}: 'Kd' needs 1 or 3 numbers, got 2")
             current["kd"] = (values * 3)[:3] if len(values) == 1 else values[:3]
         elif low == "d":
             words = [w for w in rest.split() if w != "-halo"]

@@ -16,6 +16,7 @@ from meshlab_vis.errors import MeshError
 from meshlab_vis.mesh import Mesh, as_material, as_mesh
 
 ARRAYS = ("V", "F", "N", "UV", "FUV", "tangents", "colors", "face_material")
+INTEGER_ARRAYS = ("F", "FUV", "face_material")
 
 
 def load_npz(path: Path) -> Mesh:
@@ -61,11 +62,20 @@ def read_npz(source) -> dict:
     if "V" not in arrays or "F" not in arrays:
         raise MeshError(f"a mesh .npz needs arrays 'V' and 'F', found {sorted(arrays)}")
     out = {k: arrays[k] for k in ARRAYS if k in arrays}
+    for name, array in out.items():
+        kinds = "iu" if name in INTEGER_ARRAYS else "iuf"
+        if array.dtype.kind not in kinds:
+            raise MeshError(f"array '{name}' has type {array.dtype}; it must hold "
+                            + ("integers" if name in INTEGER_ARRAYS else "real numbers"))
     if "material_names" in arrays:
         names = arrays["material_names"]
         colors = arrays.get("material_colors")
         if names.ndim != 1 or names.dtype.kind != "U" or colors is None or colors.shape != (names.size, 4):
             raise MeshError("the .npz materials need material_names (k,) and material_colors (k, 4)")
+        for i in range(names.size):
+            texture = arrays.get(f"material_texture_{i}")
+            if texture is not None and texture.dtype.kind not in "uif":
+                raise MeshError(f"material_texture_{i} has type {texture.dtype}; it must hold numbers")
         out["materials"] = [
             as_material(str(name), colors[i], texture=arrays.get(f"material_texture_{i}"),
                         texture_source=f"{name} (from the .npz)" if f"material_texture_{i}" in arrays else None)

@@ -15,7 +15,7 @@ import numpy as np
 from meshlab_vis.errors import MeshError
 from meshlab_vis.io.polygons import fan_triangles
 
-_KEYWORD = re.compile(rb"^(ST)?(C)?(N)?(4)?(n)?OFF$")
+_KEYWORD = re.compile(rb"^(ST)?(C)?(N)?(4)?(n)?OFF$", re.IGNORECASE)
 _COMMENT = re.compile(rb"#[^\n]*")
 
 
@@ -29,7 +29,7 @@ def read_off(data: bytes) -> dict:
     if not lines:
         raise MeshError("not an OFF file (it does not start with 'OFF')")
     first = lines[0]
-    match = _KEYWORD.match(first[0].upper().replace(b"NOFF", b"NOFF"))
+    match = _KEYWORD.match(first[0])
     if match is None:
         raise MeshError("not an OFF file (it does not start with 'OFF')")
     texture, color, normal, four, ndim = (g is not None for g in match.groups())

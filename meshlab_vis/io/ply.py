@@ -104,7 +104,12 @@ def read_ply(data: bytes, base_dir: Path | None = None, path: Path | None = None
     if "vertex" not in names:
         raise MeshError("PLY file without a 'vertex' element")
     vertex = ply["vertex"].data
-    fields = vertex.dtype.names or ()
+    lists = {p.name for p in ply["vertex"].properties if hasattr(p, "len_dtype")}
+    if lists & {"x", "y", "z"}:
+        raise MeshError(f"PLY vertex position(s) {', '.join(sorted(lists & set('xyz')))} declared as lists; "
+                        "positions must be scalar properties")
+    # Per-vertex attributes are scalars: list properties of the vertex are read past.
+    fields = tuple(n for n in (vertex.dtype.names or ()) if n not in lists)
     if not all(c in fields for c in "xyz"):
         raise MeshError(f"PLY 'vertex' element lacks x, y, z (it has {', '.join(fields) or 'nothing'})")
     out = {"V": np.stack([np.asarray(vertex[c], np.float64) for c in "xyz"], axis=1)}

@@ -95,11 +95,12 @@ def parse_mesh(data: bytes, suffix: str, *, base_dir: Path | None = None, path: 
     ``WELD_BY_DEFAULT``). Returns the mesh and what the weld did (None: no weld).
     """
     suffix = suffix.lower()
-    # Readers do arithmetic on values not yet checked (a glTF node transform, colour
-    # scaling); whatever overflows is refused below, so numpy need not warn about it.
+    # Readers and the validation do arithmetic on values not yet checked (a glTF node
+    # transform, colour scaling, the whole-number test of float indices); whatever
+    # overflows or is not finite is refused by the checks, so numpy need not warn.
     with np.errstate(all="ignore"):
         arrays = _arrays(data, suffix, base_dir, path)
-    mesh = as_mesh(**arrays)
+        mesh = as_mesh(**arrays)
     check_coordinates(mesh.V)
     if weld is None:
         weld = suffix in WELD_BY_DEFAULT
