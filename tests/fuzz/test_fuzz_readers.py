@@ -1,5 +1,6 @@
 """Each reader under coverage-guided fuzzing for a short run (``make fuzz`` runs them
-long), and every input a fuzz run ever found (``regressions/<reader>/``) read again."""
+long), and every input that ever broke a reader (``regressions/<reader>/``: found by
+fuzzing or by review) read again."""
 
 import os
 import subprocess
