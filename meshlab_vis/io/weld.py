@@ -37,17 +37,11 @@ def weld_map(V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     n = V.shape[0]
     if n == 0:
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
-    # Equal positions have equal bits once -0.0 became 0.0 (+ 0.0 does that). One sort of
-    # a 64-bit hash of the bits (three sort keys cost 8x more) brings equal positions
-    # together; a stable sort keeps each position's first vertex first in its run. Runs
-    # end wherever the bits change, so two positions are never merged; a hash collision
-    # (odds ~n^2 / 2^64) could at worst leave one position unwelded.
+    # Equal positions have equal bits once -0.0 became 0.0 (+ 0.0 does that). A stable
+    # sort of the bits (exact: no hashing, whose collisions are common on symmetric
+    # shapes, where sign flips cancel) puts each position's first vertex first in its run.
     bits = np.ascontiguousarray(V + 0.0, dtype=np.float64).view(np.uint64)
-    h = bits[:, 0] * np.uint64(0x9E3779B97F4A7C15)
-    h ^= bits[:, 1] * np.uint64(0xC2B2AE3D27D4EB4F)
-    h ^= bits[:, 2] * np.uint64(0x165667B19E3779F9)
-    h ^= h >> np.uint64(29)
-    order = np.argsort(h, kind="stable")
+    order = np.lexsort((bits[:, 2], bits[:, 1], bits[:, 0]))
     s = bits[order]
     starts = np.ones(n, bool)
     starts[1:] = (s[1:] != s[:-1]).any(axis=1)

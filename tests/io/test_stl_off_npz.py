@@ -152,3 +152,17 @@ def test_info_reports_the_weld(tmp_path, capsys):
 
     stats = json.loads(capsys.readouterr().out)
     assert stats["vertices"] == 12 and "vertices_in_file" not in stats
+
+
+def test_weld_of_a_symmetric_soup_is_exact():
+    """Positions that differ only by signs or order of coordinates stay apart, equal ones merge."""
+    from itertools import permutations, product
+
+    from meshlab_vis.io.weld import weld_map
+
+    base = np.array([0.25, 0.5, 1.5])
+    points = np.array([np.array(p) * s for p in permutations(base) for s in product((-1, 1), repeat=3)])
+    V = np.concatenate([points, points[::-1], points + 0.0])
+    keep, remap = weld_map(V)
+    assert keep.size == 48 and keep.tolist() == list(range(48))
+    np.testing.assert_array_equal(V[keep][remap], V)
