@@ -74,15 +74,32 @@ def _arrays(data: bytes, suffix: str, base_dir: Path | None, path: Path | None) 
     raise MeshError(f"unsupported format '{suffix}'")
 
 
-def check_coordinates(V: np.ndarray) -> None:
+def check_coordinates(V: np.ndarray, what: str = "vertex") -> None:
     """Refuse coordinates beyond ``MAX_COORDINATE`` (finite values; ``as_mesh`` refuses
-    NaN and infinity)."""
+    NaN and infinity). ``what`` names the rows in the message."""
     big = np.abs(V) > MAX_COORDINATE
     if big.any():
         row = int(np.nonzero(big.any(axis=1))[0][0])
         raise MeshError(
-            f"vertex {row} has a coordinate of magnitude {float(np.abs(V[row]).max()):.3g}, beyond the supported "
+            f"{what} {row} has a coordinate of magnitude {float(np.abs(V[row]).max()):.3g}, beyond the supported "
             f"{MAX_COORDINATE:.0e} (products of such coordinates overflow); rescale the model")
+
+
+def _checked(mesh: Mesh) -> Mesh:
+    """The mesh with its positions and texture coordinates within ``MAX_COORDINATE`` and
+    its file's normals of unit length (dropped when one is zero: the pipeline computes
+    its own)."""
+    check_coordinates(mesh.V)
+    if mesh.UV is not None:
+        check_coordinates(mesh.UV, "texture coordinate")
+    if mesh.N is None:
+        return mesh
+    scale = np.abs(mesh.N).max(axis=1, keepdims=True)  # first to 1, so squares cannot overflow
+    if not (scale > 0).all():
+        return mesh.replace(N=None)
+    N = mesh.N / scale
+    length = np.sqrt(np.sum(N * N, axis=1, keepdims=True))
+    return mesh.replace(N=N / length)
 
 
 def parse_mesh(data: bytes, suffix: str, *, base_dir: Path | None = None, path: Path | None = None,
@@ -101,7 +118,7 @@ def parse_mesh(data: bytes, suffix: str, *, base_dir: Path | None = None, path: 
     with np.errstate(all="ignore"):
         arrays = _arrays(data, suffix, base_dir, path)
         mesh = as_mesh(**arrays)
-    check_coordinates(mesh.V)
+    mesh = _checked(mesh)
     if weld is None:
         weld = suffix in WELD_BY_DEFAULT
     if not weld:

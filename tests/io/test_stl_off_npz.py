@@ -166,3 +166,16 @@ def test_weld_of_a_symmetric_soup_is_exact():
     keep, remap = weld_map(V)
     assert keep.size == 48 and keep.tolist() == list(range(48))
     np.testing.assert_array_equal(V[keep][remap], V)
+
+
+def test_huge_texture_coordinates_are_refused_and_file_normals_made_unit(tmp_path):
+    (tmp_path / "uv.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1e300 0\nvt 0 1\nf 1/1 2/2 3/3\n")
+    with pytest.raises(MeshError, match="texture coordinate 1 has a coordinate of magnitude 1e\\+300"):
+        load_mesh(tmp_path / "uv.obj")
+    mesh = as_mesh(TET_V, TET_F, N=np.array([[1e300, 0, 0], [0, 3, 4], [0, 0, 2], [1, 1, 0]]))
+    save_npz(mesh, tmp_path / "n.npz")
+    back = load_mesh(tmp_path / "n.npz")
+    np.testing.assert_allclose(np.linalg.norm(back.N, axis=1), 1.0)
+    np.testing.assert_allclose(back.N[1], [0, 0.6, 0.8])
+    save_npz(mesh.replace(N=np.zeros((4, 3))), tmp_path / "z.npz")
+    assert load_mesh(tmp_path / "z.npz").N is None
