@@ -281,7 +281,8 @@ def _instances(doc: _Document) -> list[tuple[int, np.ndarray]]:
         scene = doc.item("scenes", doc.field(doc.doc, "scene", int, 0, where="document"))
         roots = scene.get("nodes", [])
     else:  # no scene: every node that is no other node's child
-        children = {c for n in nodes if isinstance(n, dict) for c in (n.get("children") or []) if _is(c, int)}
+        listed = [n.get("children") for n in nodes if isinstance(n, dict)]
+        children = {c for kids in listed if isinstance(kids, list) for c in kids if _is(c, int)}
         roots = [i for i in range(len(nodes)) if i not in children]
     if not isinstance(roots, list):
         raise MeshError("glTF scene 'nodes' is not a list")
