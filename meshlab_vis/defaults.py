@@ -47,8 +47,9 @@ class FramingDefaults:
     elevation: float = 15.0
     #: Full vertical field of view, degrees.
     view_angle: float = 30.0
-    #: The bounding sphere fills this fraction of the view's height (a small margin).
-    fill: float = 0.92
+    #: Free border on each side of a view, as a fraction of its width and height: the
+    #: camera stands where every corner of the model's bounding box lies inside it.
+    margin: float = 0.05
     #: Key light relative to the camera, degrees: from the upper left, so shading and
     #: the shadow on the ground both show.
     light_azimuth: float = -40.0
@@ -208,11 +209,11 @@ SHADOWS = ShadowDefaults()
 
 @dataclass(frozen=True)
 class ViewerDefaults:
-    #: Pipeline panel start values: small enough that a first run on the default model
-    #: finishes in well under a minute on two cores.
-    faces: int = 500
-    res: int = 1024
-    samples: int = 1
+    #: Pipeline panel start values: the demo's (the viewer shows what ``make demo``
+    #: measures; its stage results come from the disk cache after the first run).
+    faces: int = DEMO.faces
+    res: int = DEMO.res
+    samples: int = DEMO.samples
     #: Results kept per pipeline stage in memory (a 2048 px bake holds a few hundred MB),
     #: and on disk per stage and for loaded meshes (between runs of the viewer).
     cache_per_stage: int = 3
@@ -338,3 +339,37 @@ class MaterialDefaults:
 
 
 MATERIALS = MaterialDefaults()
+
+
+@dataclass(frozen=True)
+class UpDefaults:
+    """How a model's up axis is found when ``--up`` is not given
+    (``geometry.up_axis.detect_up``)."""
+
+    #: File formats whose up axis is a rule: glTF 2.0 (+Y, its specification), STL (+Z,
+    #: the build direction of 3D printing and CAD), OBJ (+Y, the common exporters'
+    #: default).
+    by_suffix: tuple = ((".gltf", "y"), (".glb", "y"), (".stl", "z"), (".obj", "y"))
+    #: (suffix, word in the header, axis): a program named in a file's header whose
+    #: files keep its up axis. Blender's PLY exporter keeps its +Z up.
+    by_generator: tuple = ((".ply", "blender", "z"),)
+    #: Bytes of the file's start searched for those words (a PLY header is text).
+    header_bytes: int = 4096
+    #: The shape heuristic: a face is part of the base on an axis when its centroid lies
+    #: within this fraction of the model's extent above the lowest point and it faces
+    #: down within this angle (degrees). A base is clear when it holds at least
+    #: ``base_min_area`` of the surface and ``base_ratio`` times any other axis's: the
+    #: Stanford bunny's base on +Y is 4.9% of its surface, 13x the next axis's, a T-pose
+    #: figure's soles 3.6x its chest's; a cube's three are equal and pymeshlab's femur
+    #: (1.6x) is too close to call: +Y then.
+    base_slab: float = 0.01
+    base_angle: float = 30.0
+    base_min_area: float = 0.005
+    base_ratio: float = 2.0
+    #: Faces scored at most (a strided subset above: a fraction of areas needs no more).
+    max_faces: int = 500_000
+    #: No convention and no clear base: +Y, the most common convention.
+    fallback: str = "y"
+
+
+UP = UpDefaults()

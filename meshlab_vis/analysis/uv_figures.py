@@ -204,13 +204,13 @@ class TexturedMaterial:
 
 
 def render_views(mesh: Mesh, texture: np.ndarray | None, *, size: int,
-                 azimuths: tuple[float, ...] = (30.0, 210.0)) -> list[np.ndarray]:
-    """The mesh rendered off-screen from each azimuth, textured when ``texture`` is given
-    (plain Phong otherwise), (size, size, 3) uint8 each."""
+                 azimuths: tuple[float, ...] = (30.0, 210.0), up: str = "y") -> list[np.ndarray]:
+    """The mesh rendered off-screen from each azimuth about its ``up`` axis, textured when
+    ``texture`` is given (plain Phong otherwise), (size, size, 3) uint8 each."""
     material = PhongMaterial() if texture is None else TexturedMaterial(texture)
     views = []
     for azimuth in azimuths:
-        camera, light = framing(mesh.V, azimuth=azimuth)
+        camera, light = framing(mesh.V, azimuth=azimuth, up=up)
         actor = make_actor(mesh, material)
         views.append(render_view([actor], camera, light, size=size, shadows=False, repeats=0).image)
     return views

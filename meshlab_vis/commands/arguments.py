@@ -14,3 +14,10 @@ def positive_int(text: str) -> int:
     if value <= 0:
         raise argparse.ArgumentTypeError(f"expected a positive number, got {value}")
     return value
+
+
+def add_up_argument(parser: argparse.ArgumentParser) -> None:
+    """``--up x|y|z``: the input's up axis for its views (default: detected, see
+    :mod:`meshlab_vis.geometry.up_axis`)."""
+    parser.add_argument("--up", choices=("x", "y", "z"), default=None,
+                        help="the model's up axis (default: from the file's conventions, else from its shape)")

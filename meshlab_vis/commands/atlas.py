@@ -25,10 +25,12 @@ from pathlib import Path
 import numpy as np
 
 from meshlab_vis.analysis import uv_figures as fig
+from meshlab_vis.commands.arguments import add_up_argument
 from meshlab_vis.commands.precompile import warm_atlas
 from meshlab_vis.defaults import ATLAS, OUT
 from meshlab_vis.geometry.atlas import ATLAS_METHODS, build_atlas
 from meshlab_vis.geometry.normals import vertex_normals
+from meshlab_vis.geometry.up_axis import detect_up
 from meshlab_vis.geometry.uv_metrics import face_distortion, uv_report
 from meshlab_vis.io.images import write_png_atomic
 from meshlab_vis.io.obj import save_obj
@@ -56,6 +58,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"output directory (default {OUT.atlas})")
     parser.add_argument("--compare", action="store_true",
                         help="run every method and write one table and one picture")
+    add_up_argument(parser)
     parser.add_argument("--quiet", action="store_true", help="no per-stage progress")
 
 
@@ -117,9 +120,10 @@ def _write_single(args, atlas, summary: dict, progress) -> None:
         face_of = fig.face_raster(mesh.UV, mesh.FUV, res)
         charts_tex, covered = fig.chart_texture(face_of, atlas.chart)
         checker_tex, _ = fig.checker_texture(face_of)
-        charts_views = fig.render_views(shown, fig.filled(charts_tex, covered), size=VIEW_SIZE)
-        checker_views = fig.render_views(shown, fig.filled(checker_tex, covered), size=VIEW_SIZE)
-        base = fig.render_views(shown, None, size=VIEW_SIZE, azimuths=(30.0,))[0]
+        up = detect_up(args.input, mesh.V, mesh.F, given=args.up).axis
+        charts_views = fig.render_views(shown, fig.filled(charts_tex, covered), size=VIEW_SIZE, up=up)
+        checker_views = fig.render_views(shown, fig.filled(checker_tex, covered), size=VIEW_SIZE, up=up)
+        base = fig.render_views(shown, None, size=VIEW_SIZE, azimuths=(30.0,), up=up)[0]
         raw = np.asarray(_resize(fig.display(checker_tex), VIEW_SIZE))
         sheet = labelled_row(
             [charts_views[0], base, raw, checker_views[0]],

@@ -6,11 +6,13 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
-from meshlab_vis.commands.arguments import positive_int
+from meshlab_vis.commands.arguments import add_up_argument, positive_int
 from meshlab_vis.commands.inputs import describe_input, load_input
 from meshlab_vis.defaults import DEMO, OUT
+from meshlab_vis.geometry.up_axis import detect_up
 from meshlab_vis.pipeline.demo import run_demo
 from meshlab_vis.pipeline.options import Options
 from meshlab_vis.progress import Progress
@@ -30,6 +32,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-shadows", action="store_true", help="render without the shadow pass")
     p.add_argument("--msaa", type=int, choices=(0, 2, 4, 8), default=DEMO.multi_samples,
                    help=f"multisample anti-aliasing samples per pixel (default {DEMO.multi_samples})")
+    add_up_argument(p)
     p.add_argument("--out", type=Path, default=Path(OUT.demo), help=f"output directory (default {OUT.demo})")
     p.add_argument("--quiet", action="store_true", help="no per-stage progress")
 
@@ -51,6 +54,9 @@ def run(args) -> int:
         print(f"meshlab-vis demo -> {args.out}", file=sys.stderr)
     with progress.stage("load", describe_input(input_path)):
         high, source = load_input(input_path, progress)
+    up = detect_up(source, high.V, high.F, given=args.up)
+    progress.note("up axis", f"{up.axis}: {up.reason}")
+    options = replace(options, up=up.axis)
     result = run_demo(high, source, options, progress)
     with progress.stage("write", str(args.out)):
         write_demo(result, args.out)

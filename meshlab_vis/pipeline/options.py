@@ -17,6 +17,7 @@ from meshlab_vis.defaults import DEMO, MAX_VIEW_SIZE, MIN_VIEW_SIZE
 from meshlab_vis.errors import OptionError
 from meshlab_vis.geometry.atlas import check_atlas_options
 from meshlab_vis.geometry.simplify import check_faces
+from meshlab_vis.geometry.up_axis import check_up
 from meshlab_vis.mesh import Mesh
 from meshlab_vis.render.light import Light
 
@@ -45,6 +46,9 @@ class Options:
         Also bake the object-space normal map.
     view_size, frame_repeats, shadows, multi_samples
         The rendered views: pixels per side, most timed frames, shadow pass, MSAA.
+    up : "x", "y" or "z"
+        The input's up axis, on which the views stand their camera and key light
+        (``geometry.up_axis.detect_up`` finds it).
     """
 
     faces: int = DEMO.faces
@@ -60,6 +64,7 @@ class Options:
     frame_repeats: int = DEMO.frame_repeats
     shadows: bool = True
     multi_samples: int = DEMO.multi_samples
+    up: str = "y"
 
     def validate(self, high: Mesh | None = None) -> None:
         """Raise :class:`OptionError` naming the first bad value (``faces`` against
@@ -76,6 +81,7 @@ class Options:
                               f"{MAX_VIEW_SIZE} pixels")
         if self.frame_repeats < 1:
             raise OptionError("--frames must be at least 1")
+        check_up(self.up)
         if self.cage is not None and not (self.cage > 0 and self.cage < float("inf")):
             raise OptionError(f"--cage {self.cage}: give a positive distance in model units")
 
@@ -83,4 +89,4 @@ class Options:
         """The options a report records (JSON-ready)."""
         return {"faces": self.faces, "res": self.res, "samples": self.samples, "view_size": self.view_size,
                 "gutter": self.gutter, "shadows": self.shadows, "frame_repeats": self.frame_repeats,
-                "multi_samples": self.multi_samples}
+                "multi_samples": self.multi_samples, "up": self.up}

@@ -10,7 +10,7 @@ hausdorff  simplify             (none)                                      geom
 atlas      simplify             method, res, gutter                         geometry.atlas
 tangents   atlas                (none)                                      geometry.tangents
 bake       tangents, hausdorff  samples, cage, ao_rays, light, object_space bake.maps
-render     tangents, bake       view_size, frame_repeats, shadows, msaa     pipeline.comparison
+render     tangents, bake       view_size, frame_repeats, shadows, msaa, up pipeline.comparison
 compare    render               (none)                                      pipeline.comparison
 =========  ===================  ==========================================  =========================
 
@@ -134,11 +134,11 @@ STAGES: tuple[Stage, ...] = (
           lambda run: ""),
     Stage("bake", ("tangents", "hausdorff"), ("samples", "cage", "ao_rays", "light", "object_space"),
           _bake, _bake_message),
-    Stage("render", ("tangents", "bake"), ("view_size", "frame_repeats", "shadows", "multi_samples"),
+    Stage("render", ("tangents", "bake"), ("view_size", "frame_repeats", "shadows", "multi_samples", "up"),
           lambda run: render_comparison(run.high, run.results["tangents"], run.results["bake"],
                                         size=run.options.view_size, repeats=run.options.frame_repeats,
                                         shadows=run.options.shadows, multi_samples=run.options.multi_samples,
-                                        progress=run.progress)),
+                                        up=run.options.up, progress=run.progress)),
     Stage("compare", ("render",), (),
           lambda run: compare(run.results["render"]),
           lambda run: ""),

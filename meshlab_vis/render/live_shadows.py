@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 from vtkmodules.vtkCommonCore import reference as _ref
 
+from meshlab_vis.geometry.up_axis import axis_frame
 from meshlab_vis.mesh import Mesh, as_mesh
 from meshlab_vis.render import _vtk
 from meshlab_vis.render.light import Light
@@ -76,19 +77,24 @@ def reset_actor(actor, material: Material) -> None:
     material.apply(actor)
 
 
-def ground_plane(V: np.ndarray, *, margin: float = 0.6) -> Mesh:
-    """A square under the points ``V`` (y up) that receives their shadow, two triangles.
+def ground_plane(V: np.ndarray, *, margin: float = 0.6, up: str = "y") -> Mesh:
+    """A square under the points ``V`` that receives their shadow, two triangles facing
+    ``up`` (the model's up axis: "x", "y" or "z").
 
     The square is centred under the bounding box and ``1 + 2 margin`` times its largest
-    horizontal side wide, just below its lowest point.
+    horizontal side wide, just below its lowest point along ``up``.
     """
+    right, normal, front = axis_frame(up)
+    k = int(np.argmax(normal))
     lo, hi = V.min(axis=0), V.max(axis=0)
-    cx, cz = (lo[0] + hi[0]) / 2, (lo[2] + hi[2]) / 2
-    half = max(hi[0] - lo[0], hi[2] - lo[2], 1e-9) * (0.5 + margin)
-    y = lo[1] - 1e-3 * float(np.linalg.norm(hi - lo))
-    P = np.array([[cx - half, y, cz + half], [cx + half, y, cz + half],
-                  [cx + half, y, cz - half], [cx - half, y, cz - half]])
-    N = np.tile([0.0, 1.0, 0.0], (4, 1))
+    center = (lo + hi) / 2
+    extent = hi - lo
+    half = max(float(extent @ np.abs(right)), float(extent @ np.abs(front)), 1e-9) * (0.5 + margin)
+    base = center.copy()
+    base[k] = lo[k] - 1e-3 * float(np.linalg.norm(extent))
+    # (right, front) corners counter-clockwise seen from above: the triangles face ``up``.
+    P = np.array([base + half * (sr * right + sf * front) for sr, sf in ((-1, 1), (1, 1), (1, -1), (-1, -1))])
+    N = np.tile(normal, (4, 1))
     return as_mesh(P, np.array([[0, 1, 2], [0, 2, 3]]), N=N)
 
 

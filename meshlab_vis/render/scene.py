@@ -12,6 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from meshlab_vis.defaults import FRAMING
+from meshlab_vis.errors import OptionError
+from meshlab_vis.geometry.up_axis import axis_frame
 from meshlab_vis.mesh import Mesh
 from meshlab_vis.render import _vtk
 from meshlab_vis.render.light import Light, key_light
@@ -19,37 +21,97 @@ from meshlab_vis.render.materials import Material
 from meshlab_vis.render.polydata import TANGENT_ARRAY, to_pyvista
 from meshlab_vis.render.shadow_scene import Camera
 
-__all__ = ["framing", "make_actor", "vtk_light", "make_lights"]
+__all__ = ["framing", "framing_distance", "box_corners", "make_actor", "vtk_light", "make_lights"]
 
 
-def _direction(azimuth: float, elevation: float) -> np.ndarray:
-    """Unit vector from azimuth (about +y, from +z toward +x) and elevation, degrees."""
+def _direction(frame, azimuth: float, elevation: float) -> np.ndarray:
+    """Unit vector from azimuth (about the frame's up, from its front toward its right)
+    and elevation (above the plane of right and front), degrees; ``frame`` is
+    (right, up, front) as :func:`~meshlab_vis.geometry.up_axis.axis_frame` gives it."""
+    right, up, front = frame
     a, e = np.radians(azimuth), np.radians(elevation)
-    return np.array([np.cos(e) * np.sin(a), np.sin(e), np.cos(e) * np.cos(a)])
+    return np.cos(e) * np.sin(a) * right + np.sin(e) * up + np.cos(e) * np.cos(a) * front
 
 
-def framing(V: np.ndarray, *, azimuth: float = FRAMING.azimuth, elevation: float = FRAMING.elevation,
-            view_angle: float = FRAMING.view_angle, light_azimuth: float = FRAMING.light_azimuth,
-            light_elevation: float = FRAMING.light_elevation) -> tuple[Camera, Light]:
+def box_corners(V: np.ndarray) -> np.ndarray:
+    """The eight corners of the bounding box of the points ``V`` (n, 3), (8, 3) float."""
+    lo, hi = V.min(axis=0), V.max(axis=0)
+    pick = np.array([[i >> 2 & 1, i >> 1 & 1, i & 1] for i in range(8)], dtype=bool)
+    return np.where(pick, hi, lo)
+
+
+def framing_distance(corners: np.ndarray, center: np.ndarray, camera_dir: np.ndarray, view_up: np.ndarray,
+                     view_angle: float, aspect: float, margin: float) -> float:
+    """The least distance from ``center`` along ``camera_dir`` at which a camera looking
+    at ``center`` sees every point of ``corners`` (k, 3) at least ``margin`` of the view's
+    width and height away from its edges.
+
+    ``view_angle`` is the full vertical field of view (degrees) and ``aspect`` the view's
+    width over its height. A point at offset q from the centre lies at depth D - q.d and
+    at q.right, q.up across; it is inside when each is at most (1 - 2 margin) tan(half
+    angle) times the depth along its axis, which bounds D from below, point by point.
+    """
+    forward = -camera_dir
+    right = np.cross(forward, view_up)
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    q = corners - center
+    tan_y = (1.0 - 2.0 * margin) * np.tan(np.radians(view_angle) / 2)
+    tan_x = tan_y * aspect
+    along = q @ camera_dir
+    need = np.maximum(np.abs(q @ right) / tan_x, np.abs(q @ up) / tan_y) + along
+    return float(need.max())
+
+
+def framing(V: np.ndarray, *, up: str = "y", aspect: float = 1.0, azimuth: float = FRAMING.azimuth,
+            elevation: float = FRAMING.elevation, view_angle: float = FRAMING.view_angle,
+            light_azimuth: float = FRAMING.light_azimuth, light_elevation: float = FRAMING.light_elevation,
+            margin: float = FRAMING.margin) -> tuple[Camera, Light]:
     """A camera that frames the points ``V`` (n, 3) and a key light
     (:func:`~meshlab_vis.render.light.key_light`) above and to one side.
 
-    Y is up; the camera looks from +z rotated by ``azimuth`` about y.
+    Parameters
+    ----------
+    V : (n, 3) float
+        The model's points (its bounding-box corners suffice).
+    up : "x", "y" or "z"
+        The model's up axis (:mod:`meshlab_vis.geometry.up_axis`): the camera's view-up,
+        the axis azimuths turn about and elevations rise along, for the camera and the
+        key light alike.
+    aspect : float
+        Width over height of the view the camera is for: the corners of the bounding box
+        fit across its narrower side too.
+    azimuth, elevation : float, degrees
+        The camera's direction from the model's front (``axis_frame``'s), about and
+        above the up axis.
+    view_angle : float, degrees
+        Full vertical field of view.
+    light_azimuth, light_elevation : float, degrees
+        The key light's direction, its azimuth relative to the camera's.
+    margin : float
+        Every corner of the bounding box lies at least this fraction of the view's
+        width and height inside its edges.
     """
+    if not aspect > 0:
+        raise OptionError(f"view aspect {aspect}: give the view's width over its height, above 0")
+    frame = axis_frame(up)
     lo, hi = V.min(axis=0), V.max(axis=0)
     center = (lo + hi) / 2
     radius = float(np.linalg.norm(hi - lo)) / 2 or 1.0
-    distance = radius / np.sin(np.radians(view_angle) / 2) * FRAMING.fill
+    direction = _direction(frame, azimuth, elevation)
+    corners = box_corners(np.array([lo, hi])) if np.any(hi > lo) else center[None] + frame[1] * radius
+    distance = framing_distance(corners, center, direction, frame[1], view_angle, aspect, margin)
+    distance = max(distance, 1e-3 * radius)
     cam = Camera(
-        position=tuple(center + distance * _direction(azimuth, elevation)),
+        position=tuple(center + distance * direction),
         focal_point=tuple(center),
-        view_up=(0.0, 1.0, 0.0),
+        view_up=tuple(frame[1]),
         view_angle=view_angle,
         clipping_range=(max(distance - 1.5 * radius, 1e-3 * distance), distance + 1.5 * radius),
     )
     light_distance = FRAMING.light_distance * radius
     cone = float(np.degrees(np.arcsin(min(1.0, radius / light_distance)))) * FRAMING.cone_margin
-    light = key_light(tuple(center + light_distance * _direction(azimuth + light_azimuth, light_elevation)),
+    light = key_light(tuple(center + light_distance * _direction(frame, azimuth + light_azimuth, light_elevation)),
                       tuple(center), cone_angle=cone)
     return cam, light
 
