@@ -16,11 +16,11 @@ from meshlab_vis.render.scene import framing, make_actor
 
 
 def render_comparison(high: Mesh, low: Mesh, bake: BakeResult, *, size: int, repeats: int, shadows: bool,
-                      multi_samples: int = DEMO.multi_samples, progress: Progress | None = None) -> dict:
+                      multi_samples: int = DEMO.multi_samples, up: str = "y", progress: Progress | None = None) -> dict:
     """Render the three views with one camera and light: ``high``, ``low`` and ``mapped``
     (``low`` with ``bake``'s tangent-space normal map); name -> ``render.offscreen.View``."""
     progress = progress or silent()
-    camera, light = framing(high.V)
+    camera, light = framing(high.V, up=up)
     normal_rgb = encode_normals(bake.normal_ts)
     plan = [
         ("high", lambda: make_actor(high, PhongMaterial())),
@@ -31,7 +31,7 @@ def render_comparison(high: Mesh, low: Mesh, bake: BakeResult, *, size: int, rep
     for name, actor in plan:
         with progress.stage(f"render {name}", f"{size}x{size}"):
             views[name] = render_view([actor()], camera, light, size=size, shadows=shadows, repeats=repeats,
-                                      multi_samples=multi_samples)
+                                      multi_samples=multi_samples, progress=progress)
     return views
 
 

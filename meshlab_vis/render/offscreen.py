@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from meshlab_vis.errors import RenderError
+from meshlab_vis.errors import MeshlabVisError, RenderError
 from meshlab_vis.mesh import Mesh
 from meshlab_vis.render.light import Light
 from meshlab_vis.render.live_shadows import LiveShadows
@@ -33,10 +33,11 @@ class View:
     frame_times_s: tuple
 
 
-def time_frames(window, *, max_frames: int, budget_s: float = 1.0) -> list[float]:
+def time_frames(window, *, max_frames: int, budget_s: float = 1.0, on_frame=None) -> list[float]:
     """Time full re-renders of ``window``: at least one frame, then more until
     ``max_frames`` or until ``budget_s`` seconds are spent (a 3.6M-triangle view costs
-    seconds per frame, a 500-triangle view milliseconds)."""
+    seconds per frame, a 500-triangle view milliseconds). ``on_frame(times)`` is called
+    after each frame (progress)."""
     times: list[float] = []
     spent = 0.0
     while len(times) < max(1, max_frames) and (not times or spent < budget_s):
@@ -45,12 +46,28 @@ def time_frames(window, *, max_frames: int, budget_s: float = 1.0) -> list[float
         window.WaitForCompletion()
         times.append(time.perf_counter() - start)
         spent += times[-1]
+        if on_frame is not None:
+            on_frame(times)
     return times
+
+
+def _frame_progress(progress, first_s: float, max_frames: int, budget_s: float):
+    """``on_frame`` for :func:`time_frames` that reports the view's progress, counting
+    the first frame as done and each timed frame as costing what the first did at most
+    (the expected frames: as many as ``max_frames`` and ``budget_s`` allow)."""
+    expected = first_s * min(max(1, max_frames), max(1, int(np.ceil(budget_s / max(first_s, 1e-9))) + 1))
+    total = first_s + expected
+
+    def on_frame(times):
+        progress.update(min(0.99, (first_s + sum(times)) / total), f"timed frame {len(times)}")
+
+    progress.update(first_s / total, "timing frames")
+    return on_frame
 
 
 def render_view(actors, camera: Camera, light: Light, *, size: int = 1024,
                 shadows: bool | ShadowTechnique = True, repeats: int = 3, budget_s: float = 1.0,
-                mode: str = "lit", multi_samples: int = 4) -> View:
+                mode: str = "lit", multi_samples: int = 4, progress=None) -> View:
     """Render ``actors`` off-screen once, read colour and depth, then time re-renders.
 
     ``light``: the key light (:func:`~meshlab_vis.render.light.key_light`) and its fill.
@@ -63,6 +80,8 @@ def render_view(actors, camera: Camera, light: Light, *, size: int = 1024,
     ``mode="mask"`` (red = light visibility, green = a surface).
     The first frame (shader compilation, uploads) is not timed; then between one and
     ``repeats`` frames are timed (see :func:`time_frames`); ``repeats=0`` times none.
+    ``progress``: a :class:`~meshlab_vis.progress.Progress` whose running stage is told
+    how far the frames are (a dense view's frames take seconds each).
     """
     import pyvista as pv
 
@@ -89,11 +108,15 @@ def render_view(actors, camera: Camera, light: Light, *, size: int = 1024,
         if shadows is True:
             pl.enable_shadows()
         window = pl.ren_win
+        first = time.perf_counter()
         window.Render()
         image = read_buffer(window)
         mask = read_buffer(window, depth=True) < 1.0
-        times = time_frames(window, max_frames=repeats, budget_s=budget_s) if repeats > 0 else []
-    except RenderError:
+        on_frame = None
+        if progress is not None and repeats > 0:
+            on_frame = _frame_progress(progress, time.perf_counter() - first, repeats, budget_s)
+        times = time_frames(window, max_frames=repeats, budget_s=budget_s, on_frame=on_frame) if repeats > 0 else []
+    except MeshlabVisError:  # the render's own errors, a cancel from the progress
         raise
     except Exception as exc:  # VTK raises plain RuntimeErrors for context failures
         raise RenderError(f"off-screen rendering failed: {exc}") from None
