@@ -214,7 +214,7 @@ def main() -> int:
     scratch = tempfile.TemporaryDirectory()
     cache_dir = str(Path(scratch.name) / "cache")
     win = MainWindow(settings=QSettings(f"{scratch.name}/v.ini", QSettings.IniFormat), quiet_errors=True,
-                     preload=True, disk_cache=DiskCache(Path(cache_dir)), source=INPUTS)
+                     preload=True, disk_cache=DiskCache(Path(cache_dir)), source=INPUTS, auto_run=False)
     win.show()
     win.controller.job_failed.connect(lambda m: print("error:", m))
     if not wait_for(win.loaded, 300):

@@ -1,9 +1,12 @@
 """``meshlab-vis view [PATH]``: the desktop viewer, and its scripted screenshot mode.
 
+The window opens on the model (PATH, or the built-in one) and makes its LOD at once with
+the demo's options (``defaults.VIEWER``), reading every stage the disk cache holds.
 ``--screenshot OUT.png`` opens the real window, loads the model, runs the pipeline,
 applies ``--technique`` and ``--shadows``, renders, grabs the whole window to OUT.png and
-exits 0 (1 if any step failed). Qt is imported inside :func:`run` so that the rest of
-the command line starts without it.
+exits 0 (1 if any step failed). Without a display (or without the viewer's packages) the
+command says so in one line and exits 2. Qt is imported inside :func:`run`, after those
+checks, so that the rest of the command line starts without it.
 """
 
 from __future__ import annotations
@@ -12,12 +15,15 @@ import os
 import sys
 from pathlib import Path
 
+from meshlab_vis.commands.arguments import add_up_argument
 from meshlab_vis.commands.inputs import INPUTS
 from meshlab_vis.defaults import VIEWER
 from meshlab_vis.errors import MeshlabVisError, OptionError
 from meshlab_vis.pipeline.disk_cache import DiskCache, default_directory
 from meshlab_vis.viewer.techniques import MATERIALS, SHADOW_TECHNIQUES
-from meshlab_vis.viewer.window import MainWindow
+
+#: How to run the viewer on a machine without a display.
+XVFB_HINT = "run it under Xvfb: xvfb-run -a .venv/bin/meshlab-vis view"
 
 
 def _choices():
@@ -36,21 +42,31 @@ def add_arguments(parser) -> None:
     parser.add_argument("--samples", type=int, help=f"bake samples per texel (default {VIEWER.samples})")
     parser.add_argument("--size", type=str, default=None, metavar="WxH",
                         help="window size in pixels, e.g. 1600x700 (default: as last time)")
+    add_up_argument(parser)
 
 
 class MissingDisplay(MeshlabVisError):
-    """The viewer was started without a display."""
+    """The viewer was started without a display, or without its packages."""
 
 
 def check_display() -> None:
     """Raise :class:`MissingDisplay` when Qt would have no OpenGL-capable display."""
     platform = os.environ.get("QT_QPA_PLATFORM", "")
     if platform.startswith("offscreen") or platform.startswith("minimal"):
-        raise MissingDisplay(f"QT_QPA_PLATFORM={platform} gives Qt no OpenGL context; unset it and run "
-                             "under a display, e.g. xvfb-run -a -s \"-screen 0 1920x1080x24\" meshlab-vis view")
+        raise MissingDisplay(f"QT_QPA_PLATFORM={platform} gives Qt no OpenGL context: unset it, or {XVFB_HINT}")
     if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
-        raise MissingDisplay("no display (DISPLAY is not set): the viewer needs one; on a headless machine run "
-                             "it under Xvfb, e.g. xvfb-run -a -s \"-screen 0 1920x1080x24\" meshlab-vis view ...")
+        raise MissingDisplay(f"the viewer needs a display and none is set (DISPLAY, WAYLAND_DISPLAY); {XVFB_HINT}")
+
+
+def _window_class():
+    """:class:`~meshlab_vis.viewer.window.MainWindow`, or :class:`MissingDisplay` naming
+    the install step when the viewer's packages (PySide6) are missing."""
+    try:
+        from meshlab_vis.viewer.window import MainWindow
+    except ImportError as exc:
+        raise MissingDisplay(f"the viewer's packages are not installed ({exc}): run `make demo`, or "
+                             "pip install 'meshlab_vis[viewer]'") from None
+    return MainWindow
 
 
 def _size(text: str | None) -> tuple[int, int] | None:
@@ -68,13 +84,13 @@ def _size(text: str | None) -> tuple[int, int] | None:
 def make_window(args, *, settings=None, quiet_errors: bool = False, disk_cache=None):
     """A shown :class:`~meshlab_vis.viewer.window.MainWindow` with the options of ``args``,
     already loading ``args.path``."""
-    win = MainWindow(settings=settings, quiet_errors=quiet_errors, preload=True, path=args.path,
-                     disk_cache=disk_cache, source=INPUTS)
+    win = _window_class()(settings=settings, quiet_errors=quiet_errors, preload=True, path=args.path,
+                          disk_cache=disk_cache, source=INPUTS, up=args.up)
     o = win.pipeline.options()
     win.pipeline.set_options(type(o)(faces=args.faces or o.faces, method=o.method, res=args.res or o.res,
                                      samples=args.samples or o.samples, gutter=o.gutter))
     if args.technique:
-        win.shading.select(args.technique)
+        win.choose_technique(args.technique)
     if args.shadows:
         win.shadows.select(args.shadows)
     size = _size(args.size)
@@ -87,6 +103,7 @@ def make_window(args, *, settings=None, quiet_errors: bool = False, disk_cache=N
 def run(args) -> int:
     check_display()
     _size(args.size)  # reject a bad size before any window opens
+    _window_class()
     from PySide6.QtCore import QSettings, QTimer
     from PySide6.QtWidgets import QApplication
 
@@ -118,7 +135,7 @@ def run(args) -> int:
                 print(f"error: {e}", file=sys.stderr)
             app.quit()
 
-        win.loaded.connect(lambda: QTimer.singleShot(0, win.run_pipeline))
+        # The window runs the pipeline as the model opens.
         win.lod_ready.connect(lambda: QTimer.singleShot(50, shoot))
         win.controller.job_failed.connect(fail)
         win.controller.job_cancelled.connect(lambda: fail("cancelled"))

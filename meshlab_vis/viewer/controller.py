@@ -24,6 +24,7 @@ from meshlab_vis.bake.images import encode_normals
 from meshlab_vis.defaults import VIEWER
 from meshlab_vis.errors import MeshError, MeshlabVisError, OutputError
 from meshlab_vis.geometry.normals import vertex_normals
+from meshlab_vis.geometry.up_axis import UpAxis, check_up, detect_up
 from meshlab_vis.io.gltf import write_glb
 from meshlab_vis.io.obj import write_obj_bundle
 from meshlab_vis.io.read import load_mesh
@@ -105,8 +106,13 @@ class ViewerController(QObject):
         Its bounding-box corners, lowest first.
     high_actor : vtkActor or None
         A Phong actor of ``high``, built on the loading thread for the first view of it.
+    up : UpAxis or None
+        The model's up axis and why (``given_up`` if set, else detected from the file and
+        the shape: :func:`~meshlab_vis.geometry.up_axis.detect_up`).
+    given_up : str or None
+        The up axis the user gave ("x", "y", "z"; None: detect it for each model).
     ground : Mesh or None
-        The shadow-receiving square under the model (two triangles).
+        The shadow-receiving square under the model (two triangles), facing ``up``.
     lod : LodResult or None
         The last pipeline result for the model (None after a load, until a run ends).
     cache : StageCache
@@ -150,8 +156,11 @@ class ViewerController(QObject):
     error_raised = Signal(str)
     status = Signal(str, int)
 
-    def __init__(self, disk_cache=None, parent: QObject | None = None, *, source: ModelSource | None = None):
+    def __init__(self, disk_cache=None, parent: QObject | None = None, *, source: ModelSource | None = None,
+                 up: str | None = None):
         super().__init__(parent)
+        self.given_up = None if up is None else check_up(up)
+        self.up: UpAxis | None = None
         self.source = source or FileSource()
         self.disk_cache = disk_cache
         self.cache = StageCache(disk=disk_cache)
@@ -256,6 +265,7 @@ class ViewerController(QObject):
             init_pymeshlab_on_main_thread()  # building the built-in model uses pymeshlab
 
         disk = self.disk_cache
+        given_up = self.given_up
 
         def load(progress):
             with progress.stage("load", str(path) if path else "default model"):
@@ -272,19 +282,29 @@ class ViewerController(QObject):
                 # arrays), the bounds (all the views' framing needs) and the ground.
                 actor = make_actor(mesh, PhongMaterial())
                 bounds = np.array([mesh.V.min(axis=0), mesh.V.max(axis=0)])
-                ground = ground_plane(bounds)
+                up = detect_up(real, mesh.V, mesh.F, given=given_up)
+                ground = ground_plane(bounds, up=up.axis)
             if fresh and disk is not None:
                 # Written meanwhile: the window shows the model without waiting for it.
                 threading.Thread(target=disk.put_mesh, args=(key, mesh), name="mesh cache").start()
-            return mesh, Path(real), key, actor, bounds, ground
+            return mesh, Path(real), key, actor, bounds, up, ground
 
         return self.start_job("load", load, self._loaded)
 
     def _loaded(self, result) -> None:
-        (self.high, self.high_path, self.high_key, self.high_actor, self.high_bounds,
+        (self.high, self.high_path, self.high_key, self.high_actor, self.high_bounds, self.up,
          self.ground) = result
         self.lod = None
         self.loaded.emit()
+
+    def set_up(self, axis: str | None) -> None:
+        """Stand the model on ``axis`` ("x", "y", "z"; None: detect it, as for the next
+        models too); the ground moves under it. The views follow on their next framing
+        (:meth:`lighting`)."""
+        self.given_up = None if axis is None else check_up(axis)
+        if self.high is not None:
+            self.up = detect_up(self.high_path, self.high.V, self.high.F, given=self.given_up)
+            self.ground = ground_plane(self.high_bounds, up=self.up.axis)
 
     def export(self, path: Path) -> list[Path]:
         """Write the LOD and its normal map: ``.obj`` (+ ``.mtl`` + PNG) or ``.glb``.
@@ -394,10 +414,12 @@ class ViewerController(QObject):
         """The model's bounding-box diagonal, model units."""
         return float(np.linalg.norm(self.high_bounds[1] - self.high_bounds[0]))
 
-    def lighting(self, azimuth: float, elevation: float, light_radius: float = 0.0):
-        """The camera that frames the model and the shadow-casting spot light at
-        ``azimuth`` / ``elevation`` degrees (relative to the camera, as
-        :func:`~meshlab_vis.render.scene.framing` places its key light), of radius
-        ``light_radius`` model units (0: a point light). Returns (Camera, Light)."""
-        camera, key = framing(self.high_bounds, light_azimuth=azimuth, light_elevation=elevation)
+    def lighting(self, azimuth: float, elevation: float, light_radius: float = 0.0, *, aspect: float = 1.0):
+        """The camera that frames the model on its up axis in views of width / height
+        ``aspect``, and the shadow-casting spot light at ``azimuth`` / ``elevation``
+        degrees (relative to the camera, as :func:`~meshlab_vis.render.scene.framing`
+        places its key light), of radius ``light_radius`` model units (0: a point light).
+        Returns (Camera, Light)."""
+        camera, key = framing(self.high_bounds, up=self.up.axis, aspect=aspect, light_azimuth=azimuth,
+                              light_elevation=elevation)
         return camera, key.uniform_cone(light_radius)

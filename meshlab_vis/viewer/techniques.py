@@ -170,3 +170,12 @@ register_shadow(ShadowEntry("shadow_volume", "Stencil shadow volumes", _volumes,
     Knob("mode", "stencil test", "zfail", choices=("zfail", "zpass")),),
     why_no_depth_map="no depth map: shadow volumes count in the stencil buffer instead",
     own_material=True))
+
+
+# --------------------------------------------------------------------------- defaults
+
+
+def default_material(high) -> str:
+    """The key of the LOD + maps view's technique when the model ``high`` (a Mesh) opens:
+    its maps, not plain Phong (the view is there to show them)."""
+    return "normal_map"

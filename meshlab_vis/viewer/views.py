@@ -216,7 +216,16 @@ class RenderView(QWidget):
 
 
 class ViewRow(QWidget):
-    """Up to three :class:`RenderView` side by side with one shared camera."""
+    """Up to three :class:`RenderView` side by side with one shared camera.
+
+    Signals
+    -------
+    resized()
+        The views changed shape (the row was resized or views were shown or hidden),
+        announced once the layout has settled.
+    """
+
+    resized = Signal()
 
     def __init__(self, specs, parent: QWidget | None = None):
         super().__init__(parent)
@@ -235,18 +244,35 @@ class ViewRow(QWidget):
         self._slow.setInterval(VIEWER.linked_redraw_ms)
         self._slow.timeout.connect(self._render_slow)
         self._pending_slow: set = set()
+        self._shaped = QTimer(self)
+        self._shaped.setSingleShot(True)
+        self._shaped.setInterval(0)
+        self._shaped.timeout.connect(self.resized)
 
     def set_count(self, n: int) -> None:
         """Show the first ``n`` views (1 to 3)."""
         for i, view in enumerate(self.views.values()):
             view.setVisible(i < n)
+        self._shaped.start()
 
-    def _camera_state(self) -> tuple:
+    def resizeEvent(self, event) -> None:
+        super().resizeEvent(event)
+        self._shaped.start()
+
+    def aspect(self) -> float:
+        """Width over height of the narrowest view shown (1 before any has a size): the
+        views share one camera, which must frame the model in each."""
+        shapes = [v.canvas.width() / v.canvas.height() for v in self.views.values()
+                  if v.isVisible() and v.canvas.width() > 0 and v.canvas.height() > 0]
+        return min(shapes) if shapes else 1.0
+
+    def camera_state(self) -> tuple:
+        """The shared camera's position, focal point, view-up and view angle."""
         c = self.camera
         return (c.GetPosition(), c.GetFocalPoint(), c.GetViewUp(), c.GetViewAngle())
 
     def _propagate(self, source: RenderView) -> None:
-        state = self._camera_state()
+        state = self.camera_state()
         if self._syncing or state == self._last_camera:
             return
         self._last_camera = state
@@ -291,5 +317,5 @@ class ViewRow(QWidget):
                 view.renderer.ResetCameraClippingRange()
                 view.render()
         finally:
-            self._last_camera = self._camera_state()
+            self._last_camera = self.camera_state()
             self._syncing = False

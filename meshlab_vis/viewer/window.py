@@ -41,12 +41,15 @@ from meshlab_vis.render.shadow_scene import SceneMesh
 from meshlab_vis.viewer.controller import ViewerController
 from meshlab_vis.viewer.maps import MapsTab, to_pixmap, to_qimage
 from meshlab_vis.viewer.panels import DEFAULT_OPTIONS, PipelinePanel, ShadingPanel, ShadowsPanel
+from meshlab_vis.viewer.techniques import default_material
 from meshlab_vis.viewer.views import ViewRow
 
 VIEW_SPECS = (("high", "Original"), ("low", "LOD"), ("mapped", "LOD + maps"))
 MESH_FILTER = "Meshes (" + " ".join(f"*{s}" for s in SUPPORTED_SUFFIXES) + ")"
 #: The choices of the "views:" list: how many views, and the list's text for it.
 VIEW_COUNTS = ((3, "original | LOD | LOD + maps"), (2, "original | LOD"), (1, "original"))
+#: The choices of the "up:" list: detected per model, or an axis.
+UP_CHOICES = (("auto", None), ("x", "x"), ("y", "y"), ("z", "z"))
 
 
 class MainWindow(QMainWindow):
@@ -76,19 +79,31 @@ class MainWindow(QMainWindow):
     lod_ready = Signal()
 
     def __init__(self, *, settings: QSettings | None = None, quiet_errors: bool = False,
-                 preload: bool = False, path: Path | None = None, disk_cache=None, source=None):
+                 preload: bool = False, path: Path | None = None, disk_cache=None, source=None,
+                 auto_run: bool = True, up: str | None = None):
         """``preload``: start loading ``path`` (None: the default model) at once, so the
         file is read while the render views (and their imports) are being built.
         ``disk_cache``: a :class:`~meshlab_vis.pipeline.disk_cache.DiskCache` for loaded
-        meshes and pipeline results between runs (None: memory only). When it holds every
-        stage for the pipeline options, the LOD views are drawn as soon as a model loads.
+        meshes and pipeline results between runs (None: memory only): the stages it holds
+        are read, not run.
         ``source``: where models come from (:class:`~meshlab_vis.viewer.controller.ModelSource`;
-        None: mesh files only)."""
+        None: mesh files only).
+        ``auto_run``: each model that opens starts the pipeline with the panel's options
+        (False: only the Run button does).
+        ``up``: the models' up axis ("x", "y", "z"; None: detected for each model)."""
         super().__init__()
         self.setWindowTitle("meshlab-vis viewer")
         self.setAcceptDrops(True)
         self.settings = settings or QSettings("meshlab_vis", "viewer")
         self.quiet_errors = quiet_errors
+        self.auto_run = auto_run
+        #: The user picked the LOD + maps view's technique (in the panel or with
+        #: ``--technique``): it then stays when a model opens, instead of the model's own
+        #: default (``techniques.default_material``).
+        self.shading_chosen = False
+        #: The camera state this window last framed the model with (None: the user has
+        #: moved it since); a resize then frames the model again for the new aspect.
+        self._framed = None
         self.startup_s = None
         self._t_start = time.perf_counter()
 
@@ -106,7 +121,7 @@ class MainWindow(QMainWindow):
         # A fixed width: panel texts that change (notes, stage names) must not resize the views.
         side_scroll.setFixedWidth(370)
 
-        self.controller = ViewerController(disk_cache, self, source=source)
+        self.controller = ViewerController(disk_cache, self, source=source, up=up)
         self._connect_controller()
         if preload:
             # The result is queued to this thread: it is handled once the window is built.
@@ -127,9 +142,16 @@ class MainWindow(QMainWindow):
         self.depth_inset.setVisible(False)
         views_tab = QWidget()
         vl = QVBoxLayout(views_tab)
+        self.up_combo = QComboBox()
+        for text, axis in UP_CHOICES:
+            self.up_combo.addItem(text, axis)
+        self.up_combo.setCurrentIndex(max(0, self.up_combo.findData(up)))
+        self.up_combo.setToolTip("the model's up axis: the camera and the key light stand on it")
         top = QHBoxLayout()
         top.addWidget(QLabel("views:"))
         top.addWidget(self.view_count)
+        top.addWidget(QLabel("up:"))
+        top.addWidget(self.up_combo)
         top.addStretch(1)
         vl.addLayout(top)
         body = QHBoxLayout()
@@ -150,10 +172,13 @@ class MainWindow(QMainWindow):
         self.pipeline.run_requested.connect(self.run_pipeline)
         self.pipeline.cancel_requested.connect(self.controller.cancel_job)
         self.shading.changed.connect(self._shading_changed)
+        self.shading.combo.activated.connect(self._shading_picked)
+        self.up_combo.currentIndexChanged.connect(self._up_changed)
+        self.row.resized.connect(self._views_resized)
         self.shadows.changed.connect(self.refresh_views)
         self.shadows.light_moved.connect(self.move_light)
         self.shadows.show_depth.toggled.connect(self._update_depth_inset)
-        self.view_count.currentIndexChanged.connect(lambda *_: self.row.set_count(self.view_count.currentData()))
+        self.view_count.currentIndexChanged.connect(self._count_changed)
         self._restore_settings()
 
     def _connect_controller(self) -> None:
@@ -191,6 +216,8 @@ class MainWindow(QMainWindow):
         self._action(m, "Save comparison &report...", self.report_dialog)
         m.addSeparator()
         self._action(m, "&Quit", self.close, QKeySequence.Quit)
+        v = self.menuBar().addMenu("&View")
+        self._action(v, "&Frame the model", self.frame_model, QKeySequence("F"))
 
     def _action(self, menu, text, slot, shortcut=None) -> QAction:
         a = QAction(text, self)
@@ -234,10 +261,12 @@ class MainWindow(QMainWindow):
             knobs = s.value(f"{name}_knobs")
             if isinstance(knobs, dict):
                 panel.set_all_knobs(knobs)
-            try:
-                panel.select(str(s.value(name, panel.key())))
-            except KeyError:
-                pass
+        # The shading technique is not restored: each model opens with its maps shown
+        # (``techniques.default_material``) unless the user picks another.
+        try:
+            self.shadows.select(str(s.value("shadows", self.shadows.key())))
+        except KeyError:
+            pass
         idx = self.view_count.findData(int(s.value("views", VIEWER.views)))
         self.view_count.setCurrentIndex(max(idx, 0))
         self.row.set_count(self.view_count.currentData())
@@ -250,7 +279,6 @@ class MainWindow(QMainWindow):
         o = self.pipeline.options()
         for k in ("faces", "method", "res", "samples", "gutter"):
             s.setValue(k, getattr(o, k))
-        s.setValue("shading", self.shading.key())
         s.setValue("shadows", self.shadows.key())
         s.setValue("shading_knobs", self.shading.all_knobs())
         s.setValue("shadows_knobs", self.shadows.all_knobs())
@@ -298,12 +326,18 @@ class MainWindow(QMainWindow):
         for key in ("low", "mapped"):
             self.row.views[key].clear()
         self.row.views["high"].adopt(mesh, c.high_actor)
-        # Every stage on disk: the LOD is read while the model's first frame draws.
-        c.run_pipeline_if_cached(self.pipeline.options())
+        if not self.shading_chosen:
+            self.shading.select(default_material(mesh))
+        # The LOD is made (or read from the disk cache) while the model's first frame draws.
+        if self.auto_run:
+            c.run_pipeline(self.pipeline.options())
+        else:
+            c.run_pipeline_if_cached(self.pipeline.options())
         self.refresh_views(reset_camera=True)
         if self.startup_s is None:
             self.startup_s = time.perf_counter() - self._t_start
-        self.statusBar().showMessage(f"{path.name}: {mesh.n_faces:,} triangles", VIEWER.result_ms)
+        self.statusBar().showMessage(f"{path.name}: {mesh.n_faces:,} triangles, {c.up.axis} up ({c.up.reason})",
+                                     VIEWER.result_ms)
         self.loaded.emit()
 
     def export_dialog(self, kind: str) -> None:
@@ -383,10 +417,44 @@ class MainWindow(QMainWindow):
 
     # ------------------------------------------------------------------ views
     def _light(self):
-        """The camera and the shadow-casting light of the shadows panel's settings."""
+        """The camera (framing the model in the views as they are now) and the
+        shadow-casting light of the shadows panel's settings."""
         az, el = self.shadows.light_angles()
         radius = self.shadows.entry().light_radius(self.shadows.knobs(), self.controller.diagonal())
-        return self.controller.lighting(az, el, radius)
+        return self.controller.lighting(az, el, radius, aspect=self.row.aspect())
+
+    def frame_model(self) -> None:
+        """Point the views' shared camera at the whole model again (View > Frame the model)."""
+        if self.controller.high is None:
+            return
+        camera, _ = self._light()
+        camera.apply(self.row.camera)
+        self._framed = self.row.camera_state()
+        self.row.render_all()
+
+    def _views_resized(self) -> None:
+        # The camera the window set (not one the user has moved) frames the model for the
+        # views' new shape.
+        if self._framed is not None and self._framed == self.row.camera_state():
+            self.frame_model()
+
+    def _count_changed(self, *_) -> None:
+        self.row.set_count(self.view_count.currentData())
+
+    def _up_changed(self, *_) -> None:
+        c = self.controller
+        c.set_up(self.up_combo.currentData())
+        if c.high is not None:
+            self.refresh_views(reset_camera=True)
+            self.statusBar().showMessage(f"{c.up.axis} up ({c.up.reason})", VIEWER.result_ms)
+
+    def choose_technique(self, key: str) -> None:
+        """Show ``key`` in the LOD + maps view, for this model and the next ones."""
+        self.shading.select(key)
+        self.shading_chosen = True
+
+    def _shading_picked(self, *_) -> None:
+        self.shading_chosen = True
 
     def _shading_changed(self) -> None:
         if self.controller.lod is not None:
@@ -429,6 +497,8 @@ class MainWindow(QMainWindow):
                                 camera=camera if reset_camera else None)
             except Exception as exc:
                 c.error(f"{shadow_entry.label} on the {view.title} view: {exc}")
+            if reset_camera:
+                self._framed = self.row.camera_state()
             reset_camera = False  # the camera is shared: set it once
         self.row.render_all(only)
         self._update_depth_inset()

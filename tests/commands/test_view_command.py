@@ -3,6 +3,7 @@ a display."""
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
@@ -37,3 +38,31 @@ def test_missing_display_is_an_error_with_advice(monkeypatch):
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     assert main(["view", "--screenshot", "x.png"]) == 2
+
+
+def _cli(args, env, code=None):
+    cmd = [sys.executable, "-c", code, *args] if code else [sys.executable, "-m", "meshlab_vis.cli", *args]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=120, env=env)
+
+
+def test_without_a_display_one_line_says_how_to_run_it_under_xvfb():
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "QT_QPA_PLATFORM")}
+    for args in (["view"], ["view", str(bunny_path()), "--screenshot", "x.png"]):
+        proc = _cli(args, env)
+        assert proc.returncode == 2, proc.stderr
+        lines = proc.stderr.strip().splitlines()
+        assert len(lines) == 1, proc.stderr
+        assert lines[0].startswith("error: ") and "display" in lines[0]
+        assert "xvfb-run -a .venv/bin/meshlab-vis view" in lines[0]
+        assert "internal error" not in proc.stderr and proc.stdout == ""
+    assert not os.path.exists("x.png")
+
+
+def test_without_the_viewer_s_packages_one_line_names_the_install_step():
+    # PySide6 made unimportable (as in an install without the viewer's extra).
+    code = ("import sys; sys.modules['PySide6'] = None; from meshlab_vis.cli import main; "
+            "sys.exit(main(sys.argv[1:]))")
+    proc = _cli(["view"], dict(os.environ, DISPLAY=os.environ.get("DISPLAY", ":0")), code)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "make demo" in lines[0] and "internal error" not in lines[0]

@@ -1,6 +1,7 @@
-"""The viewer window under a real X display (Xvfb): open, run, switch every technique and
-shadow mode, the panels' and the status bar's answers to the controller's jobs, cancel,
-bad files, the restart from the disk cache."""
+"""The viewer window under a real X display (Xvfb): open (which runs the pipeline), switch
+every technique and shadow mode, the panels' and the status bar's answers to the
+controller's jobs, cancel, bad files, the restart from the disk cache, the default
+technique, the framing and the up axis."""
 
 from __future__ import annotations
 
@@ -18,6 +19,11 @@ CHANGED = 0.05
 
 def _open(wait_for, win, path):
     wait_for(win.loaded, lambda: win.controller.open_path(path), 60_000)
+
+
+def _open_and_run(wait_for, win, path):
+    """Open ``path``: the window runs the pipeline at once; wait for its LOD."""
+    wait_for(win.lod_ready, lambda: win.controller.open_path(path), 120_000)
 
 
 def _run(wait_for, win):
@@ -38,14 +44,13 @@ def _not_blank(img) -> bool:
 
 
 def test_open_run_switch_every_technique_and_shadow_mode(qtbot, wait_for, window):
-    from meshlab_vis.viewer.techniques import MATERIALS, SHADOW_TECHNIQUES
+    from meshlab_vis.viewer.techniques import MATERIALS, SHADOW_TECHNIQUES, default_material
 
     win, c = window, window.controller
-    _open(wait_for, win, bunny_path())
+    _open_and_run(wait_for, win, bunny_path())
     assert c.high.n_faces == 56172
     assert "56,172 triangles" in win.row.views["high"].info.text()
     assert win.windowTitle().endswith(bunny_path().name)
-    _run(wait_for, win)
     assert c.lod.low.n_faces <= 200 and c.cache.ran[-1] == "bake"
     assert f"{c.lod.low.n_faces:,} triangles" in win.row.views["mapped"].info.text()
     assert "ms" in win.row.views["low"].info.text()
@@ -60,10 +65,14 @@ def test_open_run_switch_every_technique_and_shadow_mode(qtbot, wait_for, window
     imgs = _images(win)
     assert all(_not_blank(im) for im in imgs.values())
 
+    # The LOD + maps view opened on the model's maps.
+    assert win.shading.key() == default_material(c.high) == "normal_map"
     # Every material changes the LOD + maps view.
     win.shadows.select("none")
     previous = _images(win, ("mapped",))["mapped"]
-    for key in list(MATERIALS)[1:] + list(MATERIALS)[:1]:
+    keys = list(MATERIALS)
+    start = keys.index(win.shading.key()) + 1
+    for key in keys[start:] + keys[:start]:
         win.shading.select(key)
         now = _images(win, ("mapped",))["mapped"]
         assert _not_blank(now), key
@@ -100,17 +109,16 @@ def test_open_run_switch_every_technique_and_shadow_mode(qtbot, wait_for, window
 
 def test_cancel_a_run(qtbot, wait_for, window):
     win, c = window, window.controller
-    _open(wait_for, win, bunny_path())
     win.pipeline.set_options(Options(faces=300, res=1024, samples=16))
 
     def cancel_in_bake(stage, fraction, message):
         if stage == "bake" and c.job is not None:
+            assert not win.pipeline.run_button.isEnabled() and win.pipeline.cancel_button.isEnabled()
             win.pipeline.cancel_button.click()
 
+    c.job_progressed.connect(cancel_in_bake)
     with qtbot.waitSignal(c.job_cancelled, timeout=120_000):
-        assert win.run_pipeline()
-        assert not win.pipeline.run_button.isEnabled() and win.pipeline.cancel_button.isEnabled()
-        c.job_progressed.connect(cancel_in_bake)
+        assert c.open_path(bunny_path())  # the run it starts is cancelled in its bake
     qtbot.waitUntil(lambda: c.job is None, timeout=30_000)
     assert c.lod is None and win.pipeline.run_button.isEnabled() and not win.pipeline.cancel_button.isEnabled()
     assert "cancelled" in win.statusBar().currentMessage() and win.pipeline.stage.text() == "cancelled"
@@ -147,8 +155,7 @@ def test_restart_draws_the_lod_from_the_disk_cache_without_running_a_stage(wait_
         return make_window(DiskCache(tmp_path / "cache"))
 
     first = start()
-    _open(wait_for, first, bunny_path())
-    _run(wait_for, first)
+    _open_and_run(wait_for, first, bunny_path())
     assert first.controller.cache.ran == list(LOD_STAGES) and first.controller.cache.loaded == []
     before = _images(first, ("low", "mapped"))
     first.close()
@@ -170,8 +177,7 @@ def test_restart_draws_the_lod_from_the_disk_cache_without_running_a_stage(wait_
 
 def test_each_view_is_lit_by_its_technique_s_lights_only(wait_for, window):
     win = window
-    _open(wait_for, win, bunny_path())
-    _run(wait_for, win)
+    _open_and_run(wait_for, win, bunny_path())
     win.shadows.forms["area_light"].set_values({"samples": 3, "resolution": 256})
     for key, lights in (("none", 1), ("pcss", 1), ("area_light", 3), ("none", 1)):
         win.shadows.select(key)
@@ -192,7 +198,8 @@ def test_settings_are_restored_by_the_next_window(make_window):
     assert (int(stored.value("faces")), stored.value("method"), int(stored.value("res"))) == (321, "lscm", 128)
 
     again = make_window()  # the same settings file; make_window then sets the small options
-    assert again.shading.key() == "phong" and again.shadows.key() == "pcss"
+    # The shading technique is the model's default when one opens, not restored.
+    assert again.shadows.key() == "pcss"
     assert again.shadows.knobs()["light_size"] == 7.5
     assert again.view_count.currentData() == 2
     assert [v.isVisibleTo(again) for v in again.row.views.values()] == [True, True, False]
