@@ -28,6 +28,8 @@ COMMANDS = {
     "gallery": ("meshlab_vis.commands.gallery",
                 "GLSL surface-detail materials (normal, bump, displacement, parallax, relief, specular, alpha, "
                 "light maps)"),
+    "batch": ("meshlab_vis.commands.batch",
+              "parameter sweeps (meshes x faces x map sizes x samples) on Dask, resumable, with a report"),
 }
 
 

@@ -338,3 +338,27 @@ class MaterialDefaults:
 
 
 MATERIALS = MaterialDefaults()
+
+
+@dataclass(frozen=True)
+class BatchDefaults:
+    """``meshlab-vis batch``: parameter sweeps on Dask (``pipeline/batch.py``)."""
+
+    #: The spec's grid where it leaves a key out: the demo's LOD and map, and 512-pixel
+    #: views (a sweep renders every view of every run; 1024 costs 4x the render time).
+    faces: tuple = (DEMO.faces,)
+    res: tuple = (1024,)
+    samples: tuple = (DEMO.samples,)
+    view_size: int = 512
+    #: Memory limit per worker process ("auto": the machine's memory over the worker
+    #: count, Dask's own rule). A worker above 95% of it is restarted and its run retried.
+    memory_limit: str = "auto"
+    #: Largest grid a spec may ask for (a typo such as faces = [500, 5000000] x 40 inputs
+    #: should fail at once rather than queue days of work).
+    max_runs: int = 10_000
+    #: Thumbnail width of each run's comparison in ``report.html``, pixels.
+    thumb_width: int = 360
+    out: str = "out/batch"
+
+
+BATCH = BatchDefaults()
