@@ -82,10 +82,31 @@ OUT = OutputDefaults()
 
 @dataclass(frozen=True)
 class SimplifyDefaults:
-    #: Input faces above which a fast quadric pre-pass runs before pymeshlab's QEC.
+    #: Input faces above which a pre-pass (meshoptimizer) makes an intermediate mesh
+    #: that the candidate simplifiers start from (QEC costs ~40 us per input face).
     staged_above: int = 400_000
-    #: Target face count of the pre-pass (pymeshlab's QEC then finishes).
-    staged_target: int = 50_000
+    #: The intermediate mesh's faces: at least ``staged_target``, and
+    #: ``intermediate_per_face`` per target face (20k for 500: the candidates there take
+    #: under a second; 50k measured no closer on the default model).
+    staged_target: int = 20_000
+    intermediate_per_face: int = 40
+    #: The pre-pass first clusters vertices down to this many faces (0.3 s on 3.6M; a
+    #: grid cell about 1/600 of the model).
+    sloppy_target: int = 400_000
+    #: A dense vertex this many times farther from the LOD than the mean marks a
+    #: collapsed part; its QEC weight is 1 + (d / mean)^2, at most ``max_weight``.
+    collapse_ratio: float = 8.0
+    max_weight: float = 1000.0
+    #: Dense vertices (subsampled) and LOD samples of the candidates' Hausdorff estimate.
+    reference_points: int = 20_000
+    reference_low_samples: int = 8_000
+    #: How many of the closest candidates get their vertices fitted, and in how many
+    #: project-and-solve rounds.
+    fitted_candidates: int = 2
+    fit_iterations: int = 3
+    #: The LOD kept is at least as close as every single pass where a candidate is: its
+    #: mean no larger than theirs, its max within this factor of theirs.
+    max_tolerance: float = 1.05
 
 
 SIMPLIFY = SimplifyDefaults()
@@ -338,3 +359,13 @@ class MaterialDefaults:
 
 
 MATERIALS = MaterialDefaults()
+
+
+@dataclass(frozen=True)
+class DistanceDefaults:
+    #: Dense meshes up to this many faces get an exact low -> high Hausdorff side (an AABB
+    #: over them builds in well under a second); above it the nearest-vertex bound is used.
+    exact_below: int = 500_000
+
+
+DISTANCE = DistanceDefaults()

@@ -5,7 +5,9 @@ small) from a subsample of the dense mesh's vertices.
 low -> high: distances from points sampled on the LOD to the dense mesh's nearest
 *vertex* (a k-d tree): an AABB over millions of triangles costs ~10 s, and on a dense
 mesh the vertex distance overestimates the surface distance by at most its edge length,
-which ``edge_bound`` reports.
+which ``edge_bound`` reports. Below ``DISTANCE.exact_below`` faces (scans, game models)
+that bound would be a large part of the distance, and an AABB over the dense mesh is
+cheap: there both directions are exact point-to-triangle distances (``edge_bound`` 0).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from meshlab_vis.defaults import DISTANCE
 from meshlab_vis.mesh import Mesh, face_areas
 
 
@@ -21,7 +24,8 @@ from meshlab_vis.mesh import Mesh, face_areas
 class Hausdorff:
     """Distances in model units: ``max`` (symmetric Hausdorff), one-sided ``high_to_low``
     and ``low_to_high`` maxima, ``mean`` and ``rms`` over all samples, and ``edge_bound``
-    (the dense mesh's mean edge length: the low -> high overestimate's bound)."""
+    (the dense mesh's mean edge length: the low -> high overestimate's bound; 0 where
+    both directions are exact)."""
 
     max: float
     high_to_low: float
@@ -61,9 +65,14 @@ def hausdorff(high: Mesh, low: Mesh, *, samples: int = 200_000, low_samples: int
     d_hl, _, _ = igl.point_mesh_squared_distance(high.V[take], low.V, low.F)
     d_hl = np.sqrt(np.maximum(d_hl, 0.0))
     pts = sample_surface(low, low_samples, seed)
-    d_lh, _ = cKDTree(high.V).query(pts, workers=-1)
-    e = high.V[high.F[:, 1]] - high.V[high.F[:, 0]]
-    edge = float(np.linalg.norm(e[:: max(1, high.n_faces // 100_000)], axis=1).mean())
+    if high.n_faces <= DISTANCE.exact_below:
+        d_lh, _, _ = igl.point_mesh_squared_distance(pts, high.V, high.F)
+        d_lh = np.sqrt(np.maximum(d_lh, 0.0))
+        edge = 0.0
+    else:
+        d_lh, _ = cKDTree(high.V).query(pts, workers=-1)
+        e = high.V[high.F[:, 1]] - high.V[high.F[:, 0]]
+        edge = float(np.linalg.norm(e[:: max(1, high.n_faces // 100_000)], axis=1).mean())
     both = np.concatenate([d_hl, d_lh])
     return Hausdorff(
         max=float(both.max()),
