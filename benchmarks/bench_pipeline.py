@@ -1,69 +1,226 @@
-"""The headline pipeline on the cached default model: stage times, and the staged
-simplification against a single-pass pymeshlab quadric edge collapse of the same mesh
-(time ratio and Hausdorff distance of both LODs), measured in the same run.
+"""The headline pipeline per input size, and the simplify stage beside other simplifiers on
+the same input in the same run.
 
-Run: ``.venv/bin/python benchmarks/bench_pipeline.py [--faces 500] [--skip-single-pass]``.
-The single pass takes about 85 s on two cores.
+Sizes are the default model's recipe at 2, 3 (the default, 3.6M) and 4 Loop subdivisions
+(0.9M, 3.6M, 14.4M triangles). Each size runs in its own process (so its peak memory is
+its own): it builds the model (time printed, outside the figures), runs the demo (every
+stage, the report written to a temporary folder) and prints the stage times, the wall
+time, the peak resident memory and the simplify stage's memory per input triangle
+(resident memory sampled every 20 ms during the stage, above what it started at). Then
+the same input goes through the peers, one after the other, each with the Hausdorff
+distance of its LOD (% of the bounding-box diagonal, the same measure as the stage's):
+
+- ``ours``: :func:`meshlab_vis.geometry.simplify.simplify` (what the stage ran);
+- ``previous``: the staged path before the candidates (fast-simplification to 50k faces,
+  then QEC without topology preservation, planar quadrics, quality 0.5);
+- ``meshoptimizer``: its ``simplify`` in one call to the target;
+- ``meshlib``: MeshLib's ``decimateMesh`` in 2 parallel parts (``pip install meshlib``;
+  skipped with a note if missing);
+- ``qec``: pymeshlab's single-pass quadric edge collapse (topology and normals kept), up
+  to 3.6M faces only (85-200 s on 3.6M).
+
+Run: ``.venv/bin/python benchmarks/bench_pipeline.py [--faces 500] [--sizes 2 3 4]
+[--skip-qec] [--repeat 1]``. The machine's load average is printed: on a shared machine
+read the ratios to the peers, not the seconds.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import threading
 import time
+from pathlib import Path
 
 import numpy as np
 
-from data_gen import default_model
-from meshlab_vis.geometry.distance import hausdorff
-from meshlab_vis.geometry.simplify import _qec, simplify
-from meshlab_vis.mesh import as_mesh
-from meshlab_vis.pipeline.demo import run_demo
-from meshlab_vis.pipeline.options import Options
-from meshlab_vis.progress import Progress
+PAGE = os.sysconf("SC_PAGE_SIZE")
+
+
+def rss_bytes() -> int:
+    """This process' resident memory now."""
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * PAGE
+
+
+class RssSampler:
+    """The largest resident memory seen while the ``with`` block ran (every 20 ms)."""
+
+    def __enter__(self):
+        self.start = self.peak = rss_bytes()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()
+        return self
+
+    def _run(self):
+        while not self._stop.wait(0.02):
+            self.peak = max(self.peak, rss_bytes())
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self._thread.join()
+        self.peak = max(self.peak, rss_bytes())
+
+
+def peer_runs(high, faces: int, with_qec: bool) -> dict:
+    """name -> (seconds, V, F) for every peer simplifier on ``high``."""
+    from meshlab_vis.geometry.simplify import fast_quadric, quadric_collapse
+
+    def previous():
+        V, F = fast_quadric(high.V, high.F, 50_000)
+        return quadric_collapse(V, F, faces, qualitythr=0.5, preservetopology=False, planarquadric=True)
+
+    def meshoptimizer_simplify():
+        import meshoptimizer
+
+        idx = np.ascontiguousarray(high.F, np.uint32).ravel()
+        out = np.empty_like(idx)
+        n = meshoptimizer.simplify(out, idx, np.ascontiguousarray(high.V, np.float32),
+                                   target_index_count=3 * faces, target_error=1.0)
+        used, F = np.unique(out[:n], return_inverse=True)
+        return high.V[used], F.reshape(-1, 3)
+
+    def meshlib_decimate():
+        import meshlib.mrmeshnumpy as mn
+        import meshlib.mrmeshpy as mr
+
+        mesh = mn.meshFromFacesVerts(np.ascontiguousarray(high.F, np.int32), np.ascontiguousarray(high.V, np.float32))
+        s = mr.DecimateSettings()
+        s.strategy = mr.DecimateStrategy.MinimizeError
+        s.maxError = 1e30
+        s.maxDeletedFaces = high.n_faces - faces
+        s.subdivideParts = 2
+        s.packMesh = True
+        mr.decimateMesh(mesh, s)
+        return np.asarray(mn.getNumpyVerts(mesh), np.float64), np.asarray(mn.getNumpyFaces(mesh.topology), np.int64)
+
+    runs = {"previous": previous, "meshoptimizer": meshoptimizer_simplify, "meshlib": meshlib_decimate}
+    if with_qec:
+        runs["qec"] = lambda: quadric_collapse(high.V, high.F, faces)
+    out = {}
+    for name, run in runs.items():
+        start = time.perf_counter()
+        try:
+            V, F = run()
+        except ImportError as exc:
+            print(f"    {name}: skipped ({exc})", flush=True)
+            continue
+        out[name] = (time.perf_counter() - start, V, F)
+    return out
+
+
+def worker(subdivisions: int, faces: int, with_qec: bool) -> dict:
+    """One input size, in this process: the model, the demo, the peers."""
+    from data_gen.default_model import SUBDIVISIONS, build_default_model, default_model
+    from meshlab_vis.geometry.distance import hausdorff
+    from meshlab_vis.mesh import as_mesh
+    from meshlab_vis.pipeline.demo import run_demo
+    from meshlab_vis.pipeline.options import Options
+    from meshlab_vis.progress import Progress
+    from meshlab_vis.report.demo import write_demo
+
+    start = time.perf_counter()
+    if subdivisions == SUBDIVISIONS:
+        high, path = default_model()
+    else:
+        high, path = build_default_model(subdivisions=subdivisions), Path("default-model")
+    build_s = time.perf_counter() - start
+    rss_model = rss_bytes()
+    progress = Progress(stream=None)
+    sampler = RssSampler()
+    original_stage = progress.stage
+
+    def stage(name, *a, **k):  # sample memory inside the simplify stage only
+        ctx = original_stage(name, *a, **k)
+        return _Both(ctx, sampler) if name == "simplify" else ctx
+
+    progress.stage = stage
+    start = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp:
+        result = run_demo(high, path, Options(faces=faces), progress)
+        with progress.stage("write"):
+            write_demo(result, Path(tmp) / "demo")
+    wall = time.perf_counter() - start
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    m = result.metrics
+    diag = high.bbox_diagonal()
+    ours_h = result.lod.hausdorff
+    rows = {"ours": (progress.timings["simplify"], 100 * ours_h.max / diag, 100 * ours_h.mean / diag,
+                     result.lod.low.n_faces)}
+    for name, (seconds, V, F) in peer_runs(high, faces, with_qec).items():
+        h = hausdorff(high, as_mesh(V, F))
+        rows[name] = (seconds, 100 * h.max / diag, 100 * h.mean / diag, int(F.shape[0]))
+    return {
+        "faces": high.n_faces, "build_s": build_s, "timings": dict(progress.timings), "wall_s": wall,
+        "peak_gb": peak / 1e9, "model_gb": rss_model / 1e9,
+        "simplify_bytes_per_triangle": (sampler.peak - sampler.start) / high.n_faces,
+        "flip_ratio": m["flip_ratio_mapped_to_low"], "simplify": rows,
+    }
+
+
+class _Both:
+    """Enter two context managers as one."""
+
+    def __init__(self, a, b):
+        self.a, self.b = a, b
+
+    def __enter__(self):
+        self.b.__enter__()
+        return self.a.__enter__()
+
+    def __exit__(self, *exc):
+        try:
+            return self.a.__exit__(*exc)
+        finally:
+            self.b.__exit__(*exc)
+
+
+def report(r: dict) -> None:
+    print(f"== {r['faces']:,} triangles (model build {r['build_s']:.1f} s, outside the figures)")
+    for name, seconds in r["timings"].items():
+        print(f"  {name:<10s} {seconds:7.2f} s")
+    print(f"  {'wall':<10s} {r['wall_s']:7.2f} s   peak memory {r['peak_gb']:.2f} GB (model loaded: "
+          f"{r['model_gb']:.2f} GB); simplify stage {r['simplify_bytes_per_triangle']:.0f} bytes per input "
+          f"triangle above its start; FLIP ratio {r['flip_ratio']:.3f}")
+    ours = r["simplify"]["ours"]
+    print(f"  simplify -> {ours[3]} faces     time      ratio  Hausdorff max   mean (% of diagonal)")
+    for name, (seconds, hmax, hmean, faces) in r["simplify"].items():
+        print(f"    {name:<14s} {seconds:8.2f} s  {seconds / ours[0]:6.2f}x  {hmax:8.3f}  {hmean:8.4f}   "
+              f"({faces} faces)")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--faces", type=int, default=500)
-    parser.add_argument("--skip-single-pass", action="store_true")
+    parser.add_argument("--sizes", type=int, nargs="*", default=[2, 3, 4],
+                        help="Loop subdivisions of the default recipe (2: 0.9M, 3: 3.6M, 4: 14.4M)")
+    parser.add_argument("--skip-qec", action="store_true", help="no single-pass QEC (85-200 s on 3.6M)")
+    parser.add_argument("--worker", type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()
-
-    default_model()  # build the cache outside the timings (loaded again below, as the demo does)
-    print("== meshlab-vis demo stages (default options, cached default model)")
-    progress = Progress(stream=None)
-    start = time.perf_counter()
-    with progress.stage("load"):
-        high, path = default_model()
-    result = run_demo(high, path, Options(faces=args.faces), progress)
-    wall = time.perf_counter() - start
-    for name, seconds in progress.timings.items():
-        print(f"  {name:<14s} {seconds:7.2f} s")
-    print(f"  {'total':<14s} {wall:7.2f} s  (goal < 60 s, aim 20 s)")
-    m = result.metrics
-    print(f"  FLIP low {m['flip']['low']:.4f}  mapped {m['flip']['mapped']:.4f}  ratio "
-          f"{m['flip_ratio_mapped_to_low']:.3f} (goal <= 0.6)")
-    print(f"  frame high {m['frame_time_s']['high']:.3f} s  mapped {m['frame_time_s']['mapped']:.4f} s  ratio "
-          f"{m['frame_time_ratio_mapped_to_high']:.4f} (goal <= 0.05)")
-
-    high = result.high
-    print(f"== simplification {high.n_faces:,} -> {args.faces} faces")
-    start = time.perf_counter()
-    staged = simplify(high, faces=args.faces).mesh
-    t_staged = time.perf_counter() - start
-    h_staged = hausdorff(high, staged)
-    print(f"  staged (fast pre-pass + QEC): {t_staged:7.2f} s  Hausdorff max {h_staged.max:.5f} mean {h_staged.mean:.5f}")
-    if args.skip_single_pass:
+    if args.worker is not None:
+        np.seterr(all="ignore")
+        print(json.dumps(worker(args.worker, args.faces, with_qec=not args.skip_qec and args.worker <= 3)))
         return
-    start = time.perf_counter()
-    V, F = _qec(high.V, high.F, args.faces)
-    t_single = time.perf_counter() - start
-    single = as_mesh(V, F)
-    h_single = hausdorff(high, single)
-    print(f"  single-pass pymeshlab QEC   : {t_single:7.2f} s  Hausdorff max {h_single.max:.5f} mean {h_single.mean:.5f}")
-    print(f"  speed-up {t_single / t_staged:.1f}x; Hausdorff ratio staged / single "
-          f"max {h_staged.max / h_single.max:.2f}, mean {h_staged.mean / h_single.mean:.2f}")
+    print(f"== meshlab-vis demo per input size, {args.faces} faces; load average {os.getloadavg()[0]:.1f} "
+          f"on {os.cpu_count()} cores")
+    for k in args.sizes:
+        cmd = [sys.executable, __file__, "--worker", str(k), "--faces", str(args.faces)]
+        if args.skip_qec:
+            cmd.append("--skip-qec")
+        done = subprocess.run(cmd, capture_output=True, text=True,
+                              env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parent.parent)})
+        if done.returncode != 0:
+            print(f"== subdivisions {k}: failed\n{done.stderr[-2000:]}")
+            continue
+        report(json.loads(done.stdout.strip().splitlines()[-1]))
+        print(f"  load average {os.getloadavg()[0]:.1f}", flush=True)
 
 
 if __name__ == "__main__":
-    np.seterr(all="ignore")
     main()

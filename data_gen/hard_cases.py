@@ -56,8 +56,7 @@ def _polygonize(sdf, lo, hi, spacing: float) -> Mesh:
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
     values = sdf(grid).reshape(tuple(n))
     V, F, _, _ = marching_cubes(values, level=0.0, spacing=(spacing,) * 3)
-    # marching_cubes winds faces inward for a negative-inside field; flip to outward.
-    return as_mesh(V + lo, F[:, ::-1].astype(np.int64))
+    return as_mesh(V + lo, F.astype(np.int64))
 
 
 def quadruped(spacing: float = 0.008) -> Mesh:

@@ -102,7 +102,7 @@ class SimplifyDefaults:
     reference_low_samples: int = 8_000
     #: How many of the closest candidates get their vertices fitted, and in how many
     #: project-and-solve rounds.
-    fitted_candidates: int = 2
+    fitted_candidates: int = 3
     fit_iterations: int = 3
     #: The LOD kept is at least as close as every single pass where a candidate is: its
     #: mean no larger than theirs, its max within this factor of theirs.
