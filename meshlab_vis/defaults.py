@@ -338,3 +338,25 @@ class MaterialDefaults:
 
 
 MATERIALS = MaterialDefaults()
+
+
+@dataclass(frozen=True)
+class BakeRuleDefaults:
+    #: Which high-res surface a texel sample takes. "cage": the one a viewer sees from
+    #: outside the LOD within the cage (a ray from the cage inwards, the first face
+    #: turned towards it; back faces passed through): right on layered geometry (an eye
+    #: in its socket, a mouth interior, cloth over a body), where the nearest surface is
+    #: often an inner shell. "nearest": the surface nearest along +-N within the cage.
+    #: Chosen by measurement (README, "Bake rule").
+    rule: str = "cage"
+    #: Rounds of neighbour averaging of the cage's vertex directions after the
+    #: area-weighted normals. None: every round turns the rays further from the LOD's
+    #: normals where a 500-face LOD bends sharply (inverted texels on pymeshlab's cow
+    #: 0.016% at 0 rounds, 0.85% at 1, 1.4% at 2; fallback texels on its bunny 0.19%,
+    #: 0.16%, 0.34%).
+    cage_smoothing: int = 0
+
+
+BAKE_RULE = BakeRuleDefaults()
+#: The bake rules (``Options.bake_rule``, ``--bake-rule``).
+BAKE_RULES = ("cage", "nearest")

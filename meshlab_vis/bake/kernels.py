@@ -148,6 +148,20 @@ def through_rays(p, n, side, reach, o, d):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
+def cage_rays(D, face, bary, p, cage, o, d):  # pragma: no cover - compiled
+    """Rays of ``cage.cage_rays``: c = sum(b_i D[f, i]) per sample; o = p + cage c,
+    d = -c. D (m, 3, 3) float32 unit directions per corner; face (k,) int, bary (k, 3),
+    p (k, 3) float32; writes o, d (k, 3)."""
+    for i in range(face.shape[0]):
+        f = face[i]
+        b0, b1, b2 = bary[i, 0], bary[i, 1], bary[i, 2]
+        for c in range(3):
+            x = b0 * D[f, 0, c] + b1 * D[f, 1, c] + b2 * D[f, 2, c]
+            o[i, c] = p[i, c] + cage * x
+            d[i, c] = -x
+
+
+@njit(cache=True, nogil=True)
 def settle_through_hits(t, face, u, v, side, reach, out_face, out_u, out_v, out_dist, rest):  # pragma: no cover
     """Where the through ray's first hit lies at or beyond p (t >= reach), it is the
     answer (signed distance s (t - reach), or no hit at all): written to the out_
@@ -328,6 +342,7 @@ def warm_up() -> None:
     span = np.zeros(1, np.int64)
     texel_means(face32, out, span, span + k, 0, 1, np.zeros((k, 4), f4), np.zeros(k, f4))
     through_rays(v3[0], v3[1], np.ones(k, f4), f4(1.0), v3[4], v3[5])
+    cage_rays(np.zeros((1, 3, 3), f4), face32, v3[0], v3[1], f4(1.0), v3[4], v3[5])
     settle_through_hits(one, face64, one, one, np.ones(k, f4), f4(1.0), face64.copy(), one.copy(), one.copy(),
                         one.copy(), np.zeros(k, np.int64))
     img, weight = np.zeros((2, 2, 4), f4), np.ones((2, 2), f4)

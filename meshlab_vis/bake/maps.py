@@ -2,17 +2,22 @@
 
 For every covered texel sample (``raster``) the point p on the low-poly surface and its
 interpolated frame (T, B, N as the shader builds it, ``tangents.fragment_frame``) are
-computed, and the high-res surface nearest to p along +N or -N within the cage distance
-wins; its interpolated shading normal is expressed in (T, B, N). :func:`bake_maps` runs
-the phases, each in its own module:
+computed, and a rule picks the high-res surface the texel shows: by default (``"cage"``)
+the first face met from the front by a ray from the cage (``cage``: the LOD pushed out
+along smoothed normals) inwards, the surface a viewer sees from outside; or
+(``"nearest"``) the surface nearest to p along +N or -N within the cage distance. The
+hit's interpolated shading normal is expressed in (T, B, N). :func:`bake_maps` runs the
+phases, each in its own module:
 
 1. validate the inputs and sizes (:func:`check_inputs`, :func:`check_resolution`);
-2. trace rays from the samples to the high-res surface (``trace``: three passes with
-   guessed sides, ``nearest`` for the search, ``samples`` for one chunk);
+2. trace rays from the samples to the high-res surface (``trace``: one pass, or three
+   with guessed sides for the nearest surface; ``nearest`` for the searches,
+   ``samples`` for one chunk);
 3. recover the samples whose rays missed (``recover``: deeper and unbounded rays, the
    closest-point fallback, the nearest vertex);
 4. shade the hits (``shade``: normals, height, AO, light), chunk by chunk with the trace;
-5. fill the maps (``fill``: texel means, gutter dilation and pull-push, normalization).
+5. fill the maps (``fill``: texel means, gutter dilation and pull-push, normalization);
+6. flag the texels to distrust (``health``: inverted, fallback and miss texels).
 
 Per-sample and per-texel values live in the columns a ``channels.ChannelLayout`` names.
 """
@@ -25,16 +30,18 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from meshlab_vis.bake import kernels
+from meshlab_vis.bake.cage import cage_directions
 from meshlab_vis.bake.fill import fill_maps
+from meshlab_vis.bake.health import health_counts, texel_flags
 from meshlab_vis.bake.raster import rasterize_uv
 from meshlab_vis.bake.recover import recover_misses
 from meshlab_vis.bake.samples import SampleBaker
 from meshlab_vis.bake.shade import CornerData, ShadeOptions
 from meshlab_vis.bake.trace import trace_samples
-from meshlab_vis.defaults import BAKE, MAX_TEXTURE_RES, MIN_TEXTURE_RES
+from meshlab_vis.defaults import BAKE, BAKE_RULE, BAKE_RULES, MAX_TEXTURE_RES, MIN_TEXTURE_RES
 from meshlab_vis.errors import BakeError, MeshError, OptionError
 from meshlab_vis.geometry import ray_kernels
-from meshlab_vis.geometry.normals import vertex_normals
+from meshlab_vis.geometry.normals import face_normals, vertex_normals
 from meshlab_vis.geometry.rays import RayScene
 from meshlab_vis.mesh import Mesh
 from meshlab_vis.progress import Progress, silent
@@ -54,8 +61,9 @@ class BakeResult:
     units, positive outward; gutter filled); ao : ambient occlusion in [0, 1] (1 =
     unoccluded) or None; light : direct irradiance factor cos(theta) * visibility in
     [0, 1] or None; coverage : fraction of each texel's samples inside a chart; miss :
-    texels with at least one sample whose rays missed. ``stats`` holds timings, ray
-    counts and miss counts.
+    texels with at least one sample whose rays missed; flags : (res, res) uint8 bits
+    of ``health.FLAG_NAMES`` (inverted, turned, fallback, miss texels). ``stats`` holds
+    timings, ray counts, miss counts and ``health`` (``health.health_counts``).
     """
 
     normal_ts: np.ndarray
@@ -65,6 +73,7 @@ class BakeResult:
     miss: np.ndarray
     ao: np.ndarray | None = None
     light: np.ndarray | None = None
+    flags: np.ndarray | None = None
     stats: dict = field(default_factory=dict)
 
 
@@ -83,6 +92,12 @@ def check_resolution(res: int, samples: int = 1) -> None:
 def default_cage(hausdorff_max: float, diagonal: float) -> float:
     """Cage distance (front = rear) from the measured Hausdorff distance."""
     return max(BAKE.cage_factor * hausdorff_max, BAKE.cage_min_rel * diagonal)
+
+
+def check_rule(rule: str) -> None:
+    """Refuse a bake rule that is not one of ``defaults.BAKE_RULES`` (OptionError)."""
+    if rule not in BAKE_RULES:
+        raise OptionError(f"--bake-rule {rule!r}: choose one of {', '.join(BAKE_RULES)}")
 
 
 def check_inputs(low: Mesh, cage: float, ao_rays: int) -> None:
@@ -122,6 +137,7 @@ def bake_maps(
     scene: RayScene | None = None,
     progress: Progress | None = None,
     seed: int = 0,
+    rule: str = BAKE_RULE.rule,
 ) -> BakeResult:
     """Bake normal (tangent and object space), height, and optionally AO and light maps
     of ``high`` onto ``low``'s atlas.
@@ -148,6 +164,9 @@ def bake_maps(
         Also bake the object-space normal map (``normal_os``; None otherwise).
     scene : RayScene, optional
         A prebuilt acceleration structure over ``high`` (reused across bakes).
+    rule : str
+        Which surface a texel shows: ``"cage"`` (the first front face from the cage
+        inwards) or ``"nearest"`` (the nearest along +-N); see the module text.
 
     Raises
     ------
@@ -159,6 +178,7 @@ def bake_maps(
     progress = progress or silent()
     check_resolution(res, samples)
     check_inputs(low, cage, ao_rays)
+    check_rule(rule)
     diag = high.bbox_diagonal()
     options = ShadeOptions(
         ao_rays=int(np.ceil(ao_rays / samples)) if ao_rays else 0,
@@ -168,7 +188,7 @@ def bake_maps(
         seed=seed,
         object_space=object_space,
     )
-    stats: dict = {"res": res, "samples": samples, "cage": float(cage)}
+    stats: dict = {"res": res, "samples": samples, "cage": float(cage), "rule": rule}
     t_start = time.perf_counter()
 
     if scene is None:
@@ -183,7 +203,9 @@ def bake_maps(
     if uvs.face.size == 0:
         raise BakeError("the low-poly mesh's UV layout covers no texel; check its UVs")
     t0 = time.perf_counter()
-    baker = SampleBaker(CornerData(low, high, high_n), scene, options)
+    baker = SampleBaker(CornerData(low, high, high_n), scene, options,
+                        cage=cage_directions(low.V, low.F) if rule == "cage" else None,
+                        face_n=face_normals(high.V, high.F, unit=False).astype(np.float32))
     # While the BVH builds; the ray kernels need Embree's library visible (a handle).
     if scene.handle is not None:
         ray_kernels.warm_up()
@@ -202,6 +224,7 @@ def bake_maps(
     stats.update(traced.stats)
     channels, hit = traced.channels, traced.hit
     check_overlap(hit, cage)
+    found_first = hit.copy()
     stats.update(recover_misses(baker, uvs, channels, hit, cage, traced.items, high.V, high_n))
     stats["rays"] = int(scene.rays_cast - rays_before)
     stats["rays_per_s"] = stats["rays"] / max(stats["trace_s"], 1e-9)
@@ -211,6 +234,7 @@ def bake_maps(
     maps = fill_maps(uvs, channels, options.layout)
     miss = np.zeros(res * res, bool)
     miss[uvs.texel[~hit]] = True
+    flags = texel_flags(uvs, maps.normal_ts, maps.covered, traced.turned, hit & ~found_first, ~hit)
     stats["fill_s"] = time.perf_counter() - t0
 
     stats.update(
@@ -220,6 +244,7 @@ def bake_maps(
         covered_texels=int(maps.covered.sum()),
         coverage=float(maps.covered.mean()),
         time_s=time.perf_counter() - t_start,
+        health=health_counts(flags, maps.covered),
     )
     return BakeResult(
         normal_ts=maps.normal_ts,
@@ -229,5 +254,6 @@ def bake_maps(
         miss=miss.reshape(res, res),
         ao=maps.ao,
         light=maps.light,
+        flags=flags,
         stats=stats,
     )

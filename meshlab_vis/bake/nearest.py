@@ -6,6 +6,11 @@ in the direction where the surface is guessed to lie, settles most samples
 (:func:`nearest_one_ray_first`, equal to two rays from p, :func:`nearest_two_rays`).
 Where no surface lies along the normal, :func:`nearest_any_direction` estimates the
 closest surface point with rays in all directions.
+
+The cage rule (:func:`first_front_hit`) asks another question: which surface a viewer
+sees from outside the LOD, within the cage. Each ray runs from the sample's point on the
+cage inwards, and the first face turned towards it wins; back faces (the inside of a
+shell the cage point lies in, the far side of a sheet) are passed through.
 """
 
 from __future__ import annotations
@@ -158,3 +163,41 @@ def nearest_surface(scene: RayScene, p: np.ndarray, n: np.ndarray, reach: float,
     if not np.isfinite(reach):
         return nearest_two_rays(scene, p, n, reach, side)
     return nearest_one_ray_first(scene, p, n, reach, side)
+
+
+def first_front_hit(scene: RayScene, face_n: np.ndarray, o: np.ndarray, d: np.ndarray,
+                    tfar: np.ndarray) -> Hits:
+    """The first hit on a front face (face normal . d < 0) along each ray, back faces
+    passed through (at most ``ray_kernels.MAX_BACK_FACES`` per ray).
+
+    face_n : (m, 3) float32 the high mesh's face normals; o, d : (k, 3) float32 ray
+    origins and directions; tfar : (k,) float32 ray lengths (in units of |d|). Returns
+    rays.Hits (face -1 where no front face lies within tfar).
+    """
+    k = o.shape[0]
+    o, d = np.ascontiguousarray(o, np.float32), np.ascontiguousarray(d, np.float32)
+    tfar = np.ascontiguousarray(tfar, np.float32)
+    if scene.handle is not None:
+        scene.wait()
+        t, face = np.empty(k, np.float32), np.empty(k, np.int64)
+        u, v = np.empty(k, np.float32), np.empty(k, np.float32)
+        scene.count(ray_kernels.first_front(scene.handle, face_n, o, d, tfar, t, face, u, v))
+        return Hits(t, face, u, v)
+    # The same steps, batch by batch, through embreex: the rays that met a back face
+    # start again just past it.
+    result = Hits(np.full(k, np.inf, np.float32), np.full(k, -1, np.int64), np.zeros(k, np.float32),
+                  np.zeros(k, np.float32))
+    todo, start = np.arange(k), np.zeros(k, np.float32)
+    for _ in range(ray_kernels.MAX_BACK_FACES + 1):
+        if todo.size == 0:
+            break
+        s = start[todo]
+        hits = scene.intersect_serial(o[todo] + s[:, None] * d[todo], d[todo], tfar[todo] - s)
+        front = hits.hit & (np.einsum("ij,ij->i", face_n[np.maximum(hits.face, 0)], d[todo]) < 0)
+        done = todo[front]
+        result.t[done], result.face[done] = hits.t[front] + s[front], hits.face[front]
+        result.u[done], result.v[done] = hits.u[front], hits.v[front]
+        back = hits.hit & ~front
+        start[todo[back]] = s[back] + hits.t[back] + np.maximum(1e-6 * (s[back] + hits.t[back]), 1e-9)
+        todo = todo[back]
+    return result

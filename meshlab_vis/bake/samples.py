@@ -12,7 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from meshlab_vis.bake.nearest import nearest_any_direction, nearest_surface
+from meshlab_vis.bake.cage import cage_rays
+from meshlab_vis.bake.nearest import first_front_hit, nearest_any_direction, nearest_surface
 from meshlab_vis.bake.shade import CornerData, ShadeOptions, shade_hits
 from meshlab_vis.geometry.rays import RayScene
 
@@ -20,24 +21,40 @@ from meshlab_vis.geometry.rays import RayScene
 @dataclass(frozen=True)
 class SampleBaker:
     """What baking a sample needs: the meshes' per-corner data, the ray scene over the
-    high mesh and the shading options (which give the channel layout)."""
+    high mesh and the shading options (which give the channel layout); for the cage
+    rule the cage's directions per LOD corner (m, 3, 3) float32
+    (``cage.cage_directions``; None: the nearest-surface rule) and the high mesh's
+    face normals (M, 3) float32 (which faces a ray meets from the front; also whether a
+    hit's surface turns away from the LOD)."""
 
     corner: CornerData
     scene: RayScene
     options: ShadeOptions
+    cage: np.ndarray | None = None
+    face_n: np.ndarray | None = None
+
+    @property
+    def rule(self) -> str:
+        """"cage" or "nearest" (``defaults.BakeRuleDefaults.rule``)."""
+        return "nearest" if self.cage is None else "cage"
 
     def bake(self, face: np.ndarray, bary: np.ndarray, reach: float, chunk_id: int = 0,
              side: np.ndarray | None = None, closest: bool = False, clock: list | None = None,
-             out: np.ndarray | None = None, hit_out: np.ndarray | None = None):
+             out: np.ndarray | None = None, hit_out: np.ndarray | None = None,
+             turned_out: np.ndarray | None = None):
         """Trace and shade one chunk of samples (face (k,), barycentrics (k, 3) in the
         low mesh).
 
-        By default the nearest hit along +N or -N within ``reach`` wins
-        (``nearest.nearest_surface``, ``side`` its guess); with ``closest`` the nearest
-        hit of rays in all directions (``nearest.nearest_any_direction``: the
+        Under the cage rule (``cage`` given) with a finite ``reach`` (the cage
+        distance), the first front face along the ray from the cage inwards wins
+        (``nearest.first_front_hit``); otherwise the nearest hit along +N or -N within
+        ``reach`` (``nearest.nearest_surface``, ``side`` its guess); with ``closest`` the
+        nearest hit of rays in all directions (``nearest.nearest_any_direction``: the
         closest-point fallback). ``clock`` gets this thread's CPU seconds for (frames,
         rays, shading) appended. ``out`` and ``hit_out`` (views of the caller's arrays)
-        receive the results if given.
+        receive the results if given; ``turned_out`` (k,) bool, if given, where the
+        cage ray's hit face turns more than 90 degrees from the LOD's N (False under
+        the other rules: a surface found from p need not be the one a viewer sees).
 
         Returns the samples' channels (k, ``options.layout.width``) float32 and hit
         flags (k,) bool.
@@ -45,7 +62,14 @@ class SampleBaker:
         c0 = time.thread_time()
         p, T, B, N = self.corner.sample(face, bary)
         c1 = time.thread_time()
-        if not closest:
+        by_cage = not closest and self.cage is not None and np.isfinite(reach)
+        if by_cage:
+            o, d, tfar = cage_rays(self.cage, face, bary, p, reach)
+            hits = first_front_hit(self.scene, self.face_n, o, d, tfar)
+            hface, u, v = hits.face, hits.u, hits.v
+            q = o + np.where(hits.hit, hits.t, 0.0)[:, None].astype(np.float32) * d
+            dist = np.where(hits.hit, np.einsum("ki,ki->k", q - p, N), 0.0).astype(np.float32)
+        elif not closest:
             near = nearest_surface(self.scene, p, N, reach, side)
             hface, u, v, dist = near.face, near.u, near.v, near.dist
             q = p + dist[:, None] * N if self.options.needs_hit_points else None
@@ -54,6 +78,12 @@ class SampleBaker:
             hface, u, v = hits.face, hits.u, hits.v
             dist = np.einsum("ki,ki->k", q - p, N).astype(np.float32)
         hit = np.greater_equal(hface, 0, out=hit_out)
+        if turned_out is not None:
+            if by_cage:  # seen from outside, the surface turns away from N: the bake is right
+                np.less(np.einsum("ki,ki->k", self.face_n[np.maximum(hface, 0)], N), 0, out=turned_out)
+                turned_out &= hit
+            else:  # a surface found from p: whether a viewer outside sees it is unknown
+                turned_out[:] = False
         c2 = time.thread_time()
         out = np.empty((p.shape[0], self.options.layout.width), np.float32) if out is None else out
         shade_hits(self.corner, self.scene, self.options, (hface, u, v), (T, B, N), dist, q, chunk_id, out)

@@ -17,7 +17,7 @@ import numpy as np
 
 from meshlab_vis.bake.images import encode_normals, height_to_unit
 from meshlab_vis.bake.raster import overlapping_faces
-from meshlab_vis.defaults import BAKE, DEMO, OUT
+from meshlab_vis.defaults import BAKE, BAKE_RULE, BAKE_RULES, DEMO, OUT
 from meshlab_vis.geometry.normals import vertex_normals
 from meshlab_vis.io.images import save_map, write_png_atomic
 from meshlab_vis.io.obj import save_obj
@@ -62,6 +62,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--ao-rays", type=int, default=BAKE.ao_rays, help="AO rays per texel")
     parser.add_argument("--light", type=_light, default=None,
                         help="light for the light map: x,y,z[,radius] (default: above the model)")
+    parser.add_argument("--bake-rule", choices=BAKE_RULES, default=BAKE_RULE.rule,
+                        help=f"which surface a texel shows: the first front face from the cage inwards, or the "
+                             f"nearest along the normal (default {BAKE_RULE.rule})")
     parser.add_argument("--bits", type=int, choices=(8, 16), default=8, help="PNG bit depth")
     parser.add_argument("--green", choices=("opengl", "directx"), default="opengl", help="normal map Y convention")
     parser.add_argument("--out", type=Path, default=Path(OUT.bake), help=f"output directory (default {OUT.bake})")
@@ -78,7 +81,8 @@ def _default_light(high: Mesh) -> Light:
 def run(args) -> int:
     progress = Progress(stream=None if args.quiet else sys.stderr)
     options = Options(res=args.res, samples=args.samples, gutter=args.gutter, cage=args.cage,
-                      ao_rays=args.ao_rays if "ao" in args.maps else 0, object_space="object_normal" in args.maps)
+                      ao_rays=args.ao_rays if "ao" in args.maps else 0, object_space="object_normal" in args.maps,
+                      bake_rule=args.bake_rule)
     options.validate()  # before the loads
     with progress.stage("load"):
         high = load_mesh(args.high)

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from meshlab_vis.commands.arguments import positive_int
 from meshlab_vis.commands.inputs import describe_input, load_input
-from meshlab_vis.defaults import DEMO, OUT
+from meshlab_vis.defaults import BAKE_RULE, BAKE_RULES, DEMO, OUT
 from meshlab_vis.pipeline.demo import run_demo
 from meshlab_vis.pipeline.options import Options
 from meshlab_vis.progress import Progress
@@ -30,6 +30,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-shadows", action="store_true", help="render without the shadow pass")
     p.add_argument("--msaa", type=int, choices=(0, 2, 4, 8), default=DEMO.multi_samples,
                    help=f"multisample anti-aliasing samples per pixel (default {DEMO.multi_samples})")
+    p.add_argument("--bake-rule", choices=BAKE_RULES, default=BAKE_RULE.rule,
+                   help=f"which surface a texel shows: cage or nearest (default {BAKE_RULE.rule})")
     p.add_argument("--out", type=Path, default=Path(OUT.demo), help=f"output directory (default {OUT.demo})")
     p.add_argument("--quiet", action="store_true", help="no per-stage progress")
 
@@ -38,7 +40,7 @@ def options_of(args) -> Options:
     """The pipeline options the demo's arguments ask for."""
     return Options(faces=args.faces, res=args.res, samples=args.samples, view_size=args.size,
                    frame_repeats=args.frames, gutter=args.gutter, shadows=not args.no_shadows,
-                   multi_samples=args.msaa)
+                   multi_samples=args.msaa, bake_rule=args.bake_rule)
 
 
 def run(args) -> int:

@@ -4,7 +4,8 @@
 one call traces a whole batch without per-call arrays and with the GIL released, so
 worker threads trace on all cores. :func:`trace_rays` is the nearest hit per ray;
 :func:`nearest_along` the nearest surface along a line either way from a point, which
-costs one ray where the side of that surface is guessed right. They are checked against
+costs one ray where the side of that surface is guessed right; :func:`first_front` the
+first hit on a face turned towards the ray (the cage rule of the baker). They are checked against
 embreex's own tracing in the tests.
 """
 
@@ -29,7 +30,13 @@ def _ray(scene, rh, ui, ox, oy, oz, dx, dy, dz, tfar):  # pragma: no cover - com
     """Trace one ray through Embree's rtcIntersect1 using the RTCRayHit ``rh`` (float32
     view) / ``ui`` (uint32 view of the same memory). Returns (t, face, u, v): t = inf
     and face = -1 on a miss."""
-    rh[0], rh[1], rh[2], rh[3] = ox, oy, oz, 0.0
+    return _ray_from(scene, rh, ui, ox, oy, oz, dx, dy, dz, np.float32(0.0), tfar)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _ray_from(scene, rh, ui, ox, oy, oz, dx, dy, dz, tnear, tfar):  # pragma: no cover - compiled
+    """:func:`_ray` for the part [tnear, tfar] of the ray."""
+    rh[0], rh[1], rh[2], rh[3] = ox, oy, oz, tnear
     rh[4], rh[5], rh[6], rh[7] = dx, dy, dz, 0.0
     rh[8] = tfar
     ui[9], ui[10], ui[11] = _INVALID, 0, 0
@@ -112,11 +119,46 @@ def nearest_along(scene, p, n, side, reach, face, u, v, dist):  # pragma: no cov
     return rays
 
 
+#: Back faces a front-facing search steps through before it gives up (a miss).
+MAX_BACK_FACES = 32
+
+
+@njit(cache=True, nogil=True)
+def first_front(scene, face_n, o, d, tfar, t, face, u, v):  # pragma: no cover - compiled
+    """The first front-facing hit along each ray: back faces (face normal . d >= 0)
+    are stepped through, at most ``MAX_BACK_FACES`` per ray.
+
+    face_n : (m, 3) float32 the scene's face normals (any length; only their sign
+    against d counts); o, d (k, 3) float32, tfar (k,) float32. Writes t (k,) float32
+    (inf on miss), face (k,) int64 (-1), u, v (k,) float32. Returns the rays cast.
+    """
+    rh, ui = _rayhit()
+    rays = 0
+    for i in range(o.shape[0]):
+        ox, oy, oz, dx, dy, dz = o[i, 0], o[i, 1], o[i, 2], d[i, 0], d[i, 1], d[i, 2]
+        tnear = np.float32(0.0)
+        t[i], face[i], u[i], v[i] = np.float32(np.inf), -1, np.float32(0.0), np.float32(0.0)
+        for _ in range(MAX_BACK_FACES + 1):
+            th, fh, uh, vh = _ray_from(scene, rh, ui, ox, oy, oz, dx, dy, dz, tnear, tfar[i])
+            rays += 1
+            if fh < 0:
+                break
+            if face_n[fh, 0] * dx + face_n[fh, 1] * dy + face_n[fh, 2] * dz < 0.0:
+                t[i], face[i], u[i], v[i] = th, fh, uh, vh
+                break
+            # Past this back face (a relative step: the next float's worth is not enough
+            # where two faces meet at an edge hit by the ray).
+            tnear = th + max(np.float32(1e-6) * abs(th), np.float32(1e-9))
+    return rays
+
+
 def warm_up() -> None:
-    """Load both kernels (from the on-disk cache, or compile them) by calling them on zero
+    """Load the kernels (from the on-disk cache, or compile them) by calling them on zero
     rays with the dtypes callers pass; only once ``rays`` has made Embree's library
     visible to the JIT linker (a scene with a ``handle`` exists)."""
     f4 = np.float32
     none3, none = np.zeros((0, 3), f4), np.zeros(0, f4)
     trace_rays(0, none3, none3, none, none.copy(), np.zeros(0, np.int64), none.copy(), none.copy())
     nearest_along(0, none3, none3, none, f4(1.0), np.zeros(0, np.int64), none.copy(), none.copy(), none.copy())
+    first_front(0, np.zeros((1, 3), f4), none3, none3, none, none.copy(), np.zeros(0, np.int64), none.copy(),
+                none.copy())

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from meshlab_vis.bake.maps import check_resolution
+from meshlab_vis.bake.maps import check_resolution, check_rule
 from meshlab_vis.bake.raster import sample_offsets
-from meshlab_vis.defaults import DEMO, MAX_VIEW_SIZE, MIN_VIEW_SIZE
+from meshlab_vis.defaults import BAKE_RULE, DEMO, MAX_VIEW_SIZE, MIN_VIEW_SIZE
 from meshlab_vis.errors import OptionError
 from meshlab_vis.geometry.atlas import check_atlas_options
 from meshlab_vis.geometry.simplify import check_faces
@@ -43,6 +43,9 @@ class Options:
         Light of the light map (None: no light map).
     object_space : bool
         Also bake the object-space normal map.
+    bake_rule : str
+        Which high-res surface a texel shows, ``"cage"`` or ``"nearest"`` (bake;
+        ``bake.maps``).
     view_size, frame_repeats, shadows, multi_samples
         The rendered views: pixels per side, most timed frames, shadow pass, MSAA.
     """
@@ -60,11 +63,13 @@ class Options:
     frame_repeats: int = DEMO.frame_repeats
     shadows: bool = True
     multi_samples: int = DEMO.multi_samples
+    bake_rule: str = BAKE_RULE.rule
 
     def validate(self, high: Mesh | None = None) -> None:
         """Raise :class:`OptionError` naming the first bad value (``faces`` against
         ``high``'s face count when it is given: the chain simplifies ``high``)."""
         check_resolution(self.res, self.samples)
+        check_rule(self.bake_rule)
         sample_offsets(self.samples)
         if not 1 <= self.gutter <= self.res // 8:
             raise OptionError(f"--gutter {self.gutter}: use 1 to {self.res // 8} texels at --res {self.res}")
@@ -83,4 +88,4 @@ class Options:
         """The options a report records (JSON-ready)."""
         return {"faces": self.faces, "res": self.res, "samples": self.samples, "view_size": self.view_size,
                 "gutter": self.gutter, "shadows": self.shadows, "frame_repeats": self.frame_repeats,
-                "multi_samples": self.multi_samples}
+                "multi_samples": self.multi_samples, "bake_rule": self.bake_rule}

@@ -10,6 +10,7 @@ hausdorff  simplify             (none)                                      geom
 atlas      simplify             method, res, gutter                         geometry.atlas
 tangents   atlas                (none)                                      geometry.tangents
 bake       tangents, hausdorff  samples, cage, ao_rays, light, object_space bake.maps
+                                bake_rule
 render     tangents, bake       view_size, frame_repeats, shadows, msaa     pipeline.comparison
 compare    render               (none)                                      pipeline.comparison
 =========  ===================  ==========================================  =========================
@@ -110,7 +111,7 @@ def _bake(run: Run) -> BakeResult:
     cage = bake_cage(run.high, o, run.results["hausdorff"])
     return bake_maps(run.high, run.results["tangents"], res=o.res, samples=o.samples, cage=cage,
                      ao_rays=o.ao_rays, light=o.light, object_space=o.object_space, scene=run.ray_scene(),
-                     progress=run.progress)
+                     progress=run.progress, rule=o.bake_rule)
 
 
 def _bake_message(run: Run) -> str:
@@ -132,7 +133,7 @@ STAGES: tuple[Stage, ...] = (
     Stage("tangents", ("atlas",), (),
           lambda run: compute_tangents(run.mesh("atlas")),
           lambda run: ""),
-    Stage("bake", ("tangents", "hausdorff"), ("samples", "cage", "ao_rays", "light", "object_space"),
+    Stage("bake", ("tangents", "hausdorff"), ("samples", "cage", "ao_rays", "light", "object_space", "bake_rule"),
           _bake, _bake_message),
     Stage("render", ("tangents", "bake"), ("view_size", "frame_repeats", "shadows", "multi_samples"),
           lambda run: render_comparison(run.high, run.results["tangents"], run.results["bake"],

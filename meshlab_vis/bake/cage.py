@@ -1,0 +1,70 @@
+"""The bake's cage: the LOD's surface pushed out along smoothed normals.
+
+Every LOD vertex moves out by the cage distance along its smoothed normal: the
+angle-weighted mean of the face normals around its position (vertices split by UV seams
+or hard edges are welded first, so the cage does not tear where the LOD's shading
+normals do; angle weights do not depend on how the faces are triangulated: a cube's
+corner moves along its diagonal), averaged ``BAKE_RULE.cage_smoothing`` more times over its neighbours (concave
+places fan their rays out less). A texel sample at barycentrics b of a LOD face has its
+cage point at p + c sum(b_i d_i) and its rear cage point at p - c sum(b_i d_i); the
+cage rule's ray runs from the first to the second (``nearest.first_front_hit``).
+Adjacent faces share their corners' directions, so their rays leave no gap.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from meshlab_vis.bake import kernels
+from meshlab_vis.defaults import BAKE_RULE
+from meshlab_vis.geometry.normals import face_normals
+from meshlab_vis.geometry.tangents import corner_angles
+
+
+def cage_directions(V: np.ndarray, F: np.ndarray, smoothing: int = BAKE_RULE.cage_smoothing) -> np.ndarray:
+    """Unit cage directions per face corner of the LOD, (m, 3, 3) float32.
+
+    V : (n, 3) float, F : (m, 3) int. Corners at one position share one direction:
+    the angle-weighted normal there, then ``smoothing`` rounds of averaging with the
+    positions it shares an edge with.
+    """
+    _, weld = np.unique(V, axis=0, return_inverse=True)
+    weld = weld.reshape(-1)
+    n_pos = int(weld.max()) + 1 if weld.size else 0
+    WF = weld[F]
+    fn = face_normals(V, F)
+    weighted = (fn[:, None, :] * corner_angles(V, F)[:, :, None]).reshape(-1, 3)
+    d = np.column_stack([np.bincount(WF.ravel(), weights=weighted[:, a], minlength=n_pos) for a in range(3)])
+    d = _unit(d)
+    if smoothing > 0:
+        # Each position with itself and its edge neighbours (an edge shared by two
+        # faces counts twice: a sum over the faces around the position).
+        a = WF.ravel()
+        b = WF[:, [1, 2, 0]].ravel()
+        for _ in range(smoothing):
+            s = d.copy()
+            for axis in range(3):
+                s[:, axis] += np.bincount(a, weights=d[b, axis], minlength=n_pos)
+                s[:, axis] += np.bincount(b, weights=d[a, axis], minlength=n_pos)
+            d = _unit(s)
+    return np.ascontiguousarray(d[WF], np.float32)
+
+
+def _unit(d: np.ndarray) -> np.ndarray:
+    length = np.linalg.norm(d, axis=1, keepdims=True)
+    return np.divide(d, length, out=np.tile([0.0, 0.0, 1.0], (d.shape[0], 1)), where=length > 0)
+
+
+def cage_rays(directions: np.ndarray, face: np.ndarray, bary: np.ndarray, p: np.ndarray,
+              cage: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The cage rule's rays of texel samples: origins o (k, 3) on the cage, directions d
+    (k, 3) (-sum(b_i d_i), not unit) and lengths tfar (k,) (2 cage, in units of |d|:
+    the ray ends on the rear cage), float32.
+
+    directions : (m, 3, 3) from :func:`cage_directions`; face (k,), bary (k, 3) the
+    samples on the LOD and p (k, 3) their points; cage the distance (model units).
+    """
+    k = face.shape[0]
+    o, d = np.empty((k, 3), np.float32), np.empty((k, 3), np.float32)
+    kernels.cage_rays(directions, face, np.ascontiguousarray(bary, np.float32), p, np.float32(cage), o, d)
+    return o, d, np.full(k, 2.0 * cage, np.float32)
