@@ -140,7 +140,7 @@ def test_closest_point_fallback_where_normal_rays_miss():
     N = (1 - tilt) * [0.0, 0.0, 1.0] + tilt * [1.0, 0.0, 0.0]
     low = compute_tangents(patch.replace(V=patch.V + [0.0, 0.0, 1.001], N=N / np.linalg.norm(N, axis=1, keepdims=True)))
     res = 32
-    result = bake_maps(sphere, low, res=res, samples=1, cage=0.05)
+    result = bake_maps(sphere, low, res=res, samples=1, cage=0.05, rule="nearest")
     st = result.stats
     assert st["closest_point_samples"] > 0.1 * res * res and st["miss_texels"] == 0
     c = ((np.arange(res) + 0.5) / res * 2 - 1) * 0.3
