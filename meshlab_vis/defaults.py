@@ -360,3 +360,16 @@ class BakeRuleDefaults:
 BAKE_RULE = BakeRuleDefaults()
 #: The bake rules (``Options.bake_rule``, ``--bake-rule``).
 BAKE_RULES = ("cage", "nearest")
+
+
+@dataclass(frozen=True)
+class AtlasDensityDefaults:
+    #: Utilization (chart area over atlas area) an atlas should reach: where the
+    #: packer's density search ends below it, more tries follow (geometry.packing).
+    target: float = 0.75
+    #: Utilizations above ``target`` of those tries, densest first (0: the target).
+    #: Each costs up to three packings, only on atlases that end below the target.
+    levels: tuple = (0.01, 0.005, 0.0)
+
+
+ATLAS_DENSITY = AtlasDensityDefaults()

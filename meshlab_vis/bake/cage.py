@@ -1,10 +1,9 @@
 """The bake's cage: the LOD's surface pushed out along smoothed normals.
 
 Every LOD vertex moves out by the cage distance along its smoothed normal: the
-angle-weighted mean of the face normals around its position (vertices split by UV seams
-or hard edges are welded first, so the cage does not tear where the LOD's shading
-normals do; angle weights do not depend on how the faces are triangulated: a cube's
-corner moves along its diagonal), averaged ``BAKE_RULE.cage_smoothing`` more times over its neighbours (concave
+area-weighted mean of the face normals around its position, as the LOD's own vertex
+normals are made (vertices split by UV seams or hard edges are welded first, so the
+cage does not tear where the LOD's shading normals do), averaged ``BAKE_RULE.cage_smoothing`` more times over its neighbours (concave
 places fan their rays out less). A texel sample at barycentrics b of a LOD face has its
 cage point at p + c sum(b_i d_i) and its rear cage point at p - c sum(b_i d_i); the
 cage rule's ray runs from the first to the second (``nearest.first_front_hit``).
@@ -18,23 +17,25 @@ import numpy as np
 from meshlab_vis.bake import kernels
 from meshlab_vis.defaults import BAKE_RULE
 from meshlab_vis.geometry.normals import face_normals
-from meshlab_vis.geometry.tangents import corner_angles
 
 
 def cage_directions(V: np.ndarray, F: np.ndarray, smoothing: int = BAKE_RULE.cage_smoothing) -> np.ndarray:
     """Unit cage directions per face corner of the LOD, (m, 3, 3) float32.
 
     V : (n, 3) float, F : (m, 3) int. Corners at one position share one direction:
-    the angle-weighted normal there, then ``smoothing`` rounds of averaging with the
+    the area-weighted normal there, then ``smoothing`` rounds of averaging with the
     positions it shares an edge with.
     """
     _, weld = np.unique(V, axis=0, return_inverse=True)
     weld = weld.reshape(-1)
     n_pos = int(weld.max()) + 1 if weld.size else 0
     WF = weld[F]
-    fn = face_normals(V, F)
-    weighted = (fn[:, None, :] * corner_angles(V, F)[:, :, None]).reshape(-1, 3)
-    d = np.column_stack([np.bincount(WF.ravel(), weights=weighted[:, a], minlength=n_pos) for a in range(3)])
+    # Area weights, not angle weights: the rays then run along the LOD's shading normal
+    # wherever it is smooth (pymeshlab's cow at 500 faces: 0.016% inverted texels
+    # against 0.18% with angle weights; its bunny 0% against 0.019%).
+    fn = face_normals(V, F, unit=False)
+    d = np.column_stack([np.bincount(WF.ravel(), weights=np.repeat(fn[:, a], 3), minlength=n_pos)
+                         for a in range(3)])
     d = _unit(d)
     if smoothing > 0:
         # Each position with itself and its edge neighbours (an edge shared by two

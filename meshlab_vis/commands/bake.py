@@ -2,7 +2,8 @@
 
 LOW keeps its own UVs when it has them (else it is parametrized first); tangents are
 computed per corner. Writes one PNG per map, ``mask.png`` (coverage in grey, texels
-whose rays missed in red) and ``bake.json``, atomically.
+whose rays missed in red), ``health.png`` (the bake's suspicious texels on the atlas,
+``report.health``) and ``bake.json``, atomically.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from meshlab_vis.pipeline.stages import bake_cage, run_stages
 from meshlab_vis.progress import Progress
 from meshlab_vis.render.light import Light
 from meshlab_vis.report.figures import coverage_image
+from meshlab_vis.report.health import atlas_health_image
 
 MAPS = ("normal", "object_normal", "height", "ao", "light")
 
@@ -115,7 +117,7 @@ def run(args) -> int:
     cage = bake_cage(high, options, results["hausdorff"])
     work_s = time.perf_counter() - t_work
 
-    files = [f"{name}.png" for name in args.maps] + ["mask.png", "bake.json"] + (["low_uv.obj"] if parametrized else [])
+    files = [f"{name}.png" for name in args.maps] + ["mask.png", "health.png", "bake.json"] + (["low_uv.obj"] if parametrized else [])
     with staged_output(args.out, files, inputs=[args.high, args.low]) as stage:
         images = {
             "normal": lambda: encode_normals(result.normal_ts, green=args.green),
@@ -127,6 +129,7 @@ def run(args) -> int:
         for name in args.maps:
             save_map(stage / f"{name}.png", images[name](), bits=args.bits)
         write_png_atomic(stage / "mask.png", coverage_image(result.coverage, result.miss))
+        write_png_atomic(stage / "health.png", atlas_health_image(result.flags, result.coverage > 0))
         if parametrized:
             save_obj(low, stage / "low_uv.obj")
         h = result.height
@@ -143,6 +146,7 @@ def run(args) -> int:
             "height_encoding": "png = (h - height_range[0]) / (height_range[1] - height_range[0])",
             "light": None if light is None else {"position": list(light.position), "radius": light.radius},
             "parametrized": parametrized, "warnings": warnings,
+            "bake_rule": options.bake_rule, "health": result.stats["health"],
         })
     if not args.quiet:
         print(f"baked {', '.join(args.maps)} at {args.res}x{args.res} in {work_s:.2f} s "

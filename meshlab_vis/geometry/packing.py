@@ -23,7 +23,11 @@ unfolding, so its stretch does not change) that are packed in its place, up to
 ``max_splits`` splits. The density is the largest found, by steps from the utilization
 ``ATLAS.pack_enough`` and then bisection, at which every chart fits; the search ends
 early at the first density that fits with a utilization of at least ``enough`` (each
-try packs every chart again).
+try packs every chart again). Bottom-left fill is not monotone in the density (a denser
+try may fit where a sparser one did not), so where the search ends below the
+utilization ``ATLAS_DENSITY.target`` a few more tries follow, at utilizations from a
+little above the target down to it, each with the position grid halved and with twice
+the rotations as well: the first that fits wins.
 """
 
 from __future__ import annotations
@@ -33,7 +37,7 @@ from typing import Callable
 
 import numpy as np
 
-from meshlab_vis.defaults import ATLAS
+from meshlab_vis.defaults import ATLAS, ATLAS_DENSITY
 from meshlab_vis.errors import OptionError
 from meshlab_vis.geometry import packing_kernels as kernels
 
@@ -314,4 +318,24 @@ def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter
             lo, result = mid, pieces
         else:
             hi = mid
+    if (lo / full) ** 2 < ATLAS_DENSITY.target:
+        lo, result = _search_on(lo, result, full, resolution, pad, cell, rotations, items, split_item, max_splits)
     return Placement(tuple(result), float(lo))
+
+
+def _search_on(lo, result, full, resolution, pad, cell, rotations, items, split_item, max_splits):
+    """More tries where the search ended below the target utilization: at each of
+    ``ATLAS_DENSITY.levels`` above the target (densest first), packings with the
+    search's grid and rotations, the grid halved, and twice the rotations; the first
+    that fits and is denser than ``lo`` wins. Returns the density and its pieces."""
+    variants = [(cell, rotations), (max(1, cell // 2), rotations), (cell, 2 * rotations)]
+    for level in ATLAS_DENSITY.levels:
+        d = full * np.sqrt(ATLAS_DENSITY.target + level)
+        if d <= lo:
+            break
+        for c, r in variants:
+            turns = np.array([_rotation(2 * np.pi * k / r) for k in range(r // 4)])
+            pieces = _attempt(items, d, resolution, pad, c, turns, split_item, max_splits)
+            if pieces is not None:
+                return d, pieces
+    return lo, result

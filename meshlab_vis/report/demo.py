@@ -17,11 +17,12 @@ from meshlab_vis.io.npz import save_npz
 from meshlab_vis.io.obj import mtl_text, save_obj
 from meshlab_vis.io.output import staged_output, write_json
 from meshlab_vis.report.figures import heatmap, labelled_row
+from meshlab_vis.report.health import HEALTH_FILES, health_html, write_health
 
 DEMO_FILES = (
     "views/high.png", "views/low.png", "views/mapped.png", "views/flip_low.png", "views/flip_mapped.png",
     "comparison.png", "normal_map.png", "atlas.png", "lod.obj", "lod.mtl", "lod.npz", "metrics.json",
-    "report.html",
+    "report.html", *HEALTH_FILES,
 )
 
 
@@ -56,6 +57,7 @@ def write_demo(result, out_dir: str | os.PathLike, progress=None) -> Path:
         save_obj(low, stage / "lod.obj", mtllib="lod.mtl", material="lod")
         save_npz(low, stage / "lod.npz")  # with the per-corner tangents the map was baked in
         (stage / "lod.mtl").write_text(mtl_text("lod", "normal_map.png", MATERIALS.surface_color), encoding="ascii")
+        write_health(stage, bake, low, m["options"]["view_size"])
         write_json(stage / "metrics.json", m)
         (stage / "report.html").write_text(demo_html(m), encoding="utf-8")
     return Path(out_dir)
@@ -106,5 +108,6 @@ th{{background:#f4f4f4}} .row img{{width:32%}}</style></head><body>
 <h2>Baked maps</h2>
 <div class="row"><img src="normal_map.png" alt="normal map"> <img src="atlas.png" alt="atlas"></div>
 <p>Tangent-space normal map (OpenGL +Y, linear) and the atlas's charts. Model: <code>lod.obj</code> + <code>lod.mtl</code>.</p>
+{health_html(m["bake"]["health"], m["bake"]["rule"])}
 </body></html>
 """

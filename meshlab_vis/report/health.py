@@ -16,6 +16,7 @@ import numpy as np
 
 from meshlab_vis.analysis.uv_figures import render_views
 from meshlab_vis.bake.health import FALLBACK, INVERTED, MISS, TURNED
+from meshlab_vis.io.images import write_png_atomic
 from meshlab_vis.mesh import Mesh
 
 #: Colours (sRGB uint8) by kind, in the order the pictures paint them (later wins).
@@ -93,7 +94,21 @@ def health_rows(health: dict) -> list[tuple[str, str]]:
     return rows
 
 
-def health_html(health: dict, rule: str, atlas_src: str, model_src: str) -> str:
+#: The pictures :func:`write_health` writes (relative to a report's folder).
+HEALTH_FILES = ("health_atlas.png", "health_model.png")
+
+
+def write_health(folder, bake, low: Mesh, size: int = 512) -> None:
+    """Write :data:`HEALTH_FILES` of ``bake`` (a ``bake.maps.BakeResult``) on ``low``
+    into ``folder`` (a Path): the atlas picture and the model's two views side by side
+    (each view at most ``size`` pixels)."""
+    covered = bake.coverage > 0
+    write_png_atomic(folder / HEALTH_FILES[0], atlas_health_image(bake.flags, covered))
+    views = model_health_views(low, bake.flags, covered, size=min(size, 512))
+    write_png_atomic(folder / HEALTH_FILES[1], np.concatenate(views, axis=1))
+
+
+def health_html(health: dict, rule: str, atlas_src: str = HEALTH_FILES[0], model_src: str = HEALTH_FILES[1]) -> str:
     """The report's "bake health" section: the table and the two pictures."""
     body = "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>" for k, v in health_rows(health))
     legend = ", ".join(f"{name}: rgb{colour}" for name, colour in COLOURS.items())

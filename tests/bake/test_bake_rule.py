@@ -104,7 +104,8 @@ def test_cage_directions_do_not_split_at_hard_edges():
         same = D[corner == c]
         np.testing.assert_allclose(same, np.repeat(same[:1], len(same), axis=0), atol=1e-6)
     np.testing.assert_allclose(np.linalg.norm(D, axis=1), 1.0, atol=1e-6)
-    np.testing.assert_allclose(D, np.sign(split) / np.sqrt(3.0), atol=1e-6)  # the diagonal
+    fn = np.repeat(face_normals(np.asarray(cube.vertices), F), 3, axis=0)
+    assert (np.sum(D * fn, axis=1) > 0.3).all()  # out of every face at the corner
 
 
 def test_health_flags_and_counts():

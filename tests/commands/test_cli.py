@@ -122,10 +122,12 @@ def test_bake_command_writes_maps_and_json(tmp_path, capsys):
     code = main(["bake", str(tmp_path / "high.npz"), str(tmp_path / "low.obj"), "--maps", "normal,height,ao,light",
                  "--res", "64", "--samples", "1", "--ao-rays", "8", "--out", str(out), "--quiet"])
     assert code == 0, capsys.readouterr().err
-    for name in ("normal.png", "height.png", "ao.png", "light.png", "mask.png", "bake.json"):
+    for name in ("normal.png", "height.png", "ao.png", "light.png", "mask.png", "health.png", "bake.json"):
         assert (out / name).is_file()
     info = json.loads((out / "bake.json").read_text())
     assert info["miss_texels"] == 0 and info["rays"] > 0 and info["time_s"] > 0
+    assert info["bake_rule"] == "cage" and info["health"]["covered_texels"] == 64 * 64
+    assert info["health"]["inverted"]["texels"] == 0 and info["health"]["miss"]["fraction"] == 0.0
     assert info["parametrized"] is False  # the OBJ's UVs were kept
     assert info["height_range"][0] == pytest.approx(-0.03, abs=3e-3)
 
