@@ -9,14 +9,23 @@ options (as the issue quotes it) and at 1024 px with a 4-texel padding. The firs
 ours in the process (imports, numba's cached loops) is printed on its own and not timed
 with the rest.
 
-Run: ``.venv/bin/python benchmarks/bench_atlas.py [--repeats 3]`` after
+A second table (``--lods``) covers the 500-face LODs of ``small_lods`` (pymeshlab's
+sample meshes, an analytic sphere, the layered hard cases) at 1024 px, gutter 4:
+utilization, L2 stretch, folds and overlap, and the time against the same atlas with the
+packer's search past its first fit turned off (``ATLAS_DENSITY.target`` 0), measured in
+this run.
+
+Run: ``.venv/bin/python benchmarks/bench_atlas.py [--repeats 3] [--lods]`` after
 ``pip install -r benchmarks/requirements.txt`` (xatlas is a benchmark-only dependency).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -127,12 +136,45 @@ def disk_timings(repeats: int) -> None:
         print(f"  {method:18s} {t:7.3f} s")
 
 
+def lod_table(repeats: int) -> None:
+    """Utilization and time on the small LODs, against the search stopping at its first fit."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from small_lods import inputs, lod
+
+    from meshlab_vis.geometry import packing
+
+    searching = packing.ATLAS_DENSITY
+    first_fit = dataclasses.replace(searching, target=0.0)
+    print(f"== 500-face LODs at {RES} px, gutter {GUTTER} (target utilization {searching.target})")
+    print(f"  {'mesh':20s} {'util':>6s} {'L2':>7s} {'folds':>5s} {'overlap':>8s} {'time s':>7s} "
+          f"{'first fit':>9s} {'util':>6s} {'ratio':>6s}")
+    worst = 1.0
+    for name, high in inputs().items():
+        low = lod(high)
+        rows = {}
+        for label, knobs in (("search", searching), ("first", first_fit)):
+            packing.ATLAS_DENSITY = knobs
+            t, atlas = best_time(lambda: build_atlas(low, resolution=RES, gutter=GUTTER), repeats)
+            m = atlas.mesh
+            rows[label] = {"time": t, **measure(m.V, m.F, m.UV, m.FUV)}
+        packing.ATLAS_DENSITY = searching
+        r, f = rows["search"], rows["first"]
+        worst = min(worst, r["utilization"])
+        print(f"  {name:20s} {r['utilization']:6.3f} {r['l2']:7.4f} {r['folds']:5d} {r['overlap']:8.2g} "
+              f"{r['time']:7.3f} {f['time']:9.3f} {f['utilization']:6.3f} {r['time'] / f['time']:6.2f}")
+    print(f"  lowest utilization {worst:.3f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeats", type=int, default=3,
                         help="runs per timing (the fastest counts); the LOD's atlases run 5x as often")
     parser.add_argument("--skip-disk", action="store_true")
+    parser.add_argument("--lods", action="store_true", help="only the table of small LODs")
     args = parser.parse_args()
+    if args.lods:
+        lod_table(args.repeats)
+        return
 
     bunny = load_mesh(bunny_path())
     lod = simplify(bunny, faces=500).mesh

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from meshlab_vis.bake import kernels
 from meshlab_vis.bake.cage import cage_rays
 from meshlab_vis.bake.nearest import first_front_hit, nearest_any_direction, nearest_surface
 from meshlab_vis.bake.shade import CornerData, ShadeOptions, shade_hits
@@ -67,8 +68,9 @@ class SampleBaker:
             o, d, tfar = cage_rays(self.cage, face, bary, p, reach)
             hits = first_front_hit(self.scene, self.face_n, o, d, tfar)
             hface, u, v = hits.face, hits.u, hits.v
-            q = o + np.where(hits.hit, hits.t, 0.0)[:, None].astype(np.float32) * d
-            dist = np.where(hits.hit, np.einsum("ki,ki->k", q - p, N), 0.0).astype(np.float32)
+            q, dist = np.empty_like(p), np.empty(p.shape[0], np.float32)
+            bent = np.empty(p.shape[0], bool) if turned_out is None else turned_out
+            kernels.cage_hits(o, d, hits.t, hface, p, N, self.face_n, q, dist, bent)
         elif not closest:
             near = nearest_surface(self.scene, p, N, reach, side)
             hface, u, v, dist = near.face, near.u, near.v, near.dist
@@ -78,12 +80,10 @@ class SampleBaker:
             hface, u, v = hits.face, hits.u, hits.v
             dist = np.einsum("ki,ki->k", q - p, N).astype(np.float32)
         hit = np.greater_equal(hface, 0, out=hit_out)
-        if turned_out is not None:
-            if by_cage:  # seen from outside, the surface turns away from N: the bake is right
-                np.less(np.einsum("ki,ki->k", self.face_n[np.maximum(hface, 0)], N), 0, out=turned_out)
-                turned_out &= hit
-            else:  # a surface found from p: whether a viewer outside sees it is unknown
-                turned_out[:] = False
+        if turned_out is not None and not by_cage:
+            # Only the cage rule tells (``cage_hits`` wrote it): a surface found from p
+            # need not be the one a viewer outside sees.
+            turned_out[:] = False
         c2 = time.thread_time()
         out = np.empty((p.shape[0], self.options.layout.width), np.float32) if out is None else out
         shade_hits(self.corner, self.scene, self.options, (hface, u, v), (T, B, N), dist, q, chunk_id, out)
