@@ -2,7 +2,8 @@
 
 LOW keeps its own UVs when it has them (else it is parametrized first); tangents are
 computed per corner. Writes one PNG per map, ``mask.png`` (coverage in grey, texels
-whose rays missed in red) and ``bake.json``, atomically.
+whose rays missed in red), ``health.png`` (the bake's suspicious texels on the atlas,
+``report.health``) and ``bake.json``, atomically.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import numpy as np
 from meshlab_vis.bake.images import encode_normals, height_to_unit
 from meshlab_vis.bake.raster import overlapping_faces
 from meshlab_vis.commands.inputs import MESH_HELP, add_input_options
-from meshlab_vis.defaults import BAKE, DEMO, OUT
+from meshlab_vis.defaults import BAKE, BAKE_RULE, BAKE_RULES, DEMO, OUT
 from meshlab_vis.geometry.normals import vertex_normals
 from meshlab_vis.io.images import save_map, write_png_atomic
 from meshlab_vis.io.obj import save_obj
@@ -30,6 +31,7 @@ from meshlab_vis.pipeline.stages import bake_cage, run_stages
 from meshlab_vis.progress import Progress
 from meshlab_vis.render.light import Light
 from meshlab_vis.report.figures import coverage_image
+from meshlab_vis.report.health import atlas_health_image
 
 MAPS = ("normal", "object_normal", "height", "ao", "light")
 
@@ -64,6 +66,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--ao-rays", type=int, default=BAKE.ao_rays, help="AO rays per texel")
     parser.add_argument("--light", type=_light, default=None,
                         help="light for the light map: x,y,z[,radius] (default: above the model)")
+    parser.add_argument("--bake-rule", choices=BAKE_RULES, default=BAKE_RULE.rule,
+                        help=f"which surface a texel shows: the first front face from the cage inwards, or the "
+                             f"nearest along the normal (default {BAKE_RULE.rule})")
     parser.add_argument("--bits", type=int, choices=(8, 16), default=8, help="PNG bit depth")
     parser.add_argument("--green", choices=("opengl", "directx"), default="opengl", help="normal map Y convention")
     parser.add_argument("--out", type=Path, default=Path(OUT.bake), help=f"output directory (default {OUT.bake})")
@@ -80,7 +85,8 @@ def _default_light(high: Mesh) -> Light:
 def run(args) -> int:
     progress = Progress(stream=None if args.quiet else sys.stderr)
     options = Options(res=args.res, samples=args.samples, gutter=args.gutter, cage=args.cage,
-                      ao_rays=args.ao_rays if "ao" in args.maps else 0, object_space="object_normal" in args.maps)
+                      ao_rays=args.ao_rays if "ao" in args.maps else 0, object_space="object_normal" in args.maps,
+                      bake_rule=args.bake_rule)
     options.validate()  # before the loads
     with progress.stage("load"):
         high = load_mesh(args.high, weld=args.weld)
@@ -113,7 +119,7 @@ def run(args) -> int:
     cage = bake_cage(high, options, results["hausdorff"])
     work_s = time.perf_counter() - t_work
 
-    files = [f"{name}.png" for name in args.maps] + ["mask.png", "bake.json"] + (["low_uv.obj"] if parametrized else [])
+    files = [f"{name}.png" for name in args.maps] + ["mask.png", "health.png", "bake.json"] + (["low_uv.obj"] if parametrized else [])
     with staged_output(args.out, files, inputs=[args.high, args.low]) as stage:
         images = {
             "normal": lambda: encode_normals(result.normal_ts, green=args.green),
@@ -125,6 +131,7 @@ def run(args) -> int:
         for name in args.maps:
             save_map(stage / f"{name}.png", images[name](), bits=args.bits)
         write_png_atomic(stage / "mask.png", coverage_image(result.coverage, result.miss))
+        write_png_atomic(stage / "health.png", atlas_health_image(result.flags, result.coverage > 0))
         if parametrized:
             save_obj(low, stage / "low_uv.obj")
         h = result.height
@@ -141,6 +148,7 @@ def run(args) -> int:
             "height_encoding": "png = (h - height_range[0]) / (height_range[1] - height_range[0])",
             "light": None if light is None else {"position": list(light.position), "radius": light.radius},
             "parametrized": parametrized, "warnings": warnings,
+            "bake_rule": options.bake_rule, "health": result.stats["health"],
         })
     if not args.quiet:
         print(f"baked {', '.join(args.maps)} at {args.res}x{args.res} in {work_s:.2f} s "
