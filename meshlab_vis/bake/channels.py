@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 #: Every channel the baker can produce, in column order, with its width.
-CHANNELS = (("normal_ts", 3), ("height", 1), ("normal_os", 3), ("ao", 1), ("light", 1))
+CHANNELS = (("normal_ts", 3), ("height", 1), ("normal_os", 3), ("ao", 1), ("light", 1), ("basecolor", 4))
 #: Channels always baked (the others only on request).
 REQUIRED = ("normal_ts", "height")
 
@@ -22,16 +22,17 @@ class ChannelLayout:
     names : the channels present, in the order of :data:`CHANNELS`; widths : their
     column counts. ``normal_ts`` (3): tangent-space normal; ``height`` (1): signed
     distance along N (model units); ``normal_os`` (3): object-space normal; ``ao`` (1):
-    ambient occlusion; ``light`` (1): direct irradiance factor.
+    ambient occlusion; ``light`` (1): direct irradiance factor; ``basecolor`` (4): the
+    high surface's colour, linear RGBA (``bake.colour``).
     """
 
     names: tuple[str, ...]
     widths: tuple[int, ...]
 
     @classmethod
-    def for_bake(cls, *, object_space: bool, ao: bool, light: bool) -> ChannelLayout:
+    def for_bake(cls, *, object_space: bool, ao: bool, light: bool, basecolor: bool = False) -> ChannelLayout:
         """The layout of a bake: the required channels, then those asked for."""
-        wanted = {"normal_os": object_space, "ao": ao, "light": light}
+        wanted = {"normal_os": object_space, "ao": ao, "light": light, "basecolor": basecolor}
         chosen = [(name, width) for name, width in CHANNELS if name in REQUIRED or wanted[name]]
         return cls(tuple(name for name, _ in chosen), tuple(width for _, width in chosen))
 

@@ -21,7 +21,8 @@ from meshlab_vis.defaults import BAKE
 @dataclass(frozen=True, eq=False)
 class FilledMaps:
     """Maps indexed ``[y, x]``, (res, res[, 3]) float32: ``normal_ts``, ``normal_os``
-    (unit; None if not baked), ``height``, ``ao`` and ``light`` (None if not baked);
+    (unit; None if not baked), ``height``, ``ao`` and ``light`` (None if not baked),
+    ``basecolor`` (res, res, 4) linear RGBA in [0, 1] (None if not baked);
     ``coverage`` the fraction of each texel's samples inside a chart (float) and
     ``covered`` where that is not zero (bool)."""
 
@@ -30,6 +31,7 @@ class FilledMaps:
     height: np.ndarray
     ao: np.ndarray | None
     light: np.ndarray | None
+    basecolor: np.ndarray | None
     coverage: np.ndarray
     covered: np.ndarray
 
@@ -48,9 +50,11 @@ def fill_maps(uvs: UVSamples, channels: np.ndarray, layout: ChannelLayout) -> Fi
     def clipped(name):
         return np.clip(stacked[..., layout.column(name)], 0, 1) if name in layout else None
 
+    basecolor = np.clip(stacked[..., layout.slice("basecolor")], 0, 1) if "basecolor" in layout else None
     return FilledMaps(normal_ts=normal_ts, normal_os=normal_os,
                       height=stacked[..., layout.column("height")].astype(np.float32),
-                      ao=clipped("ao"), light=clipped("light"), coverage=coverage, covered=covered)
+                      ao=clipped("ao"), light=clipped("light"), basecolor=basecolor, coverage=coverage,
+                      covered=covered)
 
 
 def mean_per_texel(uvs: UVSamples, values: np.ndarray, pool=None) -> tuple[np.ndarray, np.ndarray]:

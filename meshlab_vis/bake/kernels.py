@@ -337,3 +337,82 @@ def warm_up() -> None:
     pull(img, weight, np.zeros((1, 1, 4), f4), np.zeros((1, 1), f4), 0, 1)
     push(img, weight, np.zeros((1, 1, 4), f4), 0, 2)
     unit_rows(img[..., 0:3], np.zeros((2, 2, 3), f4), 0, 2)
+    _warm_up_colour(f4, k)
+
+
+@njit(cache=True, nogil=True)
+def _bilinear_wrap(texels, offset, w, h, s, t, out):  # pragma: no cover - compiled
+    """Add the bilinear lookup of one level (texel ``offset``, size w x h, rows from the
+    top) at texture coordinates (s, t), times ``out[4]`` (its weight), into
+    ``out[0:4]``. Coordinates outside [0, 1] repeat the texture (tiling), but no lookup
+    blends texels across the texture's edge: UVs of a texture that does not tile reach
+    its border texels exactly (an edge-clamped lookup inside each repeat)."""
+    x = (s - np.floor(s)) * w - 0.5
+    y = (1.0 - (t - np.floor(t))) * h - 0.5
+    x0, y0 = np.floor(x), np.floor(y)
+    fx, fy = x - x0, y - y0
+    i0, j0 = int(x0), int(y0)
+    i1, j1 = min(i0 + 1, w - 1), min(j0 + 1, h - 1)
+    i0, j0 = max(i0, 0), max(j0, 0)
+    a = offset + j0 * w
+    b = offset + j1 * w
+    weight = out[4]
+    for c in range(4):
+        top = texels[a + i0, c] * (1.0 - fx) + texels[a + i1, c] * fx
+        bottom = texels[b + i0, c] * (1.0 - fx) + texels[b + i1, c] * fx
+        out[c] += weight * (top * (1.0 - fy) + bottom * fy)
+
+
+@njit(cache=True, nogil=True)
+def surface_colour(face, u, v, footprint, corner_uv, corner_col, face_mat, factor, mat_levels, levels, texels,
+                   uv_per_world, out):  # pragma: no cover - compiled
+    """Linear RGBA of the high surface at hits: material factor x trilinear texture x
+    vertex colour (``bake.colour.ColourSource`` describes the arrays).
+
+    face (k,) int (-1: face 0), u, v (k,) float32 barycentrics of corners 1 and 2,
+    footprint (k,) float32 world area per sample. Writes out (k, 4) float32.
+    """
+    textured = corner_uv.shape[0] > 0
+    coloured = corner_col.shape[0] > 0
+    acc = np.empty(5, np.float32)
+    for i in range(face.shape[0]):
+        f = max(face[i], 0)
+        w1, w2 = u[i], v[i]
+        w0 = 1.0 - w1 - w2
+        m = face_mat[f]
+        for c in range(4):
+            out[i, c] = factor[m, c]
+        first, count = mat_levels[m, 0], mat_levels[m, 1]
+        if textured and count > 0:
+            s = w0 * corner_uv[f, 0, 0] + w1 * corner_uv[f, 1, 0] + w2 * corner_uv[f, 2, 0]
+            t = w0 * corner_uv[f, 0, 1] + w1 * corner_uv[f, 1, 1] + w2 * corner_uv[f, 2, 1]
+            w, h = levels[first, 1], levels[first, 2]
+            # Texels of level 0 one sample covers; its mip level is half their log2.
+            area = footprint[i] * uv_per_world[f] * w * h
+            lod = 0.5 * np.log2(area) if area > 1.0 else 0.0
+            lod = min(lod, count - 1.0)
+            l0 = int(lod)
+            l1 = min(l0 + 1, count - 1)
+            frac = lod - l0
+            for c in range(4):
+                acc[c] = 0.0
+            acc[4] = 1.0 - frac
+            L = first + l0
+            _bilinear_wrap(texels, levels[L, 0], levels[L, 1], levels[L, 2], s, t, acc)
+            if frac > 0.0:
+                acc[4] = frac
+                L = first + l1
+                _bilinear_wrap(texels, levels[L, 0], levels[L, 1], levels[L, 2], s, t, acc)
+            for c in range(4):
+                out[i, c] *= acc[c]
+        if coloured:
+            for c in range(4):
+                out[i, c] *= w0 * corner_col[f, 0, c] + w1 * corner_col[f, 1, c] + w2 * corner_col[f, 2, c]
+
+
+def _warm_up_colour(f4, k) -> None:
+    """Load :func:`surface_colour` once on tiny arrays of the baker's dtypes."""
+    surface_colour(np.zeros(k, np.int64), np.zeros(k, f4), np.zeros(k, f4), np.ones(k, f4),
+                   np.zeros((1, 3, 2), f4), np.ones((1, 3, 4), f4), np.zeros(1, np.int32), np.ones((1, 4), f4),
+                   np.array([[0, 1]], np.int64), np.array([[0, 1, 1]], np.int64), np.ones((1, 4), f4),
+                   np.ones(1, f4), np.zeros((k, 4), f4))

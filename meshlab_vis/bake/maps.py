@@ -11,7 +11,8 @@ the phases, each in its own module:
    guessed sides, ``nearest`` for the search, ``samples`` for one chunk);
 3. recover the samples whose rays missed (``recover``: deeper and unbounded rays, the
    closest-point fallback, the nearest vertex);
-4. shade the hits (``shade``: normals, height, AO, light), chunk by chunk with the trace;
+4. shade the hits (``shade``: normals, height, AO, light, and the base colour of
+   ``colour``: the same hits, no second trace), chunk by chunk with the trace;
 5. fill the maps (``fill``: texel means, gutter dilation and pull-push, normalization).
 
 Per-sample and per-texel values live in the columns a ``channels.ChannelLayout`` names.
@@ -25,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from meshlab_vis.bake import kernels
+from meshlab_vis.bake.colour import ColourSource, sample_footprint
 from meshlab_vis.bake.fill import fill_maps
 from meshlab_vis.bake.raster import rasterize_uv
 from meshlab_vis.bake.recover import recover_misses
@@ -53,7 +55,10 @@ class BakeResult:
     height : signed distance from the low surface to the high surface along N (model
     units, positive outward; gutter filled); ao : ambient occlusion in [0, 1] (1 =
     unoccluded) or None; light : direct irradiance factor cos(theta) * visibility in
-    [0, 1] or None; coverage : fraction of each texel's samples inside a chart; miss :
+    [0, 1] or None; basecolor : the high surface's colour, linear RGB (res, res, 3), or
+    RGBA (res, res, 4) when the source has alpha below 1 anywhere, or None (encode it
+    with ``io.srgb.encode_rgba`` to write it); coverage : fraction of each texel's
+    samples inside a chart; miss :
     texels with at least one sample whose rays missed. ``stats`` holds timings, ray
     counts and miss counts.
     """
@@ -65,6 +70,7 @@ class BakeResult:
     miss: np.ndarray
     ao: np.ndarray | None = None
     light: np.ndarray | None = None
+    basecolor: np.ndarray | None = None
     stats: dict = field(default_factory=dict)
 
 
@@ -119,6 +125,7 @@ def bake_maps(
     ao_distance: float | None = None,
     light: Light | None = None,
     object_space: bool = True,
+    basecolor: bool = False,
     scene: RayScene | None = None,
     progress: Progress | None = None,
     seed: int = 0,
@@ -146,6 +153,9 @@ def bake_maps(
         Bake a light map of this light's direct irradiance with shadow rays.
     object_space : bool
         Also bake the object-space normal map (``normal_os``; None otherwise).
+    basecolor : bool
+        Also bake the high surface's colour (``bake.colour``: material factor x texture x
+        vertex colour) from the same hits; plain white where ``high`` has no colour.
     scene : RayScene, optional
         A prebuilt acceleration structure over ``high`` (reused across bakes).
 
@@ -167,6 +177,7 @@ def bake_maps(
         eps=1e-5 * diag,
         seed=seed,
         object_space=object_space,
+        basecolor=basecolor,
     )
     stats: dict = {"res": res, "samples": samples, "cage": float(cage)}
     t_start = time.perf_counter()
@@ -183,7 +194,9 @@ def bake_maps(
     if uvs.face.size == 0:
         raise BakeError("the low-poly mesh's UV layout covers no texel; check its UVs")
     t0 = time.perf_counter()
-    baker = SampleBaker(CornerData(low, high, high_n), scene, options)
+    colour = ColourSource(high) if basecolor else None
+    footprint = sample_footprint(low, res, samples) if basecolor else None
+    baker = SampleBaker(CornerData(low, high, high_n, colour, footprint), scene, options)
     # While the BVH builds; the ray kernels need Embree's library visible (a handle).
     if scene.handle is not None:
         ray_kernels.warm_up()
@@ -229,5 +242,6 @@ def bake_maps(
         miss=miss.reshape(res, res),
         ao=maps.ao,
         light=maps.light,
+        basecolor=None if maps.basecolor is None else maps.basecolor[..., :4 if colour.has_alpha else 3],
         stats=stats,
     )

@@ -83,8 +83,9 @@ def closest_point_fallback(baker: SampleBaker, uvs: UVSamples, channels: np.ndar
 def nearest_vertex_fallback(baker: SampleBaker, uvs: UVSamples, channels: np.ndarray, hit: np.ndarray,
                             high_V: np.ndarray, high_n: np.ndarray) -> None:
     """The missing samples (no surface in any direction) take the nearest high vertex's
-    normal and its distance along the low normal; AO and light as fully open and lit.
-    In place; ``hit`` stays False there (they count as misses)."""
+    normal, its distance along the low normal and its colour (at a face corner it
+    belongs to); AO and light as fully open and lit. In place; ``hit`` stays False there
+    (they count as misses)."""
     from scipy.spatial import cKDTree
 
     layout = baker.options.layout
@@ -101,3 +102,20 @@ def nearest_vertex_fallback(baker: SampleBaker, uvs: UVSamples, channels: np.nda
     for name in ("ao", "light"):
         if name in layout:
             channels[lost, layout.column(name)] = 1.0
+    if "basecolor" in layout:
+        face, u, v = vertex_corners(baker.corner.high_F, nearest)
+        colour = np.empty((lost.size, 4), np.float32)
+        baker.corner.colours(uvs.face[lost], face, u, v, colour)
+        channels[lost, layout.slice("basecolor")] = colour
+
+
+def vertex_corners(F: np.ndarray, vertices: np.ndarray):
+    """A face corner at each vertex: (face (k,) int64, u (k,), v (k,) float32 the
+    barycentrics of corners 1 and 2 that put the point on that vertex)."""
+    face_of = np.zeros(int(F.max()) + 1, np.int64)
+    corner_of = np.zeros(int(F.max()) + 1, np.int64)
+    m = F.shape[0]
+    face_of[F.ravel()] = np.repeat(np.arange(m), 3)
+    corner_of[F.ravel()] = np.tile(np.arange(3), m)
+    c = corner_of[vertices]
+    return face_of[vertices], (c == 1).astype(np.float32), (c == 2).astype(np.float32)

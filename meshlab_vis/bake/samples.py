@@ -56,7 +56,8 @@ class SampleBaker:
         hit = np.greater_equal(hface, 0, out=hit_out)
         c2 = time.thread_time()
         out = np.empty((p.shape[0], self.options.layout.width), np.float32) if out is None else out
-        shade_hits(self.corner, self.scene, self.options, (hface, u, v), (T, B, N), dist, q, chunk_id, out)
+        shade_hits(self.corner, self.scene, self.options, (hface, u, v), (T, B, N), dist, q, chunk_id, out,
+                   low_face=face)
         if clock is not None:
             clock.append((c1 - c0, c2 - c1, time.thread_time() - c2))
         return out, hit

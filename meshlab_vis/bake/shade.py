@@ -15,6 +15,7 @@ import numpy as np
 
 from meshlab_vis.bake import kernels
 from meshlab_vis.bake.channels import ChannelLayout
+from meshlab_vis.bake.colour import ColourSource
 from meshlab_vis.geometry.rays import RayScene
 from meshlab_vis.geometry.tangents import fragment_frame, perpendicular_frame
 from meshlab_vis.mesh import Mesh
@@ -24,7 +25,9 @@ from meshlab_vis.render.light import Light
 class CornerData:
     """Per-corner float32 arrays: the low mesh's positions, normals and tangents in one
     (m, 3, 10) array and the high mesh's vertex normals per face corner (M, 3, 3), each
-    gathered once per sample.
+    gathered once per sample; with ``colour``, the high mesh's surface colour
+    (:class:`~meshlab_vis.bake.colour.ColourSource`) and the world area one sample of
+    each low face stands for (``footprint`` (m,), from ``bake.colour.sample_footprint``).
 
     Parameters
     ----------
@@ -35,9 +38,13 @@ class CornerData:
         The high mesh's vertex normals.
     """
 
-    def __init__(self, low: Mesh, high: Mesh, high_n: np.ndarray):
+    def __init__(self, low: Mesh, high: Mesh, high_n: np.ndarray, colour: ColourSource | None = None,
+                 footprint: np.ndarray | None = None):
         self.W = np.concatenate([low.V[low.F], low.N[low.F], low.tangents], axis=2).astype(np.float32)
         self.high_corner_N = np.take(high_n.astype(np.float32), high.F, axis=0)
+        self.high_F = high.F
+        self.colour = colour
+        self.footprint = footprint
 
     def _interpolate(self, face: np.ndarray, bary: np.ndarray):
         """Interpolated position (k, 3), normal (k, 3) and tangent (k, 4), float32."""
@@ -53,6 +60,11 @@ class CornerData:
         nh = np.empty((face.shape[0], 3), np.float32)
         kernels.shade_normals(self.high_corner_N, face, u, v, T, B, N, nh, ts)
         return nh
+
+    def colours(self, low_face, face, u, v, out: np.ndarray) -> None:
+        """Linear RGBA of the high surface at hits (face, u, v) of samples on the low
+        faces ``low_face`` (k,), written into ``out`` (k, 4)."""
+        self.colour.lookup(face, u, v, self.footprint[low_face], out)
 
     def points_normals(self, face, bary):
         """Interpolated positions and (unnormalized) normals of the low mesh at samples
@@ -121,8 +133,8 @@ def direct_light(scene: RayScene, q, nh, light: Light, eps: float, rng) -> np.nd
 class ShadeOptions:
     """What to bake per sample besides normals and height: ``ao_rays`` occlusion rays of
     length ``ao_distance`` (0: no AO), a ``light`` (None: no light map), the ray offset
-    ``eps`` off the surface (model units), the ``seed`` of the AO and light rays, and
-    whether to keep the object-space normal."""
+    ``eps`` off the surface (model units), the ``seed`` of the AO and light rays,
+    whether to keep the object-space normal and whether to bake the base colour."""
 
     ao_rays: int = 0
     ao_distance: float = 0.0
@@ -130,12 +142,13 @@ class ShadeOptions:
     eps: float = 1e-5
     seed: int = 0
     object_space: bool = True
+    basecolor: bool = False
 
     @property
     def layout(self) -> ChannelLayout:
         """The channels these options bake."""
         return ChannelLayout.for_bake(object_space=self.object_space, ao=bool(self.ao_rays),
-                                      light=self.light is not None)
+                                      light=self.light is not None, basecolor=self.basecolor)
 
     @property
     def needs_hit_points(self) -> bool:
@@ -144,16 +157,19 @@ class ShadeOptions:
 
 
 def shade_hits(corner: CornerData, scene: RayScene, options: ShadeOptions, hits, frames, dist: np.ndarray,
-               q: np.ndarray | None, chunk_id: int, out: np.ndarray) -> None:
+               q: np.ndarray | None, chunk_id: int, out: np.ndarray, low_face: np.ndarray | None = None) -> None:
     """Write the channels of one chunk of samples into ``out`` (k, layout width) float32.
 
     hits : (face, u, v) of the high-res hit per sample (face -1: none); frames : the
     samples' (T, B, N), (k, 3) each; dist : (k,) signed distance along N; q : (k, 3)
-    hit points (needed for AO and light only). AO and light rays are seeded by
+    hit points (needed for AO and light only); low_face : (k,) the samples' low faces
+    (needed for the base colour only). AO and light rays are seeded by
     (``options.seed``, ``chunk_id``).
     """
     layout = options.layout
     face, u, v = hits
+    if "basecolor" in layout:
+        corner.colours(low_face, face, u, v, out[:, layout.slice("basecolor")])
     T, B, N = frames
     nh = corner.shade(face, u, v, T, B, N, out[:, layout.slice("normal_ts")])
     out[:, layout.column("height")] = dist

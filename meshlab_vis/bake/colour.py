@@ -1,0 +1,120 @@
+"""The high mesh's surface colour, looked up at ray hits: what the ``basecolor`` channel
+bakes.
+
+At a hit (face, barycentrics) the colour is the product, in linear light, of the face's
+material ``base_color``, its base-colour texture at the interpolated per-corner UV, and
+the interpolated vertex colour (glTF's rule: ``baseColorFactor * baseColorTexture *
+COLOR_0``); a factor that is absent counts as 1. Textures are decoded to linear light
+once and kept as a mip pyramid of 2 x 2 box means; each lookup is trilinear (bilinear
+in the two levels around the sample's footprint, repeat wrap as glTF and OBJ default to).
+The footprint of a sample is one texel of the bake divided among its samples, carried
+from the low face to the hit face by the ratio of their UV densities: a texture much
+finer than the bake is averaged, not aliased. All values are linear RGBA; the texel
+means of the baker then average them in linear light, and the writers encode sRGB.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from meshlab_vis.bake import kernels
+from meshlab_vis.io.srgb import decode_rgba, decode_rgba8
+from meshlab_vis.mesh import Mesh, face_areas
+
+
+def mip_pyramid(linear: np.ndarray) -> list[np.ndarray]:
+    """Levels of 2 x 2 box means of a (h, w, 4) float32 linear image, down to 1 x 1
+    (odd sizes repeat their last row or column), finest first."""
+    levels = [np.ascontiguousarray(linear, np.float32)]
+    while max(levels[-1].shape[:2]) > 1:
+        a = levels[-1]
+        if a.shape[0] % 2:
+            a = np.concatenate([a, a[-1:]], axis=0)
+        if a.shape[1] % 2:
+            a = np.concatenate([a, a[:, -1:]], axis=1)
+        levels.append(np.ascontiguousarray(0.25 * (a[0::2, 0::2] + a[1::2, 0::2] + a[0::2, 1::2] + a[1::2, 1::2])))
+    return levels
+
+
+def uv_area(UV: np.ndarray, FUV: np.ndarray) -> np.ndarray:
+    """Unsigned UV-space area of every face, (m,) float64."""
+    a, b, c = UV[FUV[:, 0]], UV[FUV[:, 1]], UV[FUV[:, 2]]
+    return 0.5 * np.abs((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+
+
+class ColourSource:
+    """The surface colour of ``high`` in the arrays the compiled lookup reads.
+
+    Attributes
+    ----------
+    corner_uv : (M, 3, 2) float32 per-corner UVs ((0, 3, 2) without a texture)
+    corner_col : (M, 3, 4) float32 linear vertex colours per corner ((0, 3, 4) without)
+    face_mat : (M,) int32 material of each face (0 when there are none)
+    factor : (n_mat, 4) float32 linear base colour of each material (white if none)
+    mat_levels : (n_mat, 2) int64 first level and level count of each material's
+        texture (count 0: no texture)
+    levels : (L, 3) int64 texel offset, width and height of every mip level
+    texels : (T, 4) float32 linear texels of all levels, rows from the top (v = 1)
+    uv_per_world : (M,) float32 UV area per world area of each face (the texture's
+        density)
+    has_alpha : bool, some colour has alpha below 1
+    """
+
+    def __init__(self, high: Mesh):
+        M = high.n_faces
+        materials = high.materials or ()
+        textured = high.has_texture
+        self.face_mat = (np.zeros(M, np.int32) if high.face_material is None
+                         else np.ascontiguousarray(high.face_material, np.int32))
+        self.factor = np.array([m.base_color for m in materials] or [np.ones(4)], np.float32).reshape(-1, 4)
+        pyramids, alpha_low = [], bool((self.factor[:, 3] < 1).any())
+        for m in materials:
+            if textured and m.texture is not None:
+                alpha_low |= bool((m.texture[..., 3] < 255).any())
+                pyramids.append(mip_pyramid(decode_rgba8(m.texture)))
+            else:
+                pyramids.append([])
+        if not pyramids:
+            pyramids = [[]]
+        table, levels, chunks, offset = [], [], [], 0
+        for pyramid in pyramids:
+            table.append((len(levels), len(pyramid)))
+            for level in pyramid:
+                h, w = level.shape[:2]
+                levels.append((offset, w, h))
+                chunks.append(level.reshape(-1, 4))
+                offset += w * h
+        self.mat_levels = np.array(table, np.int64).reshape(-1, 2)
+        self.levels = np.array(levels or [(0, 0, 0)], np.int64).reshape(-1, 3)
+        self.texels = np.concatenate(chunks) if chunks else np.zeros((1, 4), np.float32)
+        if textured:
+            self.corner_uv = np.ascontiguousarray(high.UV[high.FUV], np.float32)
+            world = face_areas(high.V, high.F)
+            self.uv_per_world = (uv_area(high.UV, high.FUV) / np.maximum(world, 1e-300)).astype(np.float32)
+        else:
+            self.corner_uv = np.zeros((0, 3, 2), np.float32)
+            self.uv_per_world = np.zeros(M, np.float32)
+        if high.colors is not None:
+            alpha_low |= bool((high.colors[:, 3] < 1).any())
+            self.corner_col = np.ascontiguousarray(decode_rgba(high.colors)[high.F], np.float32)
+        else:
+            self.corner_col = np.zeros((0, 3, 4), np.float32)
+        self.has_alpha = alpha_low
+
+    def lookup(self, face: np.ndarray, u: np.ndarray, v: np.ndarray, footprint: np.ndarray,
+               out: np.ndarray) -> None:
+        """Linear RGBA at hits (face (k,), -1: none, read as face 0; barycentrics u, v
+        (k,) float32 of corners 1 and 2), written into ``out`` (k, 4) float32.
+        ``footprint`` (k,) float32: world area one sample stands for (it picks the mip
+        level)."""
+        kernels.surface_colour(face, u, v, footprint, self.corner_uv, self.corner_col, self.face_mat, self.factor,
+                               self.mat_levels, self.levels, self.texels, self.uv_per_world, out)
+
+
+def sample_footprint(low: Mesh, res: int, samples: int) -> np.ndarray:
+    """World area per texel sample on every face of ``low`` at a bake of ``res`` texels
+    with ``samples`` per texel, (m,) float32 (0 on faces without UV area)."""
+    area_uv = uv_area(low.UV, low.FUV)
+    world = face_areas(low.V, low.F)
+    per_texel = np.where(area_uv > 0, world / np.maximum(area_uv, 1e-300), 0.0) / float(res * res)
+    return (per_texel / samples).astype(np.float32)
