@@ -338,3 +338,22 @@ class MaterialDefaults:
 
 
 MATERIALS = MaterialDefaults()
+
+
+@dataclass(frozen=True)
+class ColourDefaults:
+    """The colour pipeline's goals (measured by ``demo`` on coloured inputs and by
+    ``benchmarks/bench_colour.py``)."""
+
+    #: FLIP of the LOD + base colour + normal map against the textured original, at most
+    #: this fraction of the FLIP of the LOD carrying the colour only per vertex (what a
+    #: simplifier alone keeps).
+    goal_flip_ratio: float = 0.4
+    #: Colour fidelity against analytic truth, CIEDE2000: mean and 99th percentile.
+    goal_mean_de: float = 0.5
+    goal_p99_de: float = 3.0
+    #: Baking basecolor with normal, at most this multiple of the normal map alone.
+    goal_time_ratio: float = 1.25
+
+
+COLOUR = ColourDefaults()

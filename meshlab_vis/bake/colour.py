@@ -118,3 +118,30 @@ def sample_footprint(low: Mesh, res: int, samples: int) -> np.ndarray:
     world = face_areas(low.V, low.F)
     per_texel = np.where(area_uv > 0, world / np.maximum(area_uv, 1e-300), 0.0) / float(res * res)
     return (per_texel / samples).astype(np.float32)
+
+
+def vertex_colours_of(high: Mesh, low: Mesh, scene) -> np.ndarray:
+    """The colour a simplifier keeps at each of ``low``'s vertices: ``high``'s surface
+    colour where the vertex's normal line meets it (the nearest hit along +-N; the
+    closest hit in any direction where that line meets nothing), averaged over the
+    vertex's share of the surface (a third of its faces' area picks the mip level).
+
+    low : with vertex normals ``N``; scene : a ``geometry.rays.RayScene`` over ``high``.
+    Returns (n, 4) float32 sRGB-encoded RGBA (``Mesh.colors``'s encoding).
+    """
+    from meshlab_vis.bake.nearest import nearest_any_direction, nearest_surface
+    from meshlab_vis.io.srgb import encode_rgba
+
+    p = np.ascontiguousarray(low.V, np.float32)
+    n = np.ascontiguousarray(low.N if low.N is not None else np.zeros_like(low.V), np.float32)
+    near = nearest_surface(scene, p, n, np.inf)
+    face, u, v = near.face.copy(), near.u.copy(), near.v.copy()
+    lost = np.flatnonzero(face < 0)
+    if lost.size:
+        hits, _ = nearest_any_direction(scene, p[lost])
+        face[lost], u[lost], v[lost] = hits.face, hits.u, hits.v
+    share = np.zeros(low.n_vertices)
+    np.add.at(share, low.F.ravel(), np.repeat(face_areas(low.V, low.F) / 3.0, 3))
+    out = np.empty((low.n_vertices, 4), np.float32)
+    ColourSource(high).lookup(face, u, v, share.astype(np.float32), out)
+    return encode_rgba(out)

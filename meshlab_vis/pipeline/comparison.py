@@ -1,55 +1,127 @@
-"""The last two stages: the three views rendered with one camera and light (the
-original, the LOD, the LOD with its normal map) and their image error against the
-original over the model's pixels."""
+"""The last two stages: the views rendered with one camera and light, and their image
+error against the original over the model's pixels.
+
+Without colour the views are the original (``high``), the LOD (``low``) and the LOD with
+its normal map (``mapped``). When the input has colour and the bake has its
+``basecolor`` map, every view shows colour (:class:`~meshlab_vis.render.materials.BaseColorMaterial`):
+the original with its own textures and vertex colours (``high``), the LOD carrying the
+colour only per vertex, as a simplifier alone keeps it (``vertex``, the peer), the LOD
+with its base-colour map (``basecolor``) and with base colour + normal map (``mapped``).
+"""
 
 from __future__ import annotations
 
+import numpy as np
+
 from meshlab_vis.analysis.image_metrics import flip_map, psnr, ssim
+from meshlab_vis.bake.colour import vertex_colours_of
 from meshlab_vis.bake.images import encode_normals
 from meshlab_vis.bake.maps import BakeResult
 from meshlab_vis.defaults import DEMO
-from meshlab_vis.mesh import Mesh
+from meshlab_vis.io.srgb import encode_rgba
+from meshlab_vis.mesh import Mesh, as_mesh
 from meshlab_vis.progress import Progress, silent
-from meshlab_vis.render.materials import NormalMapMaterial, PhongMaterial
+from meshlab_vis.render.materials import BaseColorMaterial, NormalMapMaterial, PhongMaterial
 from meshlab_vis.render.offscreen import render_view
 from meshlab_vis.render.scene import framing, make_actor
 
+#: The views of an input without colour, and of one with colour (the reference first).
+PLAIN_VIEWS = ("high", "low", "mapped")
+COLOUR_VIEWS = ("high", "vertex", "basecolor", "mapped")
+
+
+def colour_views(views: dict) -> bool:
+    """Whether rendered ``views`` are the colour set (:data:`COLOUR_VIEWS`)."""
+    return "basecolor" in views
+
+
+def peer_view(views: dict) -> str:
+    """The view the mapped LOD is measured against: the LOD with colour per vertex, or
+    the plain LOD."""
+    return "vertex" if colour_views(views) else "low"
+
+
+def appearance_actors(mesh: Mesh, normal_map=None) -> list:
+    """Actors that draw ``mesh`` with its own appearance: one per material its faces use
+    (that material's base colour and texture, the mesh's vertex colours), drawn with
+    :class:`~meshlab_vis.render.materials.BaseColorMaterial`; ``normal_map`` as that
+    material's. A mesh with UVs becomes one VTK point per face corner, so UV seams stay
+    split (``render.polydata``)."""
+    materials = mesh.materials or ()
+    face_material = mesh.face_material if mesh.face_material is not None else np.zeros(mesh.n_faces, np.int32)
+    actors = []
+    for index in np.unique(face_material) if materials else [0]:
+        mat = materials[index] if materials else None
+        faces = np.flatnonzero(face_material == index)
+        part = mesh if faces.size == mesh.n_faces else as_mesh(
+            mesh.V, mesh.F[faces], N=mesh.N, UV=mesh.UV, FUV=None if mesh.FUV is None else mesh.FUV[faces],
+            tangents=None if mesh.tangents is None else mesh.tangents[faces], colors=mesh.colors)
+        # A material's texture has its top row (v = 1) first; maps have v growing with y.
+        texture = np.flipud(mat.texture) if mat is not None and mat.texture is not None and mesh.has_uv else None
+        factor = tuple(mat.base_color[:3]) if mat is not None else (1.0, 1.0, 1.0)
+        actors.append(make_actor(part, BaseColorMaterial(base_color_map=texture, factor=factor,
+                                                         vertex_colours=mesh.colors is not None,
+                                                         normal_map=normal_map)))
+    return actors
+
 
 def render_comparison(high: Mesh, low: Mesh, bake: BakeResult, *, size: int, repeats: int, shadows: bool,
-                      multi_samples: int = DEMO.multi_samples, progress: Progress | None = None) -> dict:
-    """Render the three views with one camera and light: ``high``, ``low`` and ``mapped``
-    (``low`` with ``bake``'s tangent-space normal map); name -> ``render.offscreen.View``."""
+                      multi_samples: int = DEMO.multi_samples, scene=None,
+                      progress: Progress | None = None) -> dict:
+    """Render the views of the module text with one camera and light; name ->
+    ``render.offscreen.View``. ``scene``: a ``geometry.rays.RayScene`` over ``high``
+    (for the per-vertex colour of the ``vertex`` view; built here if None)."""
     progress = progress or silent()
     camera, light = framing(high.V)
     normal_rgb = encode_normals(bake.normal_ts)
-    plan = [
-        ("high", lambda: make_actor(high, PhongMaterial())),
-        ("low", lambda: make_actor(low, PhongMaterial())),
-        ("mapped", lambda: make_actor(low, NormalMapMaterial(normal_rgb))),
-    ]
+    if bake.basecolor is not None and high.has_color:
+        base_rgb = encode_rgba(bake.basecolor)
+        plan = [
+            ("high", lambda: appearance_actors(high)),
+            ("vertex", lambda: [make_actor(low.replace(colors=vertex_colours_of(high, low, scene or _scene(high))),
+                                           BaseColorMaterial(vertex_colours=True))]),
+            ("basecolor", lambda: [make_actor(low, BaseColorMaterial(base_color_map=base_rgb))]),
+            ("mapped", lambda: [make_actor(low, BaseColorMaterial(base_color_map=base_rgb, normal_map=normal_rgb))]),
+        ]
+    else:
+        plan = [
+            ("high", lambda: [make_actor(high, PhongMaterial())]),
+            ("low", lambda: [make_actor(low, PhongMaterial())]),
+            ("mapped", lambda: [make_actor(low, NormalMapMaterial(normal_rgb))]),
+        ]
     views = {}
-    for name, actor in plan:
+    for name, actors in plan:
         with progress.stage(f"render {name}", f"{size}x{size}"):
-            views[name] = render_view([actor()], camera, light, size=size, shadows=shadows, repeats=repeats,
+            views[name] = render_view(actors(), camera, light, size=size, shadows=shadows, repeats=repeats,
                                       multi_samples=multi_samples)
     return views
 
 
+def _scene(high: Mesh):
+    from meshlab_vis.geometry.rays import RayScene
+
+    scene = RayScene(high.V, high.F)
+    scene.wait()
+    return scene
+
+
 def compare(views: dict) -> tuple[dict, dict]:
-    """FLIP, SSIM and PSNR of ``low`` and ``mapped`` against ``high`` over the model's
-    pixels (the union of both views' masks).
+    """FLIP, SSIM and PSNR of every view against ``high`` over the model's pixels (the
+    union of both views' masks).
 
     Returns the numbers and the per-pixel FLIP maps ``{name: (map (h, w), mask (h, w))}``.
     """
     ref = views["high"]
     out: dict = {"flip": {}, "ssim": {}, "psnr": {}}
     maps = {}
-    for name in ("low", "mapped"):
+    union = ref.mask.copy()
+    for name in (n for n in views if n != "high"):
         mask = ref.mask | views[name].mask
+        union |= views[name].mask
         error = flip_map(ref.image, views[name].image)
         maps[name] = (error, mask)
         out["flip"][name] = float(error[mask].mean())
         out["ssim"][name] = ssim(ref.image, views[name].image, mask)
         out["psnr"][name] = psnr(ref.image, views[name].image, mask)
-    out["mask_pixels"] = int((ref.mask | views["low"].mask | views["mapped"].mask).sum())
+    out["mask_pixels"] = int(union.sum())
     return out, maps

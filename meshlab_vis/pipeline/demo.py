@@ -10,9 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-from meshlab_vis.defaults import DEMO
+from meshlab_vis.defaults import COLOUR, DEMO
 from meshlab_vis.mesh import Mesh
-from meshlab_vis.pipeline.comparison import compare
+from meshlab_vis.pipeline.comparison import compare, peer_view
 from meshlab_vis.pipeline.options import Options
 from meshlab_vis.pipeline.stages import LodResult, run_stages
 from meshlab_vis.progress import Progress, silent
@@ -47,13 +47,19 @@ def run_demo(high: Mesh, input_path: Path, options: Options | None = None,
 def comparison_result(options: Options, input_path: Path, high: Mesh, lod: LodResult, views: dict,
                       progress: Progress, *, image_metrics: dict | None = None,
                       error_maps: dict | None = None) -> DemoResult:
-    """Every number of the report for rendered ``views`` (``high``, ``low``, ``mapped``),
-    compared here unless ``image_metrics`` and ``error_maps`` are given: what
-    :func:`run_demo` returns, and what the viewer saves as a report."""
+    """Every number of the report for rendered ``views`` (``high``, ``low``, ``mapped``;
+    or with colour ``high``, ``vertex``, ``basecolor``, ``mapped``: see
+    ``pipeline.comparison``), compared here unless ``image_metrics`` and ``error_maps``
+    are given: what :func:`run_demo` returns, and what the viewer saves as a report.
+    The FLIP ratio is the mapped view's against its peer's (``low``, or with colour
+    ``vertex``), recorded as ``flip_ratio_mapped_to_low`` or
+    ``flip_ratio_mapped_to_vertex``."""
     if image_metrics is None:
         with progress.stage("compare"):
             image_metrics, error_maps = compare(views)
-    flip_ratio = image_metrics["flip"]["mapped"] / max(image_metrics["flip"]["low"], 1e-12)
+    peer = peer_view(views)
+    goal_flip = COLOUR.goal_flip_ratio if peer == "vertex" else DEMO.goal_flip_ratio
+    flip_ratio = image_metrics["flip"]["mapped"] / max(image_metrics["flip"][peer], 1e-12)
     frame_ratio = views["mapped"].frame_time_s / max(views["high"].frame_time_s, 1e-12)
     metrics = {
         "input": str(input_path),
@@ -62,7 +68,9 @@ def comparison_result(options: Options, input_path: Path, high: Mesh, lod: LodRe
         "options": options.report(),
         "timings_s": dict(progress.timings),
         **image_metrics,
-        "flip_ratio_mapped_to_low": flip_ratio,
+        f"flip_ratio_mapped_to_{peer}": flip_ratio,
+        "flip_ratio": flip_ratio,
+        "peer_view": peer,
         "frame_time_s": {name: view.frame_time_s for name, view in views.items()},
         "frame_time_ratio_mapped_to_high": frame_ratio,
         "hausdorff": lod.hausdorff.as_dict(),
@@ -70,8 +78,8 @@ def comparison_result(options: Options, input_path: Path, high: Mesh, lod: LodRe
         "atlas": {"charts": int(lod.atlas.n_charts)},
         "bake": {k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in lod.bake.stats.items()},
         "goals": {
-            "flip_ratio_max": DEMO.goal_flip_ratio,
-            "flip_ratio_met": bool(flip_ratio <= DEMO.goal_flip_ratio),
+            "flip_ratio_max": goal_flip,
+            "flip_ratio_met": bool(flip_ratio <= goal_flip),
             "frame_time_ratio_max": DEMO.goal_frame_time_ratio,
             "frame_time_ratio_met": bool(frame_ratio <= DEMO.goal_frame_time_ratio),
         },

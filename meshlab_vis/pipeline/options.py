@@ -43,6 +43,9 @@ class Options:
         Light of the light map (None: no light map).
     object_space : bool
         Also bake the object-space normal map.
+    basecolor : bool
+        Also bake the base-colour map (from the input's textures and vertex colours);
+        the render stage then draws the colour views.
     view_size, frame_repeats, shadows, multi_samples
         The rendered views: pixels per side, most timed frames, shadow pass, MSAA.
     """
@@ -56,6 +59,7 @@ class Options:
     ao_rays: int = 0
     light: Light | None = None
     object_space: bool = False
+    basecolor: bool = False
     view_size: int = DEMO.view_size
     frame_repeats: int = DEMO.frame_repeats
     shadows: bool = True
@@ -83,4 +87,4 @@ class Options:
         """The options a report records (JSON-ready)."""
         return {"faces": self.faces, "res": self.res, "samples": self.samples, "view_size": self.view_size,
                 "gutter": self.gutter, "shadows": self.shadows, "frame_repeats": self.frame_repeats,
-                "multi_samples": self.multi_samples}
+                "multi_samples": self.multi_samples, "basecolor": self.basecolor}

@@ -10,6 +10,7 @@ hausdorff  simplify             (none)                                      geom
 atlas      simplify             method, res, gutter                         geometry.atlas
 tangents   atlas                (none)                                      geometry.tangents
 bake       tangents, hausdorff  samples, cage, ao_rays, light, object_space bake.maps
+                                basecolor
 render     tangents, bake       view_size, frame_repeats, shadows, msaa     pipeline.comparison
 compare    render               (none)                                      pipeline.comparison
 =========  ===================  ==========================================  =========================
@@ -109,13 +110,14 @@ def _bake(run: Run) -> BakeResult:
     o = run.options
     cage = bake_cage(run.high, o, run.results["hausdorff"])
     return bake_maps(run.high, run.results["tangents"], res=o.res, samples=o.samples, cage=cage,
-                     ao_rays=o.ao_rays, light=o.light, object_space=o.object_space, scene=run.ray_scene(),
-                     progress=run.progress)
+                     ao_rays=o.ao_rays, light=o.light, object_space=o.object_space, basecolor=o.basecolor,
+                     scene=run.ray_scene(), progress=run.progress)
 
 
 def _bake_message(run: Run) -> str:
     o = run.options
-    return f"normal map {o.res}x{o.res}, {o.samples} samples/texel"
+    maps = "normal + base colour maps" if o.basecolor else "normal map"
+    return f"{maps} {o.res}x{o.res}, {o.samples} samples/texel"
 
 
 STAGES: tuple[Stage, ...] = (
@@ -132,12 +134,13 @@ STAGES: tuple[Stage, ...] = (
     Stage("tangents", ("atlas",), (),
           lambda run: compute_tangents(run.mesh("atlas")),
           lambda run: ""),
-    Stage("bake", ("tangents", "hausdorff"), ("samples", "cage", "ao_rays", "light", "object_space"),
+    Stage("bake", ("tangents", "hausdorff"), ("samples", "cage", "ao_rays", "light", "object_space", "basecolor"),
           _bake, _bake_message),
     Stage("render", ("tangents", "bake"), ("view_size", "frame_repeats", "shadows", "multi_samples"),
           lambda run: render_comparison(run.high, run.results["tangents"], run.results["bake"],
                                         size=run.options.view_size, repeats=run.options.frame_repeats,
                                         shadows=run.options.shadows, multi_samples=run.options.multi_samples,
+                                        scene=run.ray_scene() if run.results["bake"].basecolor is not None else None,
                                         progress=run.progress)),
     Stage("compare", ("render",), (),
           lambda run: compare(run.results["render"]),

@@ -32,6 +32,7 @@ from meshlab_vis.defaults import MATERIALS, SHADOWS
 from meshlab_vis.errors import OptionError
 from meshlab_vis.render import _vtk
 from meshlab_vis.render.light import Light
+from meshlab_vis.render.polydata import COLOUR_ARRAY
 from meshlab_vis.render.shader_source import load_shader
 
 
@@ -58,8 +59,9 @@ class Surface:
 
 
 def texture_from_array(texels: np.ndarray, *, interpolate: bool = True, mipmap: bool = True,
-                       repeat: bool = False, anisotropy: float | None = None) -> "_vtk.vtkTexture":
-    """A linear (not sRGB) VTK texture from a map indexed ``[y, x]`` with y growing with v.
+                       repeat: bool = False, anisotropy: float | None = None, srgb: bool = False) -> "_vtk.vtkTexture":
+    """A linear VTK texture (``srgb``: an sRGB one, decoded to linear light by the GPU
+    before filtering) from a map indexed ``[y, x]`` with y growing with v.
 
     texels : (h, w) or (h, w, c) uint8 or float in [0, 1] (floats are quantized to 8 bits,
     as the exported PNG is, so the render shows exactly what a user's engine will load).
@@ -88,7 +90,7 @@ def texture_from_array(texels: np.ndarray, *, interpolate: bool = True, mipmap: 
         tex.SetMaximumAnisotropicFiltering(float(anisotropy))
     tex.SetRepeat(repeat)
     tex.SetEdgeClamp(not repeat)
-    tex.SetUseSRGBColorSpace(False)
+    tex.SetUseSRGBColorSpace(bool(srgb))
     return tex
 
 
@@ -155,7 +157,7 @@ class _Program:
     """What a material installs: textures, uniforms and GLSL snippet names (files under
     ``render/shaders``, concatenated in order at each place)."""
 
-    textures: dict = field(default_factory=dict)  # sampler name -> (texels, repeat, mipmap)
+    textures: dict = field(default_factory=dict)  # sampler name -> (texels, repeat, mipmap[, srgb])
     vs_uniforms: dict = field(default_factory=dict)
     fs_uniforms: dict = field(default_factory=dict)
     vs_dec: list = field(default_factory=list)
@@ -168,6 +170,10 @@ class _Program:
     fs_dec: list = field(default_factory=list)
     fs_impl: list = field(default_factory=list)
     fs_post: list = field(default_factory=list)  # (VTK text, snippet, replace all)
+    # Write the lit colour sRGB-encoded (the colour materials light in linear light).
+    srgb_output: bool = False
+    # Vertex attributes the mapper feeds: shader name -> point array name.
+    attributes: dict = field(default_factory=dict)
 
 
 def _set_uniforms(uniforms, values: dict) -> None:
@@ -192,9 +198,16 @@ def _install(actor, surface: Surface, program: _Program) -> None:
     """Phong parameters, textures, uniforms and shader replacements of ``program``."""
     PhongMaterial(surface).apply(actor)
     prop = actor.GetProperty()
-    for name, (texels, repeat, mipmap) in program.textures.items():
+    for name, (texels, repeat, mipmap, *srgb) in program.textures.items():
         prop.SetTexture(name, texture_from_array(texels, repeat=repeat, mipmap=mipmap,
-                                                 anisotropy=MATERIALS.anisotropy))
+                                                 anisotropy=MATERIALS.anisotropy, srgb=bool(srgb and srgb[0])))
+    mapper = actor.GetMapper()
+    for shader_name, array in program.attributes.items():
+        poly = mapper.GetInput() if mapper is not None else None
+        if poly is None or poly.GetPointData().GetArray(array) is None:
+            raise OptionError(f"the {shader_name} attribute needs the mesh's {array!r} point array "
+                              "(a mesh with vertex colours)")
+        mapper.MapDataArrayToVertexAttribute(shader_name, array, _vtk.vtkDataObject.FIELD_ASSOCIATION_POINTS, -1)
     sp = actor.GetShaderProperty()
     _set_uniforms(sp.GetVertexCustomUniforms(), program.vs_uniforms)
     _set_uniforms(sp.GetFragmentCustomUniforms(), program.fs_uniforms)
@@ -216,7 +229,9 @@ def _install(actor, surface: Surface, program: _Program) -> None:
         sp.AddFragmentShaderReplacement("//VTK::Light::Impl", True, code, False)
     for text, name, replace_all in program.fs_post:
         sp.AddFragmentShaderReplacement(text, False, load_shader(name).rstrip("\n"), replace_all)
-    if program.textures:
+    if program.srgb_output:
+        sp.AddFragmentShaderReplacement("//VTK::TCoord::Impl", True, load_shader("srgb_output.fs"), False)
+    elif program.textures:
         sp.AddFragmentShaderReplacement("//VTK::TCoord::Impl", True, load_shader("no_texture_modulation.fs"), False)
 
 
@@ -638,4 +653,54 @@ class LightMapMaterial:
         prog.fs_uniforms["mlvLightMapStrength"] = float(self.strength)
         prog.fs_impl.append("light_map.fs.impl")
         _albedo(prog, self.albedo, 1.0)
+        _install(actor, self.surface, prog)
+
+
+# --------------------------------------------------------------------------- base colour
+
+
+@dataclass(frozen=True, eq=False)
+class BaseColorMaterial:
+    """Phong with the surface's base colour as the diffuse (and ambient) reflectivity, lit
+    in linear light and written sRGB-encoded: the textured original and the LOD with its
+    baked ``basecolor`` map, optionally with the tangent-space normal map (the textured,
+    normal-mapped LOD).
+
+    base_color_map : (h, w, 3|4) sRGB colours (uint8, or floats in [0, 1]) indexed
+        ``[y, x]`` with y growing with v, or None; bound as an sRGB texture.
+    factor : linear RGB multiplying the colour (a material's ``base_color``).
+    vertex_colours : multiply by the mesh's interpolated vertex colours (the point array
+        ``polydata.COLOUR_ARRAY``, linear RGBA).
+    normal_map : optional tangent-space normal map as :class:`NormalMapMaterial`'s (the
+        mesh then needs tangents).
+    Texture coordinates are needed for either map.
+    """
+
+    base_color_map: np.ndarray | None = None
+    factor: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    vertex_colours: bool = False
+    normal_map: np.ndarray | None = None
+    strength: float = 1.0
+    surface: Surface = Surface(color=(1.0, 1.0, 1.0))
+    tiles: float = 1.0
+    name: str = "base_color"
+
+    def apply(self, actor) -> None:
+        mapped = self.base_color_map is not None or self.normal_map is not None
+        prog = _detail_program(self.tiles, frame=self.normal_map is not None) if mapped else _Program()
+        prog.srgb_output = True
+        prog.fs_uniforms["mlvBaseFactor"] = tuple(float(c) for c in self.factor)
+        prog.fs_defines.update(MLV_BASE_MAP=int(self.base_color_map is not None),
+                               MLV_VERTEX_COLOUR=int(self.vertex_colours))
+        if self.vertex_colours:
+            prog.vs_dec.append("vertex_colour.vs.dec")
+            prog.vs_impl.append("vertex_colour.vs.impl")
+            prog.attributes["mlvColourMC"] = COLOUR_ARRAY
+        prog.fs_dec.append("base_colour.fs.dec")
+        if self.base_color_map is not None:
+            texels = np.asarray(self.base_color_map)
+            prog.textures["baseColorMap"] = (texels[..., :3], self.tiles != 1.0, True, True)
+        prog.fs_impl.append("base_colour.fs.impl")
+        if self.normal_map is not None:
+            _normal_map(prog, self.normal_map, self.strength, self.tiles)
         _install(actor, self.surface, prog)

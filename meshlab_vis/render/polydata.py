@@ -23,10 +23,13 @@ from __future__ import annotations
 import numpy as np
 
 from meshlab_vis.errors import MeshError
+from meshlab_vis.io.srgb import decode_rgba
 from meshlab_vis.mesh import Mesh, as_mesh
 
 #: Name of the point array that holds per-corner tangents (xyz, handedness w).
 TANGENT_ARRAY = "tangent4"
+#: Name of the point array that holds the vertex colours (linear RGBA).
+COLOUR_ARRAY = "colour4"
 
 
 def to_pyvista(mesh: Mesh, *, attributes: bool = True) -> "pv.PolyData":  # noqa: F821
@@ -36,8 +39,8 @@ def to_pyvista(mesh: Mesh, *, attributes: bool = True) -> "pv.PolyData":  # noqa
     ----------
     mesh : Mesh
     attributes : bool
-        Include the mesh's normals (``Normals``), texture coordinates (``TCoords``) and
-        tangents (``tangent4``), those it has. False: positions and triangles only, the
+        Include the mesh's normals (``Normals``), texture coordinates (``TCoords``),
+        tangents (``tangent4``) and vertex colours (``colour4``), those it has. False: positions and triangles only, the
         mesh indexed as it is (shadow casters, depth views: VTK then shades each face
         with its geometric normal).
 
@@ -57,9 +60,11 @@ def to_pyvista(mesh: Mesh, *, attributes: bool = True) -> "pv.PolyData":  # noqa
         normals = mesh.N[mesh.F].reshape(-1, 3) if mesh.N is not None else None
         uv = mesh.UV[mesh.FUV].reshape(-1, 2) if mesh.has_uv else None
         tangents = mesh.tangents.reshape(-1, 4) if mesh.tangents is not None else None
+        colours = mesh.colors[mesh.F].reshape(-1, 4) if mesh.colors is not None else None
     else:
         points, faces, uv, tangents = mesh.V, mesh.F, None, None
         normals = mesh.N if attributes else None
+        colours = mesh.colors if attributes else None
     # Copies: the polydata shares no memory with the mesh (the interop's users edit it).
     poly = pv.PolyData(np.array(points, dtype=np.float64), faces=pv.CellArray.from_regular_cells(faces, deep=True))
     if normals is not None:
@@ -70,6 +75,8 @@ def to_pyvista(mesh: Mesh, *, attributes: bool = True) -> "pv.PolyData":  # noqa
         poly.point_data.active_texture_coordinates_name = "TCoords"
     if tangents is not None:
         poly.point_data.set_array(np.ascontiguousarray(tangents, np.float32), TANGENT_ARRAY)
+    if colours is not None:
+        poly.point_data.set_array(decode_rgba(colours), COLOUR_ARRAY)
     return poly
 
 
