@@ -8,10 +8,13 @@ PIP    := $(PY) -m pip
 SYS_PKGS := xvfb xauth libgl1 libegl1 libglx-mesa0 libgl1-mesa-dri libxcb-cursor0 \
             libxkbcommon-x11-0 libxcb-icccm4 libxcb-keysyms1 libxcb-shape0 \
             libxcb-render-util0 libxcb-image0 libxcb-xinerama0 libxcb-randr0 libdbus-1-3 \
-            libfontconfig1
+            libfontconfig1 nodejs
+# The Khronos glTF-Validator (npm), which the tests run on every GLB the project writes.
+GLTF_VALIDATOR_VERSION := 2.0.0-dev.3.10
+NPM_DIR := .npm
 PYTEST_ARGS ?=
 
-.PHONY: demo test venv test-venv compiled sysdeps bench clean
+.PHONY: demo test venv test-venv compiled sysdeps gltf-validator bench clean
 
 $(VENV)/.stamp-base: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -53,12 +56,21 @@ sysdeps:
 	  fi; \
 	fi
 
+# Into a project-local folder (git-ignored); npm itself from Debian when node lacks it.
+$(NPM_DIR)/node_modules/gltf-validator/package.json: | sysdeps
+	@command -v npm >/dev/null || { \
+	  if [ "$$(id -u)" = "0" ]; then DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends npm >/dev/null; \
+	  else echo "error: the tests need npm: apt-get install -y npm"; exit 1; fi; }
+	npm install --prefix $(NPM_DIR) --no-audit --no-fund --silent gltf-validator@$(GLTF_VALIDATOR_VERSION)
+
+gltf-validator: $(NPM_DIR)/node_modules/gltf-validator/package.json
+
 # The suite runs on every core (pytest-xdist; idle workers take tests from busy ones).
-test: test-venv compiled sysdeps
+test: test-venv compiled sysdeps gltf-validator
 	xvfb-run -a -s "-screen 0 1920x1080x24" $(PY) -m pytest -n auto --dist worksteal $(PYTEST_ARGS)
 
 bench: venv compiled
 	$(PY) benchmarks/bench_pipeline.py
 
 clean:
-	rm -rf $(VENV) out .pytest_cache
+	rm -rf $(VENV) out .pytest_cache $(NPM_DIR)

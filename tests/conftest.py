@@ -41,3 +41,40 @@ def offscreen_pyvista():
 
     pv.OFF_SCREEN = True
     yield
+
+
+#: The Khronos glTF-Validator, installed by ``make test`` (``make gltf-validator``).
+GLTF_VALIDATOR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), ".npm", "node_modules")
+
+
+def validate_glb(paths) -> None:
+    """Fail unless every GLB file in ``paths`` passes the Khronos glTF-Validator with 0
+    errors and 0 warnings."""
+    import json
+    import shutil
+    import subprocess
+
+    paths = [str(p) for p in paths]
+    if not paths:
+        return
+    if shutil.which("node") is None or not os.path.isdir(os.path.join(GLTF_VALIDATOR, "gltf-validator")):
+        pytest.fail("the glTF-Validator is not installed: run `make gltf-validator` (needs node and npm)")
+    script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "validate_gltf.js")
+    done = subprocess.run(["node", script, GLTF_VALIDATOR, *paths], capture_output=True, text=True, timeout=300)
+    if done.returncode != 0:
+        pytest.fail(f"glTF-Validator failed: {done.stderr[-2000:]}")
+    for line in done.stdout.splitlines():
+        report = json.loads(line)
+        if report["errors"] or report["warnings"]:
+            pytest.fail(f"{report['file']}: {report['errors']} errors, {report['warnings']} warnings:\n"
+                        + "\n".join(report["messages"][:20]))
+
+
+@pytest.fixture(autouse=True)
+def glb_files_valid(request):
+    """Every GLB a test writes into its ``tmp_path`` passes the glTF-Validator."""
+    yield
+    if "tmp_path" in request.fixturenames:
+        from pathlib import Path
+
+        validate_glb(sorted(Path(request.getfixturevalue("tmp_path")).rglob("*.glb")))

@@ -1,11 +1,13 @@
 """``meshlab-vis demo``: the original, its LOD and the LOD with its baked normal map,
-side by side, compared and written as a report (``out/demo`` by default)."""
+side by side, compared and written as a report (``out/demo`` by default). An input with
+colour also gets a base-colour map and the colour views (``pipeline.comparison``)."""
 
 from __future__ import annotations
 
 import argparse
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from meshlab_vis.commands.arguments import positive_int
@@ -51,14 +53,15 @@ def run(args) -> int:
         print(f"meshlab-vis demo -> {args.out}", file=sys.stderr)
     with progress.stage("load", describe_input(input_path)):
         high, source = load_input(input_path, progress)
-    result = run_demo(high, source, options, progress)
+    # An input with colour gets the base-colour map and the colour views.
+    result = run_demo(high, source, replace(options, basecolor=high.has_color), progress)
     with progress.stage("write", str(args.out)):
         write_demo(result, args.out)
     m = result.metrics
     wall = time.perf_counter() - start
     print(
-        f"{m['high_faces']:,} -> {m['low_faces']:,} faces | FLIP low {m['flip']['low']:.4f}, "
-        f"mapped {m['flip']['mapped']:.4f} (ratio {m['flip_ratio_mapped_to_low']:.3f}) | "
+        f"{m['high_faces']:,} -> {m['low_faces']:,} faces | FLIP {m['peer_view']} {m['flip'][m['peer_view']]:.4f}, "
+        f"mapped {m['flip']['mapped']:.4f} (ratio to {m['peer_view']} {m['flip_ratio']:.3f}) | "
         f"frame high {m['frame_time_s']['high']:.3f} s, mapped {m['frame_time_s']['mapped']:.4f} s "
         f"(ratio {m['frame_time_ratio_mapped_to_high']:.4f}) | {wall:.1f} s | {args.out}/report.html"
     )

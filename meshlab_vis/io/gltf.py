@@ -1,10 +1,13 @@
-"""glTF 2.0 binary (``.glb``) export of an LOD with its tangent-space normal map.
+"""glTF 2.0 binary (``.glb``) export of an LOD with its tangent-space normal map and,
+when the input had colour, its baked base-colour map.
 
 The LOD's attributes are per corner (UV seams and tangent frames split vertices), so every
 face corner becomes its own glTF vertex: exact, and cheap for the few hundred triangles of
 an LOD. The file carries POSITION, NORMAL, TANGENT (xyz + handedness w, bitangent =
 w * cross(N, T) as the baker builds it), TEXCOORD_0 and a material whose
-``normalTexture`` is the baked map as an embedded PNG. glTF's texture origin is the top
+``normalTexture`` is the baked map as an embedded PNG (linear, as glTF reads normal maps)
+and whose ``baseColorTexture`` is the base-colour map (sRGB-encoded, as glTF reads base
+colours; with alpha, ``alphaMode`` BLEND). glTF's texture origin is the top
 left corner, so v becomes 1 - v; the PNG's top row is v = 1 (``io.images.save_map``),
 so both flips cancel and the image is the one the renderer samples.
 
@@ -75,7 +78,7 @@ def _pad4(data: bytes, fill: bytes = b"\0") -> bytes:
 
 
 def gltf_buffers(mesh: Mesh, normal_png: bytes, *, base_color=MATERIALS.surface_color,
-                 name: str = "lod") -> tuple[dict, bytes]:
+                 name: str = "lod", basecolor_png: bytes | None = None, alpha: bool = False) -> tuple[dict, bytes]:
     """The glTF document and its binary buffer for ``mesh`` with a normal map.
 
     Parameters
@@ -84,7 +87,11 @@ def gltf_buffers(mesh: Mesh, normal_png: bytes, *, base_color=MATERIALS.surface_
         With per-corner UVs, normals and tangents (an LOD from the pipeline).
     normal_png : bytes
         The tangent-space normal map, PNG, top row = v = 1, OpenGL (+Y) convention.
-    base_color : (3,) float, linear RGB
+    base_color : (3,) float, linear RGB (white when ``basecolor_png`` is given)
+    basecolor_png : bytes, optional
+        The base-colour map, PNG, sRGB-encoded, top row = v = 1.
+    alpha : bool
+        The base-colour map has an alpha channel that matters (``alphaMode`` BLEND).
 
     Returns
     -------
@@ -118,8 +125,17 @@ def gltf_buffers(mesh: Mesh, normal_png: bytes, *, base_color=MATERIALS.surface_
     attributes = {key: add_accessor(attrs[key], FLOAT, ARRAY_BUFFER, with_bounds=key == "POSITION")
                   for key in ("POSITION", "NORMAL", "TANGENT", "TEXCOORD_0")}
     indices = add_accessor(attrs["indices"], UNSIGNED_INT, ELEMENT_ARRAY_BUFFER)
-    image_view = add_view(normal_png, None)
+    images = [{"bufferView": add_view(normal_png, None), "mimeType": "image/png", "name": f"{name}_normal"}]
     r, g, b = (float(c) for c in base_color)
+    pbr = {"baseColorFactor": [r, g, b, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.6}
+    material = {"name": name, "pbrMetallicRoughness": pbr, "normalTexture": {"index": 0, "texCoord": 0, "scale": 1.0}}
+    if basecolor_png is not None:
+        images.append({"bufferView": add_view(basecolor_png, None), "mimeType": "image/png",
+                       "name": f"{name}_basecolor"})
+        pbr["baseColorFactor"] = [1.0, 1.0, 1.0, 1.0]
+        pbr["baseColorTexture"] = {"index": 1, "texCoord": 0}
+        if alpha:
+            material["alphaMode"] = "BLEND"
     doc = {
         "asset": {"version": "2.0", "generator": "meshlab_vis"},
         "scene": 0,
@@ -127,16 +143,11 @@ def gltf_buffers(mesh: Mesh, normal_png: bytes, *, base_color=MATERIALS.surface_
         "nodes": [{"mesh": 0, "name": name}],
         "meshes": [{"name": name, "primitives": [{"attributes": attributes, "indices": indices,
                                                    "material": 0, "mode": 4}]}],
-        "materials": [{
-            "name": name,
-            "pbrMetallicRoughness": {"baseColorFactor": [r, g, b, 1.0], "metallicFactor": 0.0,
-                                     "roughnessFactor": 0.6},
-            "normalTexture": {"index": 0, "texCoord": 0, "scale": 1.0},
-        }],
+        "materials": [material],
         # Linear filtering without mipmaps (9729) and clamping (33071) as the renderer does.
         "samplers": [{"magFilter": 9729, "minFilter": 9729, "wrapS": 33071, "wrapT": 33071}],
-        "images": [{"bufferView": image_view, "mimeType": "image/png", "name": f"{name}_normal"}],
-        "textures": [{"sampler": 0, "source": 0}],
+        "images": images,
+        "textures": [{"sampler": 0, "source": i} for i in range(len(images))],
         "accessors": accessors,
         "bufferViews": views,
         "buffers": [{"byteLength": blob.tell()}],
@@ -187,12 +198,13 @@ def _accessor_array(doc: dict, binary: bytes, index: int) -> np.ndarray:
 
 
 def read_glb_mesh(data: bytes) -> dict:
-    """Attributes, indices and the normal-map PNG of the first primitive of a GLB file.
+    """Attributes, indices and the map PNGs of the first primitive of a GLB file.
 
     Returns
     -------
     dict
-        The attribute arrays by glTF name, ``indices``, ``normal_png`` (bytes) and the
+        The attribute arrays by glTF name, ``indices``, ``normal_png`` (bytes),
+        ``basecolor_png`` (bytes, or None without a base-colour texture) and the
         ``document``.
     """
     doc, binary = unpack_glb(data)
@@ -200,21 +212,33 @@ def read_glb_mesh(data: bytes) -> dict:
     out = {name: _accessor_array(doc, binary, idx) for name, idx in prim["attributes"].items()}
     out["indices"] = _accessor_array(doc, binary, prim["indices"])
     material = doc["materials"][prim["material"]]
-    image = doc["images"][doc["textures"][material["normalTexture"]["index"]]["source"]]
-    view = doc["bufferViews"][image["bufferView"]]
-    out["normal_png"] = binary[view.get("byteOffset", 0):view.get("byteOffset", 0) + view["byteLength"]]
+
+    def png(texture_info):
+        image = doc["images"][doc["textures"][texture_info["index"]]["source"]]
+        view = doc["bufferViews"][image["bufferView"]]
+        return binary[view.get("byteOffset", 0):view.get("byteOffset", 0) + view["byteLength"]]
+
+    out["normal_png"] = png(material["normalTexture"])
+    base = material.get("pbrMetallicRoughness", {}).get("baseColorTexture")
+    out["basecolor_png"] = None if base is None else png(base)
     out["document"] = doc
     return out
 
 
-def write_glb(path: str | os.PathLike, mesh: Mesh, normal_rgb: np.ndarray, *, base_color=MATERIALS.surface_color) -> Path:
+def write_glb(path: str | os.PathLike, mesh: Mesh, normal_rgb: np.ndarray, *, base_color=MATERIALS.surface_color,
+              basecolor_rgb: np.ndarray | None = None) -> Path:
     """Write ``mesh`` with its normal map (``normal_rgb`` (h, w, 3) in [0, 1], indexed
-    ``[y, x]`` with y growing with v, as the bake stores it) to a ``.glb``, atomically."""
+    ``[y, x]`` with y growing with v, as the bake stores it) and optionally its
+    base-colour map (``basecolor_rgb`` (h, w, 3 or 4) sRGB-encoded in [0, 1], same
+    indexing; 4 channels: alpha) to a ``.glb``, atomically."""
     path = Path(path)
     if path.suffix.lower() != ".glb":
         raise OutputError(f"{path}: the glTF export writes a binary .glb file; use that suffix")
     png = png_bytes(quantize(np.flipud(normal_rgb)))
-    data = pack_glb(*gltf_buffers(mesh, png, base_color=base_color, name=path.stem or "lod"))
+    base_png = None if basecolor_rgb is None else png_bytes(quantize(np.flipud(basecolor_rgb)))
+    alpha = basecolor_rgb is not None and basecolor_rgb.shape[-1] == 4
+    data = pack_glb(*gltf_buffers(mesh, png, base_color=base_color, name=path.stem or "lod",
+                                  basecolor_png=base_png, alpha=alpha))
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     try:
         tmp.write_bytes(data)

@@ -50,15 +50,19 @@ def save_obj(mesh: Mesh, path: str | os.PathLike, *, mtllib: str | None = None, 
             np.savetxt(fh, F, fmt="f %d %d %d")
 
 
-def mtl_text(name: str, normal_map: str, color) -> str:
-    """The MTL of an LOD: diffuse ``color`` (r, g, b in [0, 1]) and the tangent-space normal
-    map file ``normal_map`` (``norm`` for three.js, ``map_Bump`` for Blender)."""
-    r, g, b = color
+def mtl_text(name: str, normal_map: str, color, basecolor_map: str | None = None) -> str:
+    """The MTL of an LOD: diffuse ``color`` (r, g, b in [0, 1]; white under a base-colour
+    map), the base-colour map file ``basecolor_map`` (``map_Kd``, sRGB) if any, and the
+    tangent-space normal map file ``normal_map`` (``norm`` for three.js, ``map_Bump`` for
+    Blender)."""
+    r, g, b = (1.0, 1.0, 1.0) if basecolor_map else color
+    diffuse_map = f"map_Kd {basecolor_map}\n" if basecolor_map else ""
     return (
         "# written by meshlab_vis\n"
         f"newmtl {name}\n"
         "Ka 0.2 0.2 0.2\n"
         f"Kd {r:.4f} {g:.4f} {b:.4f}\n"
+        f"{diffuse_map}"
         "Ks 0.25 0.25 0.25\n"
         "Ns 24\n"
         "illum 2\n"

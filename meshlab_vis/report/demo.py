@@ -1,6 +1,7 @@
-"""The demo's outputs: the three views, their FLIP maps, the labelled comparison, the
-normal map, the atlas picture, the LOD (OBJ + MTL + npz), ``metrics.json`` and the HTML
-page, all staged and moved into place together (:func:`~meshlab_vis.io.output.staged_output`).
+"""The demo's outputs: the views, their FLIP maps, the labelled comparison, the normal
+map (and the base-colour map when the input has colour), the atlas picture and the
+atlas sequence, the LOD (OBJ + MTL + npz + GLB), ``metrics.json`` and the HTML page, all
+staged and moved into place together (:func:`~meshlab_vis.io.output.staged_output`).
 """
 
 from __future__ import annotations
@@ -12,50 +13,70 @@ from pathlib import Path
 from meshlab_vis.analysis.uv_figures import atlas_image
 from meshlab_vis.bake.images import encode_normals
 from meshlab_vis.defaults import MATERIALS
+from meshlab_vis.io.gltf import write_glb
 from meshlab_vis.io.images import save_map, write_png_atomic
 from meshlab_vis.io.npz import save_npz
 from meshlab_vis.io.obj import mtl_text, save_obj
 from meshlab_vis.io.output import staged_output, write_json
+from meshlab_vis.io.srgb import encode_rgba
+from meshlab_vis.pipeline.comparison import COLOUR_VIEWS, PLAIN_VIEWS, colour_views
+from meshlab_vis.report.atlas_sequence import atlas_sequence
 from meshlab_vis.report.figures import heatmap, labelled_row
 
-DEMO_FILES = (
-    "views/high.png", "views/low.png", "views/mapped.png", "views/flip_low.png", "views/flip_mapped.png",
-    "comparison.png", "normal_map.png", "atlas.png", "lod.obj", "lod.mtl", "lod.npz", "metrics.json",
-    "report.html",
-)
+_COMMON_FILES = ("comparison.png", "normal_map.png", "atlas.png", "atlas_sequence.png", "lod.obj", "lod.mtl",
+                 "lod.npz", "lod.glb", "metrics.json", "report.html")
+#: The files of a demo without colour.
+DEMO_FILES = (*(f"views/{v}.png" for v in PLAIN_VIEWS), *(f"views/flip_{v}.png" for v in PLAIN_VIEWS[1:]),
+              *_COMMON_FILES)
+#: The files of a demo of a coloured input (the base-colour map besides).
+COLOUR_DEMO_FILES = (*(f"views/{v}.png" for v in COLOUR_VIEWS), *(f"views/flip_{v}.png" for v in COLOUR_VIEWS[1:]),
+                     "basecolor.png", *_COMMON_FILES)
+#: Panel titles of the comparison, by view.
+_TITLES = {"high": "original", "low": "LOD", "mapped": "LOD + normal map", "vertex": "LOD, colour per vertex",
+           "basecolor": "LOD + base colour map"}
+
+
+def demo_files(views: dict) -> tuple[str, ...]:
+    """The files :func:`write_demo` writes for rendered ``views``."""
+    return COLOUR_DEMO_FILES if colour_views(views) else DEMO_FILES
 
 
 def write_demo(result, out_dir: str | os.PathLike, progress=None) -> Path:
-    """Write every demo output (``DEMO_FILES``) into ``out_dir``; returns the directory."""
+    """Write every demo output (:func:`demo_files`) into ``out_dir``; returns the directory."""
     m = result.metrics
     views = result.views
-    with staged_output(out_dir, DEMO_FILES, inputs=[result.input_path]) as stage:
+    colour = colour_views(views)
+    names = COLOUR_VIEWS if colour else PLAIN_VIEWS
+    with staged_output(out_dir, demo_files(views), inputs=[result.input_path]) as stage:
         (stage / "views").mkdir()
         for name, view in views.items():
             write_png_atomic(stage / "views" / f"{name}.png", view.image)
         for name, (error, mask) in result.error_maps.items():
             write_png_atomic(stage / "views" / f"flip_{name}.png", heatmap(error, mask))
-        labels = [
-            f"original: {m['high_faces']:,} triangles",
-            f"LOD: {m['low_faces']:,} triangles",
-            f"LOD + normal map: {m['low_faces']:,} triangles",
-        ]
-        sub = [
-            f"frame {views['high'].frame_time_s * 1000:.0f} ms",
-            f"FLIP {m['flip']['low']:.3f}   frame {views['low'].frame_time_s * 1000:.0f} ms",
-            f"FLIP {m['flip']['mapped']:.3f}   {m['options']['res']}^2 map   frame "
-            f"{views['mapped'].frame_time_s * 1000:.0f} ms",
-        ]
-        write_png_atomic(stage / "comparison.png", labelled_row([views[k].image for k in ("high", "low", "mapped")], labels, sub))
+        titles = dict(_TITLES, mapped="LOD + base colour + normal map" if colour else _TITLES["mapped"])
+        labels = [f"{titles[k]}: {m['high_faces' if k == 'high' else 'low_faces']:,} triangles" for k in names]
+        sub = [f"frame {views['high'].frame_time_s * 1000:.0f} ms"] + [
+            f"FLIP {m['flip'][k]:.3f}   " + (f"{m['options']['res']}^2 map   " if k in ("mapped", "basecolor") else "")
+            + f"frame {views[k].frame_time_s * 1000:.0f} ms" for k in names[1:]]
+        write_png_atomic(stage / "comparison.png", labelled_row([views[k].image for k in names], labels, sub))
         bake = result.lod.bake
-        save_map(stage / "normal_map.png", encode_normals(bake.normal_ts))
+        normal_rgb = encode_normals(bake.normal_ts)
+        save_map(stage / "normal_map.png", normal_rgb)
+        base_rgb = encode_rgba(bake.basecolor) if colour else None
+        if colour:
+            save_map(stage / "basecolor.png", base_rgb)
         low = result.lod.low
         write_png_atomic(
             stage / "atlas.png", atlas_image(low.UV, low.FUV, result.lod.atlas.chart, min(1024, m["options"]["res"]))
         )
+        write_png_atomic(stage / "atlas_sequence.png",
+                         atlas_sequence(result.high, low, result.lod.atlas.chart, bake,
+                                        size=min(512, m["options"]["view_size"])))
         save_obj(low, stage / "lod.obj", mtllib="lod.mtl", material="lod")
         save_npz(low, stage / "lod.npz")  # with the per-corner tangents the map was baked in
-        (stage / "lod.mtl").write_text(mtl_text("lod", "normal_map.png", MATERIALS.surface_color), encoding="ascii")
+        (stage / "lod.mtl").write_text(mtl_text("lod", "normal_map.png", MATERIALS.surface_color,
+                                                basecolor_map="basecolor.png" if colour else None), encoding="ascii")
+        write_glb(stage / "lod.glb", low, normal_rgb, basecolor_rgb=base_rgb)
         write_json(stage / "metrics.json", m)
         (stage / "report.html").write_text(demo_html(m), encoding="utf-8")
     return Path(out_dir)
@@ -71,12 +92,12 @@ def _table(rows) -> str:
 def demo_html(m: dict) -> str:
     """The demo's report page (images referenced relatively)."""
     fmt = lambda x, d=4: f"{x:.{d}f}" if isinstance(x, (int, float)) and x is not None else str(x)  # noqa: E731
-    quality = [
-        ("FLIP low vs high", fmt(m["flip"]["low"])),
-        ("FLIP mapped vs high", fmt(m["flip"]["mapped"])),
-        ("FLIP ratio mapped / low (goal <= 0.6)", fmt(m["flip_ratio_mapped_to_low"], 3)),
-        ("SSIM low / mapped", f"{fmt(m['ssim']['low'])} / {fmt(m['ssim']['mapped'])}"),
-        ("PSNR low / mapped (dB)", f"{fmt(m['psnr']['low'], 2)} / {fmt(m['psnr']['mapped'], 2)}"),
+    peer = m.get("peer_view", "low")
+    shown = [k for k in m["flip"]]
+    quality = [(f"FLIP {k} vs high", fmt(m["flip"][k])) for k in shown] + [
+        (f"FLIP ratio mapped / {peer} (goal <= {m['goals']['flip_ratio_max']})", fmt(m["flip_ratio"], 3)),
+        (f"SSIM {' / '.join(shown)}", " / ".join(fmt(m["ssim"][k]) for k in shown)),
+        (f"PSNR {' / '.join(shown)} (dB)", " / ".join(fmt(m["psnr"][k], 2) for k in shown)),
         ("Hausdorff distance (max / mean)", f"{fmt(m['hausdorff']['max'], 5)} / {fmt(m['hausdorff']['mean'], 5)}"),
         ("triangles high / low", f"{m['high_faces']:,} / {m['low_faces']:,}"),
         ("atlas charts", m["atlas"]["charts"]),
@@ -96,15 +117,16 @@ th{{background:#f4f4f4}} .row img{{width:32%}}</style></head><body>
 <p>Input: <code>{html.escape(m['input'])}</code></p>
 <img src="comparison.png" alt="comparison">
 <h2>Image error against the original (model pixels only)</h2>
-<div class="row"><img src="views/flip_low.png" alt="FLIP low"> <img src="views/flip_mapped.png" alt="FLIP mapped"></div>
-<p>FLIP error maps: LOD without maps (left), LOD with the normal map (right); black = no visible difference.</p>
+<div class="row">{" ".join(f'<img src="views/flip_{k}.png" alt="FLIP {k}">' for k in shown)}</div>
+<p>FLIP error maps of {", ".join(shown)} (left to right); black = no visible difference.</p>
 {_table(quality)}
 <h2>Frame time (same window, same camera and light)</h2>
 {_table(speed)}
 <h2>Stage timings</h2>
 {_table(stages)}
 <h2>Baked maps</h2>
-<div class="row"><img src="normal_map.png" alt="normal map"> <img src="atlas.png" alt="atlas"></div>
-<p>Tangent-space normal map (OpenGL +Y, linear) and the atlas's charts. Model: <code>lod.obj</code> + <code>lod.mtl</code>.</p>
+<div class="row"><img src="normal_map.png" alt="normal map"> {'<img src="basecolor.png" alt="base colour map"> ' if peer == "vertex" else ""}<img src="atlas.png" alt="atlas"></div>
+<p>Tangent-space normal map (OpenGL +Y, linear){", base-colour map (sRGB)" if peer == "vertex" else ""} and the atlas's charts. Model: <code>lod.glb</code>, <code>lod.obj</code> + <code>lod.mtl</code>.</p>
+<img src="atlas_sequence.png" alt="atlas sequence">
 </body></html>
 """
