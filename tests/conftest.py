@@ -73,8 +73,7 @@ def validate_glb(paths) -> None:
 @pytest.fixture(autouse=True)
 def glb_files_valid(request):
     """Every GLB a test writes into its ``tmp_path`` passes the glTF-Validator."""
+    folder = request.getfixturevalue("tmp_path") if "tmp_path" in request.fixturenames else None
     yield
-    if "tmp_path" in request.fixturenames:
-        from pathlib import Path
-
-        validate_glb(sorted(Path(request.getfixturevalue("tmp_path")).rglob("*.glb")))
+    if folder is not None:
+        validate_glb(sorted(folder.rglob("*.glb")))

@@ -1,8 +1,10 @@
 """``meshlab-vis bake HIGH LOW``: bake maps from a high-res mesh onto a low-poly mesh.
 
 LOW keeps its own UVs when it has them (else it is parametrized first); tangents are
-computed per corner. Writes one PNG per map, ``mask.png`` (coverage in grey, texels
-whose rays missed in red) and ``bake.json``, atomically.
+computed per corner. Writes one PNG per map (``basecolor.png``: sRGB, with alpha when
+HIGH has any), ``mask.png`` (coverage in grey, texels whose rays missed in red),
+``lod.glb`` and ``lod.obj`` + ``lod.mtl`` (LOW with its maps) and ``bake.json``,
+atomically.
 """
 
 from __future__ import annotations
@@ -17,10 +19,12 @@ import numpy as np
 
 from meshlab_vis.bake.images import encode_normals, height_to_unit
 from meshlab_vis.bake.raster import overlapping_faces
-from meshlab_vis.defaults import BAKE, DEMO, OUT
+from meshlab_vis.defaults import BAKE, DEMO, MATERIALS, OUT
 from meshlab_vis.geometry.normals import vertex_normals
+from meshlab_vis.io.gltf import write_glb
 from meshlab_vis.io.images import save_map, write_png_atomic
-from meshlab_vis.io.obj import save_obj
+from meshlab_vis.io.obj import mtl_text, save_obj
+from meshlab_vis.io.srgb import encode_rgba
 from meshlab_vis.io.output import staged_output, write_json
 from meshlab_vis.io.read import load_mesh
 from meshlab_vis.mesh import Mesh
@@ -30,7 +34,7 @@ from meshlab_vis.progress import Progress
 from meshlab_vis.render.light import Light
 from meshlab_vis.report.figures import coverage_image
 
-MAPS = ("normal", "object_normal", "height", "ao", "light")
+MAPS = ("normal", "object_normal", "height", "ao", "light", "basecolor")
 
 
 def _maps(text: str) -> tuple[str, ...]:
@@ -78,7 +82,8 @@ def _default_light(high: Mesh) -> Light:
 def run(args) -> int:
     progress = Progress(stream=None if args.quiet else sys.stderr)
     options = Options(res=args.res, samples=args.samples, gutter=args.gutter, cage=args.cage,
-                      ao_rays=args.ao_rays if "ao" in args.maps else 0, object_space="object_normal" in args.maps)
+                      ao_rays=args.ao_rays if "ao" in args.maps else 0, object_space="object_normal" in args.maps,
+                      basecolor="basecolor" in args.maps)
     options.validate()  # before the loads
     with progress.stage("load"):
         high = load_mesh(args.high)
@@ -111,7 +116,16 @@ def run(args) -> int:
     cage = bake_cage(high, options, results["hausdorff"])
     work_s = time.perf_counter() - t_work
 
-    files = [f"{name}.png" for name in args.maps] + ["mask.png", "bake.json"] + (["low_uv.obj"] if parametrized else [])
+    if "basecolor" in args.maps and not high.has_color:
+        warnings.append(f"{args.high} has no colour (no vertex colours, texture or coloured material): "
+                        "basecolor.png is plain white")
+        print(f"warning: {warnings[-1]}", file=sys.stderr)
+    files = ([f"{name}.png" for name in args.maps] + ["mask.png", "bake.json", "lod.glb", "lod.obj", "lod.mtl"]
+             + (["low_uv.obj"] if parametrized else []))
+    # The exported model's normal map: glTF and the MTL readers take OpenGL (+Y) maps.
+    normal_name = "normal.png" if "normal" in args.maps and args.green == "opengl" else "lod_normal.png"
+    if normal_name not in files:
+        files.append(normal_name)
     with staged_output(args.out, files, inputs=[args.high, args.low]) as stage:
         images = {
             "normal": lambda: encode_normals(result.normal_ts, green=args.green),
@@ -119,9 +133,19 @@ def run(args) -> int:
             "height": lambda: height_to_unit(result.height),
             "ao": lambda: result.ao,
             "light": lambda: result.light,
+            "basecolor": lambda: encode_rgba(result.basecolor),
         }
         for name in args.maps:
             save_map(stage / f"{name}.png", images[name](), bits=args.bits)
+        normal_rgb = encode_normals(result.normal_ts)
+        if normal_name == "lod_normal.png":
+            save_map(stage / normal_name, normal_rgb)
+        base_rgb = encode_rgba(result.basecolor) if result.basecolor is not None else None
+        write_glb(stage / "lod.glb", low, normal_rgb, basecolor_rgb=base_rgb)
+        save_obj(low, stage / "lod.obj", mtllib="lod.mtl", material="lod")
+        (stage / "lod.mtl").write_text(mtl_text("lod", normal_name, MATERIALS.surface_color,
+                                                basecolor_map="basecolor.png" if base_rgb is not None else None),
+                                       encoding="ascii")
         write_png_atomic(stage / "mask.png", coverage_image(result.coverage, result.miss))
         if parametrized:
             save_obj(low, stage / "low_uv.obj")

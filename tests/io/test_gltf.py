@@ -89,3 +89,45 @@ def test_obj_bundle_reads_back(tmp_path, lod):
     assert "norm lod_normal.png" in mtl.read_text() and "mtllib lod.mtl" in obj.read_text()
     np.testing.assert_allclose(load_map(png), np.round(rgb * 255) / 255, atol=1e-9)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["lod.mtl", "lod.obj", "lod_normal.png"]
+
+
+def test_glb_with_a_base_colour_map_and_the_mtl_names_it(tmp_path, lod):
+    import imageio.v3 as iio
+
+    from meshlab_vis.bake.images import encode_normals
+    from meshlab_vis.io.images import quantize
+    from meshlab_vis.io.obj import mtl_text
+
+    rng = np.random.default_rng(1)
+    base = rng.random((64, 64, 3))
+    path = write_glb(tmp_path / "lod.glb", lod.low, encode_normals(lod.bake.normal_ts), basecolor_rgb=base)
+    got = read_glb_mesh(path.read_bytes())
+    material = got["document"]["materials"][0]
+    assert material["pbrMetallicRoughness"]["baseColorTexture"] == {"index": 1, "texCoord": 0}
+    assert material["pbrMetallicRoughness"]["baseColorFactor"] == [1.0, 1.0, 1.0, 1.0]
+    assert "alphaMode" not in material
+    np.testing.assert_array_equal(iio.imread(got["basecolor_png"]), np.flipud(quantize(base)))
+    # With alpha: a four-channel PNG and alpha blending.
+    alpha = np.concatenate([base, np.full((64, 64, 1), 0.5)], axis=2)
+    path = write_glb(tmp_path / "alpha.glb", lod.low, encode_normals(lod.bake.normal_ts), basecolor_rgb=alpha)
+    got = read_glb_mesh(path.read_bytes())
+    assert got["document"]["materials"][0]["alphaMode"] == "BLEND"
+    assert iio.imread(got["basecolor_png"]).shape == (64, 64, 4)
+    text = mtl_text("lod", "normal.png", (0.5, 0.5, 0.5), basecolor_map="basecolor.png")
+    assert "map_Kd basecolor.png" in text and "Kd 1.0000 1.0000 1.0000" in text and "norm normal.png" in text
+
+
+def test_the_validator_catches_a_broken_glb(tmp_path, lod):
+    """The check every test's GLB files go through fails on a file that breaks the spec."""
+    from conftest import validate_glb
+
+    from meshlab_vis.bake.images import encode_normals
+    from meshlab_vis.io.gltf import gltf_buffers, pack_glb
+    from meshlab_vis.io.images import png_bytes, quantize
+
+    doc, binary = gltf_buffers(lod.low, png_bytes(quantize(encode_normals(lod.bake.normal_ts))))
+    del doc["accessors"][doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"]]["min"]
+    bad = tmp_path.parent / f"{tmp_path.name}-broken.glb"  # outside tmp_path: the autouse check skips it
+    bad.write_bytes(pack_glb(doc, binary))
+    with pytest.raises(pytest.fail.Exception, match="errors"):
+        validate_glb([bad])
