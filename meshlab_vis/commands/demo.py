@@ -1,5 +1,6 @@
 """``meshlab-vis demo``: the original, its LOD and the LOD with its baked normal map,
-side by side, compared and written as a report (``out/demo`` by default)."""
+side by side, compared and written as a report (``out/demo`` by default). An input with
+colour also gets a base-colour map and the colour views (``pipeline.comparison``)."""
 
 from __future__ import annotations
 
@@ -59,15 +60,16 @@ def run(args) -> int:
         high, source = load_input(input_path, progress, args.weld)
     up = detect_up(source, high.V, high.F, given=args.up)
     progress.note("up axis", f"{up.axis}: {up.reason}")
-    options = replace(options, up=up.axis)
+    # An input with colour gets the base-colour map and the colour views.
+    options = replace(options, up=up.axis, basecolor=high.has_color)
     result = run_demo(high, source, options, progress)
     with progress.stage("write", str(args.out)):
         write_demo(result, args.out)
     m = result.metrics
     wall = time.perf_counter() - start
     print(
-        f"{m['high_faces']:,} -> {m['low_faces']:,} faces | FLIP low {m['flip']['low']:.4f}, "
-        f"mapped {m['flip']['mapped']:.4f} (ratio {m['flip_ratio_mapped_to_low']:.3f}) | "
+        f"{m['high_faces']:,} -> {m['low_faces']:,} faces | FLIP {m['peer_view']} {m['flip'][m['peer_view']]:.4f}, "
+        f"mapped {m['flip']['mapped']:.4f} (ratio to {m['peer_view']} {m['flip_ratio']:.3f}) | "
         f"frame high {m['frame_time_s']['high']:.3f} s, mapped {m['frame_time_s']['mapped']:.4f} s "
         f"(ratio {m['frame_time_ratio_mapped_to_high']:.4f}) | {wall:.1f} s | {args.out}/report.html"
     )

@@ -47,6 +47,9 @@ class Options:
     bake_rule : str
         Which high-res surface a texel shows, ``"cage"`` or ``"nearest"`` (bake;
         ``bake.maps``).
+    basecolor : bool
+        Also bake the base-colour map (from the input's textures and vertex colours);
+        the render stage then draws the colour views.
     view_size, frame_repeats, shadows, multi_samples
         The rendered views: pixels per side, most timed frames, shadow pass, MSAA.
     up : "x", "y" or "z"
@@ -63,6 +66,7 @@ class Options:
     ao_rays: int = 0
     light: Light | None = None
     object_space: bool = False
+    basecolor: bool = False
     view_size: int = DEMO.view_size
     frame_repeats: int = DEMO.frame_repeats
     shadows: bool = True
@@ -94,4 +98,5 @@ class Options:
         """The options a report records (JSON-ready)."""
         return {"faces": self.faces, "res": self.res, "samples": self.samples, "view_size": self.view_size,
                 "gutter": self.gutter, "shadows": self.shadows, "frame_repeats": self.frame_repeats,
-                "multi_samples": self.multi_samples, "up": self.up, "bake_rule": self.bake_rule}
+                "multi_samples": self.multi_samples, "up": self.up, "bake_rule": self.bake_rule,
+                "basecolor": self.basecolor}
