@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from meshlab_vis.defaults import MAX_FACES
+from meshlab_vis.defaults import MAX_FACES, MAX_FILE_BYTES
 from meshlab_vis.errors import MeshError, MeshWarning
 from meshlab_vis.io.colorspace import srgb_encode
 from meshlab_vis.io.gltf import CHUNK_BIN, CHUNK_JSON, GLB_MAGIC
@@ -125,6 +125,9 @@ class _Document:
             return None
         path = self.base_dir / urllib.parse.unquote(uri)
         try:
+            # Only regular files of a sane size: a device or a FIFO would never end.
+            if not path.is_file() or path.stat().st_size > MAX_FILE_BYTES:
+                return None
             return path.read_bytes()
         except (OSError, ValueError):
             return None
@@ -291,6 +294,8 @@ def _instances(doc: _Document) -> list[tuple[int, np.ndarray]]:
             raise MeshError(f"glTF nodes[{index}] is reached twice (a cycle, or a node with two parents)")
         seen.add(index)
         world = parent @ _node_matrix(doc, node, f"nodes[{index}]")
+        if not np.isfinite(world).all():
+            raise MeshError(f"glTF nodes[{index}]: the product of the node transforms overflows")
         if "mesh" in node:
             out.append((node["mesh"], world))
         children = node.get("children", [])
@@ -326,11 +331,12 @@ def _check_extensions(doc: _Document) -> None:
     required = doc.doc.get("extensionsRequired", [])
     if not isinstance(required, list):
         raise MeshError("glTF 'extensionsRequired' is not a list")
+    required = [str(e) for e in required]
     compressed = [e for e in required if e in COMPRESSION]
     if compressed:
         raise MeshError(f"the glTF file is compressed with {', '.join(map(str, compressed))}, which is not supported; "
                         "decompress it first (e.g. gltf-transform copy in.glb out.glb)")
-    unknown = [str(e) for e in required if e not in HARMLESS]
+    unknown = [e for e in required if e not in HARMLESS]
     if unknown:
         raise MeshError(f"the glTF file requires the extension(s) {', '.join(unknown)}, which are not supported")
 
@@ -436,7 +442,7 @@ def _assemble(doc: _Document) -> dict:
         else:
             Ns.append(None)
         Cs.append(_color(doc, attrs, n, where))
-        key = prim.get("material", -1)
+        key = doc.field(prim, "material", int, -1, where=where)
         if key not in mat_of:
             if key == -1:
                 mat, coord = as_material("default"), None
