@@ -293,6 +293,11 @@ class ViewerDefaults:
     error_ms: int = 15_000
     #: Closing the window waits this long for a cancelled job's thread to stop, ms.
     close_wait_ms: int = 10_000
+    #: The key light's cone covers the ground's corners with this margin (the views frame
+    #: the model with a margin and show the ground around it), up to this half-angle,
+    #: degrees (a spot light's cone must stay below 90).
+    ground_cone_margin: float = 1.05
+    max_cone: float = 80.0
 
 
 VIEWER = ViewerDefaults()

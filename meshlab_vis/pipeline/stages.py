@@ -2,17 +2,17 @@
 result depends on, and the library function it calls; one runner that runs them in
 order, times each and reports progress.
 
-=========  ===================  ==========================================  =========================
-stage      reads                options                                     calls
-=========  ===================  ==========================================  =========================
-simplify   the input mesh       faces                                       geometry.simplify
-hausdorff  simplify             (none)                                      geometry.distance
-atlas      simplify             method, res, gutter                         geometry.atlas
-tangents   atlas                (none)                                      geometry.tangents
-bake       tangents, hausdorff  samples, cage, ao_rays, light, object_space bake.maps
-render     tangents, bake       view_size, frame_repeats, shadows, msaa, up pipeline.comparison
-compare    render               (none)                                      pipeline.comparison
-=========  ===================  ==========================================  =========================
+=========  ===================  ============================================  =========================
+stage      reads                options                                       calls
+=========  ===================  ============================================  =========================
+simplify   the input mesh       faces                                         geometry.simplify
+hausdorff  simplify             (none)                                        geometry.distance
+atlas      simplify             method, res, gutter                           geometry.atlas
+tangents   atlas                (none)                                        geometry.tangents
+bake       tangents, hausdorff  samples, cage, ao_rays, light, object_space   bake.maps
+render     tangents, bake       view_size, frame_repeats, shadows, msaa, up   pipeline.comparison
+compare    render               (none)                                        pipeline.comparison
+=========  ===================  ============================================  =========================
 
 ``demo`` runs the whole chain; the viewer runs it up to ``bake`` through a
 :class:`~meshlab_vis.pipeline.cache.StageCache` (a stage's cache key is its name, its

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import os
 import threading
+from dataclasses import replace
 from pathlib import Path
 from typing import Protocol
 
@@ -422,4 +423,12 @@ class ViewerController(QObject):
         Returns (Camera, Light)."""
         camera, key = framing(self.high_bounds, up=self.up.axis, aspect=aspect, light_azimuth=azimuth,
                               light_elevation=elevation)
+        # The cone covers the ground too: framed with a margin, the views show its far
+        # corners, which a cone that covers the model alone leaves lit by the fill only.
+        to_ground = self.ground.V - np.asarray(key.position)
+        axis = np.subtract(key.focal_point, key.position)
+        cos = to_ground @ axis / (np.linalg.norm(to_ground, axis=1) * np.linalg.norm(axis))
+        ground_cone = float(np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)).max())) * VIEWER.ground_cone_margin
+        if ground_cone > key.cone_angle:
+            key = replace(key, cone_angle=min(ground_cone, VIEWER.max_cone))
         return camera, key.uniform_cone(light_radius)

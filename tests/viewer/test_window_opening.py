@@ -81,6 +81,12 @@ def test_a_z_up_model_stands_on_z_and_the_user_can_restand_it(wait_for, window, 
     assert np.allclose(c.ground.N[0], (0, 0, 1)) and c.ground.V[:, 2].max() < c.high_bounds[0, 2]
     # The camera is above the ground: the model is seen from above its base, not below.
     assert win.row.camera.GetPosition()[2] > c.high_bounds[0, 2]
+    # The key light's cone covers the ground (the framed views show all of it lit).
+    _, light = win._light()
+    to_ground = c.ground.V - np.asarray(light.position)
+    axis = np.subtract(light.focal_point, light.position)
+    angles = np.degrees(np.arccos(to_ground @ axis / (np.linalg.norm(to_ground, axis=1) * np.linalg.norm(axis))))
+    assert angles.max() < light.cone_angle
     win.up_combo.setCurrentIndex(win.up_combo.findData("y"))
     assert c.up.axis == "y" and np.allclose(win.row.camera.GetViewUp(), (0, 1, 0), atol=1e-6)
     assert np.allclose(c.ground.N[0], (0, 1, 0))
