@@ -343,13 +343,14 @@ class ViewerController(QObject):
             return False
         if self._busy():
             return False
-        options = Options(faces=options.faces, res=options.res, samples=options.samples, gutter=options.gutter)
+        options = Options(faces=options.faces, res=options.res, samples=options.samples, gutter=options.gutter,
+                          up=self.up.axis)
         high, lod, input_path = self.high, self.lod, self.high_path
         rendering = Progress(stream=None)
         self.status.emit("rendering the report's views...", 0)
         try:
             views = render_comparison(high, lod.low, lod.bake, size=options.view_size, repeats=options.frame_repeats,
-                                      shadows=options.shadows, progress=rendering)
+                                      shadows=options.shadows, up=options.up, progress=rendering)
         except MeshlabVisError as exc:
             self.error(str(exc))
             return False

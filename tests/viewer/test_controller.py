@@ -186,6 +186,7 @@ def test_save_report_writes_what_the_demo_writes(wait_for, controller, small_opt
     assert metrics["low_faces"] == c.lod.low.n_faces and metrics["high_faces"] == 56172
     assert metrics["input"] == str(c.high_path)
     assert {k: metrics["options"][k] for k in ("faces", "res", "samples")} == {"faces": 200, "res": 64, "samples": 1}
+    assert metrics["options"]["up"] == c.up.axis == "y"  # the report's views stand on the model's up axis
     assert "render high" in metrics["timings_s"] and "compare" in metrics["timings_s"]
     assert c.errors == []
 
