@@ -25,8 +25,8 @@ from pathlib import Path
 import numpy as np
 
 from meshlab_vis.analysis import uv_figures as fig
-from meshlab_vis.commands.inputs import MESH_HELP, add_input_options
 from meshlab_vis.commands.arguments import add_up_argument
+from meshlab_vis.commands.inputs import MESH_HELP, add_input_options
 from meshlab_vis.commands.precompile import warm_atlas
 from meshlab_vis.defaults import ATLAS, OUT
 from meshlab_vis.geometry.atlas import ATLAS_METHODS, build_atlas
