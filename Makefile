@@ -4,11 +4,12 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 PIP    := $(PY) -m pip
 # Debian packages the test suite needs: a virtual X server for the Qt viewer tests
-# and the xcb libraries Qt's platform plugin loads.
+# and the xcb libraries Qt's platform plugin loads; OSMesa for headless batch workers
+# where EGL is missing (VTK_DEFAULT_OPENGL_WINDOW=vtkOSOpenGLRenderWindow).
 SYS_PKGS := xvfb xauth libgl1 libegl1 libglx-mesa0 libgl1-mesa-dri libxcb-cursor0 \
             libxkbcommon-x11-0 libxcb-icccm4 libxcb-keysyms1 libxcb-shape0 \
             libxcb-render-util0 libxcb-image0 libxcb-xinerama0 libxcb-randr0 libdbus-1-3 \
-            libfontconfig1
+            libfontconfig1 libosmesa6
 PYTEST_ARGS ?=
 
 .PHONY: demo test venv test-venv compiled sysdeps bench clean

@@ -125,13 +125,17 @@ def plot_flip(rows: list[dict], path: Path) -> None:
             if line:
                 ax.plot([f for f, _ in line], [v for _, v in line], "-o", ms=3, color=colour,
                         label=f"+ map {res}², {samples} spp")
-        ax.set_title(_label(name) + ("" if mine else " (failed)"), fontsize=9)
+        ax.set_title(_label(name), fontsize=9)
+        if not mine:
+            ax.text(0.5, 0.5, "no run succeeded\n(see the table)", ha="center", va="center", transform=ax.transAxes)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            continue
         ax.set_xscale("log")
         ax.set_xlabel("LOD faces")
         ax.set_ylabel("FLIP vs original")
         ax.grid(True, alpha=0.3)
-        if mine:
-            ax.legend(fontsize=7)
+        ax.legend(fontsize=7)
     for ax in axes.ravel()[len(inputs):]:
         ax.set_visible(False)
     fig.savefig(path, dpi=100)

@@ -4,6 +4,7 @@ inputs expand, and that a run's key follows the input's content, not its name.""
 from __future__ import annotations
 
 import dataclasses
+import os
 import shutil
 from pathlib import Path
 
@@ -92,3 +93,15 @@ def test_error_rows_keep_their_column_types_in_parquet_and_csv():
     assert table.column("flip_low").to_pylist() == [None, 0.5]
     lines = csv_text([row]).splitlines()
     assert lines[0].split(",") == list(COLUMN_NAMES) and "bad.ply: cannot parse" in lines[1]
+
+
+def test_workers_get_a_headless_window_and_their_share_of_the_threads(monkeypatch):
+    from meshlab_vis.pipeline.batch import headless_window, native_threads_for, worker_environment
+
+    monkeypatch.setenv("VTK_DEFAULT_OPENGL_WINDOW", "vtkOSOpenGLRenderWindow")
+    assert headless_window() == "vtkOSOpenGLRenderWindow"  # the user's choice is kept
+    monkeypatch.delenv("VTK_DEFAULT_OPENGL_WINDOW")
+    assert headless_window() in ("vtkEGLRenderWindow", "vtkOSOpenGLRenderWindow", None)
+    env = worker_environment(1)
+    assert env["NUMBA_NUM_THREADS"] == env["LP_NUM_THREADS"] == env["OPENBLAS_NUM_THREADS"] == "1"
+    assert native_threads_for(1) == (os.cpu_count() or 1) and native_threads_for(10_000) == 1
