@@ -97,7 +97,8 @@ class SimplifyDefaults:
     #: collapsed part; its QEC weight is 1 + (d / mean)^2, at most ``max_weight``.
     collapse_ratio: float = 8.0
     max_weight: float = 1000.0
-    #: Dense vertices (subsampled) and LOD samples of the candidates' Hausdorff estimate.
+    #: Dense vertices (subsampled) and, on the staged path, LOD samples of the
+    #: candidates' Hausdorff estimate (unstaged: as many as ``DISTANCE.low_samples``).
     reference_points: int = 20_000
     reference_low_samples: int = 8_000
     #: How many of the closest candidates get their vertices fitted, and in how many
@@ -366,6 +367,10 @@ class DistanceDefaults:
     #: Dense meshes up to this many faces get an exact low -> high Hausdorff side (an AABB
     #: over them builds in well under a second); above it the nearest-vertex bound is used.
     exact_below: int = 500_000
+    #: Dense vertices measured against the LOD, and points on the LOD measured against
+    #: the dense mesh; the mean pools both sides in this proportion.
+    samples: int = 200_000
+    low_samples: int = 30_000
 
 
 DISTANCE = DistanceDefaults()

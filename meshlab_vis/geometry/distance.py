@@ -49,7 +49,7 @@ def sample_surface(mesh: Mesh, count: int, seed: int = 0) -> np.ndarray:
     return np.einsum("kc,kcd->kd", b, mesh.V[mesh.F[faces]])
 
 
-def hausdorff(high: Mesh, low: Mesh, *, samples: int = 200_000, low_samples: int = 30_000,
+def hausdorff(high: Mesh, low: Mesh, *, samples: int = DISTANCE.samples, low_samples: int = DISTANCE.low_samples,
               seed: int = 0) -> Hausdorff:
     """Symmetric Hausdorff distance between ``high`` (dense) and ``low`` (an LOD).
 

@@ -74,15 +74,21 @@ class SurfaceReference:
         The surface LOD samples are projected onto: the dense mesh, or a finer stand-in.
     low_samples : int
         Samples per LOD for its side of the distance.
+    pooling : float
+        Weight of the dense side's mean against the LOD side's in the pooled mean: the
+        ratio of the two sides' sample counts in ``distance.hausdorff``, so the estimate
+        ranks candidates as that measure does.
     """
 
-    def __init__(self, points: np.ndarray, V: np.ndarray, F: np.ndarray, *, low_samples: int = 20_000):
+    def __init__(self, points: np.ndarray, V: np.ndarray, F: np.ndarray, *, low_samples: int = 20_000,
+                 pooling: float = 1.0):
         import igl
 
         self.points = np.ascontiguousarray(points, np.float64)
         self.V = np.ascontiguousarray(V, np.float64)
         self.F = np.ascontiguousarray(F, np.int64)
         self.low_samples = int(low_samples)
+        self.pooling = float(pooling)
         self._tree = igl.AABB()
         self._tree.init(self.V, self.F)
 
@@ -108,10 +114,11 @@ class SurfaceReference:
         return (np.sqrt(np.maximum(d2, 0.0)), face, bary), (d_low, s_face, s_bary, target)
 
     def estimate(self, V: np.ndarray, F: np.ndarray) -> Estimate:
-        """Sampled symmetric Hausdorff distance of the LOD ``(V, F)`` (both sides pooled)."""
+        """Sampled symmetric Hausdorff distance of the LOD ``(V, F)``: the larger side's
+        max, and both sides' means pooled by ``pooling``."""
         (d_high, _, _), (d_low, _, _, _) = self.sides(V, F)
-        both = np.concatenate([d_high, d_low])
-        return Estimate(max=float(both.max()), mean=float(both.mean()))
+        mean = (self.pooling * d_high.mean() + d_low.mean()) / (self.pooling + 1.0)
+        return Estimate(max=float(max(d_high.max(), d_low.max())), mean=float(mean))
 
 
 def _flipped(V0: np.ndarray, V1: np.ndarray, F: np.ndarray) -> bool:

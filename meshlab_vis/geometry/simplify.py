@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from meshlab_vis.defaults import SIMPLIFY
+from meshlab_vis.defaults import DISTANCE, SIMPLIFY
 from meshlab_vis.errors import OptionError
 from meshlab_vis.geometry.lod_fit import Estimate, SurfaceReference, fit_vertices
 from meshlab_vis.geometry.normals import vertex_normals
@@ -256,7 +256,12 @@ def simplify(mesh: Mesh, *, faces: int, staged: bool | None = None, progress: Pr
         V, F = prepass(mesh.V, mesh.F, min(intermediate, mesh.n_faces // 2))
     rng = np.random.default_rng(0)
     take = rng.choice(mesh.n_vertices, size=min(SIMPLIFY.reference_points, mesh.n_vertices), replace=False)
-    reference = SurfaceReference(mesh.V[np.sort(take)], V, F, low_samples=SIMPLIFY.reference_low_samples)
+    # Pool the two sides' means as distance.hausdorff does (its sample counts' ratio).
+    pooling = min(DISTANCE.samples, mesh.n_vertices) / DISTANCE.low_samples
+    # Small inputs get as many LOD samples as the Hausdorff stage takes (the max of a
+    # sampled side grows with its samples); the staged path fewer, for speed.
+    low_samples = SIMPLIFY.reference_low_samples if staged else DISTANCE.low_samples
+    reference = SurfaceReference(mesh.V[np.sort(take)], V, F, low_samples=low_samples, pooling=pooling)
     limit = faces + max(4, faces // 50)
 
     candidates: dict[str, tuple[np.ndarray, np.ndarray, Estimate]] = {}
