@@ -97,8 +97,9 @@ class SurfaceReference:
         d2, _, C = self._tree.squared_distance(self.V, self.F, np.ascontiguousarray(Q, np.float64))
         return np.sqrt(np.maximum(d2, 0.0)), C
 
-    def sides(self, V: np.ndarray, F: np.ndarray):
-        """Both sides' correspondences for the LOD ``(V, F)``.
+    def sides(self, V: np.ndarray, F: np.ndarray, low_samples: int | None = None):
+        """Both sides' correspondences for the LOD ``(V, F)`` (``low_samples`` LOD samples,
+        default ``self.low_samples``).
 
         Returns (dense side) distances (k,), LOD face (k,), barycentrics (k, 3) of the LOD
         point closest to each reference point; (LOD side) distances (s,), LOD face (s,),
@@ -108,15 +109,15 @@ class SurfaceReference:
 
         d2, face, C = igl.point_mesh_squared_distance(self.points, V, F)
         bary = barycentric(C, V[F[face, 0]], V[F[face, 1]], V[F[face, 2]])
-        s_face, s_bary = surface_samples(V, F, self.low_samples)
+        s_face, s_bary = surface_samples(V, F, low_samples or self.low_samples)
         Q = np.einsum("kc,kcd->kd", s_bary, V[F[s_face]])
         d_low, target = self.project(Q)
         return (np.sqrt(np.maximum(d2, 0.0)), face, bary), (d_low, s_face, s_bary, target)
 
-    def estimate(self, V: np.ndarray, F: np.ndarray) -> Estimate:
+    def estimate(self, V: np.ndarray, F: np.ndarray, low_samples: int | None = None) -> Estimate:
         """Sampled symmetric Hausdorff distance of the LOD ``(V, F)``: the larger side's
         max, and both sides' means pooled by ``pooling``."""
-        (d_high, _, _), (d_low, _, _, _) = self.sides(V, F)
+        (d_high, _, _), (d_low, _, _, _) = self.sides(V, F, low_samples)
         mean = (self.pooling * d_high.mean() + d_low.mean()) / (self.pooling + 1.0)
         return Estimate(max=float(max(d_high.max(), d_low.max())), mean=float(mean))
 
@@ -130,7 +131,8 @@ def _flipped(V0: np.ndarray, V1: np.ndarray, F: np.ndarray) -> bool:
 
 
 def fit_vertices(V: np.ndarray, F: np.ndarray, reference: SurfaceReference, *, iterations: int = 4,
-                 smooth: float = 0.05, start: Estimate | None = None) -> tuple[np.ndarray, Estimate]:
+                 smooth: float = 0.05, start: Estimate | None = None,
+                 samples: int = 8_000) -> tuple[np.ndarray, Estimate]:
     """Move the LOD's vertices towards the reference surface (faces unchanged).
 
     Parameters
@@ -145,7 +147,10 @@ def fit_vertices(V: np.ndarray, F: np.ndarray, reference: SurfaceReference, *, i
         Weight of the displacement's graph Laplacian against the data terms (relative
         to the mean data weight per vertex).
     start : Estimate or None
-        The estimate of ``V`` if already known.
+        The estimate of ``V`` (at the reference's own sample count) if already known.
+    samples : int
+        LOD samples per round (at most the reference's): the rounds compare with each
+        other at this count; the result is estimated once more at the reference's.
 
     Returns
     -------
@@ -158,14 +163,15 @@ def fit_vertices(V: np.ndarray, F: np.ndarray, reference: SurfaceReference, *, i
     from scipy.sparse.linalg import spsolve
 
     n = V.shape[0]
-    best_V, best = V, start or reference.estimate(V, F)
+    samples = min(samples, reference.low_samples)
+    best_V, best = V, reference.estimate(V, F, samples)
     # Graph Laplacian of the LOD's edges (the displacement's smoothness).
     e = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
     adj = sp.coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n)).tocsr()
     adj = ((adj + adj.T) > 0).astype(np.float64)
     L = sp.diags(np.asarray(adj.sum(axis=1)).ravel()) - adj
     for _ in range(iterations):
-        (d_h, f_h, b_h), (d_l, f_l, b_l, target) = reference.sides(best_V, F)
+        (d_h, f_h, b_h), (d_l, f_l, b_l, target) = reference.sides(best_V, F, samples)
         scale = max(float(np.concatenate([d_h, d_l]).mean()), 1e-300)
         rows_face = np.concatenate([f_h, f_l])
         bary = np.concatenate([b_h, b_l])
@@ -191,7 +197,7 @@ def fit_vertices(V: np.ndarray, F: np.ndarray, reference: SurfaceReference, *, i
             trial = best_V + step * D
             if _flipped(best_V, trial, F):
                 continue
-            est = reference.estimate(trial, F)
+            est = reference.estimate(trial, F, samples)
             # A round is kept when one side of the trade improves and the other holds.
             if (est.mean <= best.mean and est.max <= 1.05 * best.max) or \
                     (est.max <= best.max and est.mean <= 1.02 * best.mean):
@@ -199,4 +205,6 @@ def fit_vertices(V: np.ndarray, F: np.ndarray, reference: SurfaceReference, *, i
                 break
         if not taken:
             break
-    return best_V, best
+    if best_V is V:
+        return V, start or reference.estimate(V, F)
+    return best_V, reference.estimate(best_V, F)

@@ -103,3 +103,13 @@ def test_hard_cases_are_closed_manifolds():
         e = mesh.F[:, [0, 1, 1, 2]].reshape(-1, 2)
         count, _ = connected_components(sp.coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n)))
         assert count == components
+
+
+def test_layered_cases_join_the_corpus_when_present():
+    layered = ("eyeball_socket", "mouth_interior", "sheet_over_body", "nested_shells")
+    if not corpus._has_layered():
+        assert not set(layered) & set(corpus.CORPUS)
+        pytest.skip("data_gen.layered is not in this tree")
+    assert set(layered) <= set(corpus.CORPUS)
+    mesh = corpus.load("nested_shells")
+    assert mesh.n_faces > 1000
