@@ -6,7 +6,9 @@
    angular error of both against the exact normals, and the time ratio.
 2. The default model (3.6M triangles): a 2048^2 tangent-space normal map with 4
    samples per texel, acceleration structure included; rays/s as a fraction of a
-   plain coherent-ray throughput measured on the same scene in the same run.
+   plain coherent-ray throughput measured on the same scene in the same run; with the
+   default cage rule and the nearest-surface rule, two runs each, and the ratios of
+   their second runs (wall and CPU seconds).
 
 Run: ``.venv/bin/python benchmarks/bench_bake.py [--res 2048] [--skip-sphere] [--skip-default]``.
 """
@@ -116,16 +118,19 @@ def default_model_bake(res: int) -> None:
     low = simplify(high, faces=500).mesh
     low = compute_tangents(build_atlas(low, resolution=res, gutter=4).mesh)
     cage = default_cage(hausdorff(high, low).max, high.bbox_diagonal())
-    for run in ("first", "second"):
+    second = {}
+    for rule, run in ((rule, run) for rule in ("cage", "nearest") for run in ("first", "second")):
         start = time.perf_counter()
         # The scene starts its BVH build at once; bake_maps rasterizes meanwhile.
         scene = RayScene(high.V, high.F)
-        result = bake_maps(high, low, res=res, samples=4, cage=cage, scene=scene, object_space=False)
+        result = bake_maps(high, low, res=res, samples=4, cage=cage, scene=scene, object_space=False, rule=rule)
         total = time.perf_counter() - start
         st = result.stats
+        if run == "second":
+            second[rule] = (total, st["trace_cpu_s"])
         plain, plain_cpu = coherent_throughput(scene, high.V)
         per_cpu = st["trace_rays"] / st["trace_cpu_s"]
-        print(f"  {run} run: total {total:.2f} s, time_s {st['time_s']:.2f} s, BVH included")
+        print(f"  {rule} rule, {run} run: total {total:.2f} s, time_s {st['time_s']:.2f} s, BVH included")
         print(f"    stages (wall): BVH build {st['build_s']:.2f} s on Embree's threads, beside it raster "
               f"{st['raster_s']:.2f} s and kernel loading {st['prepare_s']:.2f} s, then waiting for the BVH "
               f"{st['build_wait_s']:.2f} s; trace+shade {st['trace_s']:.2f} s on all cores; retries "
@@ -140,6 +145,11 @@ def default_model_bake(res: int) -> None:
               f"fraction {per_cpu / plain_cpu:.2f}; load average {os.getloadavg()[0]:.2f}")
         print(f"    miss texels {st['miss_texels']} of {st['covered_texels']:,} covered; closest-point fallback "
               f"{st['closest_point_samples']} of {st['samples_total']:,} samples")
+        health = st["health"]
+        print("    health: " + ", ".join(f"{k} {health[k]['texels']} ({100 * health[k]['fraction']:.4f}%)"
+                                         for k in ("inverted", "defect", "fallback", "miss")))
+    print(f"  cage / nearest (second runs): wall {second['cage'][0] / second['nearest'][0]:.2f}, "
+          f"trace+shade CPU {second['cage'][1] / second['nearest'][1]:.2f}")
 
 
 if __name__ == "__main__":

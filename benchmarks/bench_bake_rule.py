@@ -7,7 +7,8 @@ samples and cage (the pipeline's default from the Hausdorff distance). Printed p
 and rule: inverted texels (tangent-space z < 0) in % of the covered texels, those of
 them where the true surface turns more than 90 degrees from the LOD ("turned"), the
 rest ("defect": the goal is <= 1%), fallback and miss texels, and the bake's seconds;
-then the time ratio cage / nearest. Timings are noisy on a shared machine.
+then the time ratio cage / nearest (both rules' kernels are loaded before the first
+timing). Timings are noisy on a shared machine.
 
 Run: ``.venv/bin/python benchmarks/bench_bake_rule.py [--res 1024] [--only NAME ...]``
 """
@@ -22,6 +23,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from small_lods import inputs, lod  # noqa: E402
+
+from data_gen import displaced_sphere  # noqa: E402
 
 from meshlab_vis.bake.maps import bake_maps, default_cage  # noqa: E402
 from meshlab_vis.geometry.atlas import build_atlas  # noqa: E402
@@ -42,6 +45,11 @@ def main(argv=None) -> int:
     print(f"{'mesh':<20} {'rule':<8} {'inverted%':>9} {'turned%':>8} {'defect%':>8} {'fallback%':>9} "
           f"{'miss%':>6} {'bake s':>7}")
     worst = {rule: 0.0 for rule in RULES}
+    # Load (or compile) both rules' kernels before anything is timed.
+    sphere, _ = displaced_sphere(subdivisions=3)
+    small = compute_tangents(build_atlas(sphere, resolution=64, gutter=2).mesh)
+    for rule in RULES:
+        bake_maps(sphere, small, res=64, samples=1, cage=0.05, rule=rule)
     for name, high in inputs(args.only).items():
         if high.N is None:
             high = high.replace(N=vertex_normals(high.V, high.F))

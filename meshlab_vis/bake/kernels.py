@@ -162,12 +162,12 @@ def cage_rays(D, face, bary, p, cage, o, d):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def cage_hits(o, d, t, face, p, N, face_n, q, dist, turned):  # pragma: no cover - compiled
+def cage_hits(o, d, t, face, p, N, ng, q, dist, turned):  # pragma: no cover - compiled
     """What the cage rule's hits give a sample, in one pass: the hit point q = o + t d,
     its signed distance along N, dist = (q - p) . N, and whether the hit face turns
-    away from N (face_n[face] . N < 0). o, d, p, N (k, 3) float32; t (k,) float32, face
-    (k,) int (-1: no hit: q = o, dist 0, not turned); face_n (m, 3) float32. Writes q
-    (k, 3), dist (k,) float32 and turned (k,) bool."""
+    away from N (ng . N < 0). o, d, p, N (k, 3) float32; t (k,) float32, face (k,) int
+    (-1: no hit: q = o, dist 0, not turned); ng (k, 3) float32 the hit faces' normals.
+    Writes q (k, 3), dist (k,) float32 and turned (k,) bool."""
     for i in range(face.shape[0]):
         f = face[i]
         tt = t[i] if f >= 0 else np.float32(0.0)
@@ -176,7 +176,7 @@ def cage_hits(o, d, t, face, p, N, face_n, q, dist, turned):  # pragma: no cover
             q[i, c] = o[i, c] + tt * d[i, c]
             along += (q[i, c] - p[i, c]) * N[i, c]
             if f >= 0:
-                facing += face_n[f, c] * N[i, c]
+                facing += ng[i, c] * N[i, c]
         dist[i] = along if f >= 0 else np.float32(0.0)
         turned[i] = facing < 0.0
 
@@ -363,7 +363,7 @@ def warm_up() -> None:
     texel_means(face32, out, span, span + k, 0, 1, np.zeros((k, 4), f4), np.zeros(k, f4))
     through_rays(v3[0], v3[1], np.ones(k, f4), f4(1.0), v3[4], v3[5])
     cage_rays(np.zeros((1, 3, 3), f4), face32, v3[0], v3[1], f4(1.0), v3[4], v3[5])
-    cage_hits(v3[0], v3[1], one, face64, v3[2], v3[3], np.zeros((1, 3), f4), v3[4], one.copy(), np.zeros(k, bool))
+    cage_hits(v3[0], v3[1], one, face64, v3[2], v3[3], v3[5], v3[4], one.copy(), np.zeros(k, bool))
     settle_through_hits(one, face64, one, one, np.ones(k, f4), f4(1.0), face64.copy(), one.copy(), one.copy(),
                         one.copy(), np.zeros(k, np.int64))
     img, weight = np.zeros((2, 2, 4), f4), np.ones((2, 2), f4)

@@ -205,7 +205,9 @@ def bake_maps(
     t0 = time.perf_counter()
     baker = SampleBaker(CornerData(low, high, high_n), scene, options,
                         cage=cage_directions(low.V, low.F) if rule == "cage" else None,
-                        face_n=face_normals(high.V, high.F, unit=False).astype(np.float32))
+                        # (the compiled search reads Embree's normals instead)
+                        face_n=face_normals(high.V, high.F, unit=False).astype(np.float32)
+                        if rule == "cage" and scene.handle is None else None)
     # While the BVH builds; the ray kernels need Embree's library visible (a handle).
     if scene.handle is not None:
         ray_kernels.warm_up()

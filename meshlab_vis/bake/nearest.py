@@ -166,13 +166,15 @@ def nearest_surface(scene: RayScene, p: np.ndarray, n: np.ndarray, reach: float,
 
 
 def first_front_hit(scene: RayScene, face_n: np.ndarray, o: np.ndarray, d: np.ndarray,
-                    tfar: np.ndarray) -> Hits:
+                    tfar: np.ndarray) -> tuple[Hits, np.ndarray]:
     """The first hit on a front face (face normal . d < 0) along each ray, back faces
     passed through (at most ``ray_kernels.MAX_BACK_FACES`` per ray).
 
-    face_n : (m, 3) float32 the high mesh's face normals; o, d : (k, 3) float32 ray
-    origins and directions; tfar : (k,) float32 ray lengths (in units of |d|). Returns
-    rays.Hits (face -1 where no front face lies within tfar).
+    face_n : (m, 3) float32 the high mesh's face normals cross(v1 - v0, v2 - v0) (read
+    only where the scene has no handle: the compiled search has Embree's, the same
+    vectors); o, d : (k, 3) float32 ray origins and directions; tfar : (k,) float32 ray
+    lengths (in units of |d|). Returns rays.Hits (face -1 where no front face lies
+    within tfar) and the hit faces' normals (k, 3) float32 (not unit; 0 on a miss).
     """
     k = o.shape[0]
     o, d = np.ascontiguousarray(o, np.float32), np.ascontiguousarray(d, np.float32)
@@ -180,9 +182,9 @@ def first_front_hit(scene: RayScene, face_n: np.ndarray, o: np.ndarray, d: np.nd
     if scene.handle is not None:
         scene.wait()
         t, face = np.empty(k, np.float32), np.empty(k, np.int64)
-        u, v = np.empty(k, np.float32), np.empty(k, np.float32)
-        scene.count(ray_kernels.first_front(scene.handle, face_n, o, d, tfar, t, face, u, v))
-        return Hits(t, face, u, v)
+        u, v, ng = np.empty(k, np.float32), np.empty(k, np.float32), np.empty((k, 3), np.float32)
+        scene.count(ray_kernels.first_front(scene.handle, o, d, tfar, t, face, u, v, ng))
+        return Hits(t, face, u, v), ng
     # The same steps, batch by batch, through embreex: the rays that met a back face
     # start again just past it.
     result = Hits(np.full(k, np.inf, np.float32), np.full(k, -1, np.int64), np.zeros(k, np.float32),
@@ -200,4 +202,5 @@ def first_front_hit(scene: RayScene, face_n: np.ndarray, o: np.ndarray, d: np.nd
         back = hits.hit & ~front
         start[todo[back]] = s[back] + hits.t[back] + np.maximum(1e-6 * (s[back] + hits.t[back]), 1e-9)
         todo = todo[back]
-    return result
+    ng = np.where(result.hit[:, None], face_n[np.maximum(result.face, 0)], 0.0).astype(np.float32)
+    return result, ng

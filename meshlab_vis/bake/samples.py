@@ -24,9 +24,9 @@ class SampleBaker:
     """What baking a sample needs: the meshes' per-corner data, the ray scene over the
     high mesh and the shading options (which give the channel layout); for the cage
     rule the cage's directions per LOD corner (m, 3, 3) float32
-    (``cage.cage_directions``; None: the nearest-surface rule) and the high mesh's
-    face normals (M, 3) float32 (which faces a ray meets from the front; also whether a
-    hit's surface turns away from the LOD)."""
+    (``cage.cage_directions``; None: the nearest-surface rule) and, where the scene has
+    no Embree handle, the high mesh's face normals (M, 3) float32 (which faces a ray
+    meets from the front: ``nearest.first_front_hit``)."""
 
     corner: CornerData
     scene: RayScene
@@ -66,11 +66,11 @@ class SampleBaker:
         by_cage = not closest and self.cage is not None and np.isfinite(reach)
         if by_cage:
             o, d, tfar = cage_rays(self.cage, face, bary, p, reach)
-            hits = first_front_hit(self.scene, self.face_n, o, d, tfar)
+            hits, ng = first_front_hit(self.scene, self.face_n, o, d, tfar)
             hface, u, v = hits.face, hits.u, hits.v
             q, dist = np.empty_like(p), np.empty(p.shape[0], np.float32)
             bent = np.empty(p.shape[0], bool) if turned_out is None else turned_out
-            kernels.cage_hits(o, d, hits.t, hface, p, N, self.face_n, q, dist, bent)
+            kernels.cage_hits(o, d, hits.t, hface, p, N, ng, q, dist, bent)
         elif not closest:
             near = nearest_surface(self.scene, p, N, reach, side)
             hface, u, v, dist = near.face, near.u, near.v, near.dist

@@ -124,13 +124,15 @@ MAX_BACK_FACES = 32
 
 
 @njit(cache=True, nogil=True)
-def first_front(scene, face_n, o, d, tfar, t, face, u, v):  # pragma: no cover - compiled
-    """The first front-facing hit along each ray: back faces (face normal . d >= 0)
-    are stepped through, at most ``MAX_BACK_FACES`` per ray.
+def first_front(scene, o, d, tfar, t, face, u, v, ng):  # pragma: no cover - compiled
+    """The first front-facing hit along each ray: back faces (geometric normal . d >=
+    0) are stepped through, at most ``MAX_BACK_FACES`` per ray.
 
-    face_n : (m, 3) float32 the scene's face normals (any length; only their sign
-    against d counts); o, d (k, 3) float32, tfar (k,) float32. Writes t (k,) float32
-    (inf on miss), face (k,) int64 (-1), u, v (k,) float32. Returns the rays cast.
+    o, d (k, 3) float32, tfar (k,) float32. Writes t (k,) float32 (inf on miss), face
+    (k,) int64 (-1), u, v (k,) float32 and ng (k, 3) float32, the hit face's geometric
+    normal (Embree's Ng: cross(v1 - v0, v2 - v0), not unit; 0 on miss). Returns the
+    rays cast. The normal comes with the hit: no read of per-face data, which would
+    miss the cache on every ray of a large mesh.
     """
     rh, ui = _rayhit()
     rays = 0
@@ -138,13 +140,15 @@ def first_front(scene, face_n, o, d, tfar, t, face, u, v):  # pragma: no cover -
         ox, oy, oz, dx, dy, dz = o[i, 0], o[i, 1], o[i, 2], d[i, 0], d[i, 1], d[i, 2]
         tnear = np.float32(0.0)
         t[i], face[i], u[i], v[i] = np.float32(np.inf), -1, np.float32(0.0), np.float32(0.0)
+        ng[i, 0], ng[i, 1], ng[i, 2] = 0.0, 0.0, 0.0
         for _ in range(MAX_BACK_FACES + 1):
             th, fh, uh, vh = _ray_from(scene, rh, ui, ox, oy, oz, dx, dy, dz, tnear, tfar[i])
             rays += 1
             if fh < 0:
                 break
-            if face_n[fh, 0] * dx + face_n[fh, 1] * dy + face_n[fh, 2] * dz < 0.0:
+            if rh[12] * dx + rh[13] * dy + rh[14] * dz < 0.0:
                 t[i], face[i], u[i], v[i] = th, fh, uh, vh
+                ng[i, 0], ng[i, 1], ng[i, 2] = rh[12], rh[13], rh[14]
                 break
             # Past this back face (a relative step: the next float's worth is not enough
             # where two faces meet at an edge hit by the ray).
@@ -160,5 +164,5 @@ def warm_up() -> None:
     none3, none = np.zeros((0, 3), f4), np.zeros(0, f4)
     trace_rays(0, none3, none3, none, none.copy(), np.zeros(0, np.int64), none.copy(), none.copy())
     nearest_along(0, none3, none3, none, f4(1.0), np.zeros(0, np.int64), none.copy(), none.copy(), none.copy())
-    first_front(0, np.zeros((1, 3), f4), none3, none3, none, none.copy(), np.zeros(0, np.int64), none.copy(),
-                none.copy())
+    first_front(0, none3, none3, none, none.copy(), np.zeros(0, np.int64), none.copy(), none.copy(),
+                np.zeros((0, 3), f4))

@@ -81,12 +81,13 @@ def test_first_front_hit_compiled_and_batched_agree():
     d = np.tile(np.float32([0.0, 0.0, -1.0]), (200, 1))
     tfar = np.full(200, 2.0, np.float32)
     scene = RayScene(high.V, high.F)
-    compiled = first_front_hit(scene, face_n, o, d, tfar)
+    compiled, ng = first_front_hit(scene, face_n, o, d, tfar)
     scene.handle = None
-    batched = first_front_hit(scene, face_n, o, d, tfar)
+    batched, ng_batched = first_front_hit(scene, face_n, o, d, tfar)
     assert compiled.hit.all()
     np.testing.assert_array_equal(compiled.face, batched.face)
     np.testing.assert_allclose(compiled.t, batched.t, atol=1e-5)
+    np.testing.assert_allclose(ng, ng_batched, rtol=1e-5, atol=1e-7)  # Embree's normals are ours
     assert (compiled.face >= 32).all()  # all on the plane below the sheet
 
 
