@@ -3,8 +3,9 @@
 Every LOD vertex moves out by the cage distance along its smoothed normal: the
 area-weighted mean of the face normals around its position, as the LOD's own vertex
 normals are made (vertices split by UV seams or hard edges are welded first, so the
-cage does not tear where the LOD's shading normals do), averaged ``BAKE_RULE.cage_smoothing`` more times over its neighbours (concave
-places fan their rays out less). A texel sample at barycentrics b of a LOD face has its
+cage does not tear where the LOD's shading normals do), then averaged
+``BAKE_RULE.cage_smoothing`` more times over its neighbours (0 by default: see the
+knob). A texel sample at barycentrics b of a LOD face has its
 cage point at p + c sum(b_i d_i) and its rear cage point at p - c sum(b_i d_i); the
 cage rule's ray runs from the first to the second (``nearest.first_front_hit``).
 Adjacent faces share their corners' directions, so their rays leave no gap.

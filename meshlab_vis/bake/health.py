@@ -7,10 +7,10 @@ degrees from the LOD's normal: the true surface does turn there (a deep fold, a 
 fin), the bake is right and the LOD is too coarse; the other inverted texels are the
 bake's defects (an inner shell or the back of a sheet taken for the surface). Under the
 nearest-surface rule no texel is classed turned (a surface found from the LOD need not
-be the one a viewer sees), so all its inverted texels count as defects. A texel is a *fallback* when a sample's rays found no
-surface within the cage and a recovery step (a deeper cage, unbounded rays, the
-closest-point search) found one, and a *miss* when no surface was found at all (the
-nearest vertex's normal was used).
+be the one a viewer sees), so all its inverted texels count as defects. A texel is a
+*fallback* when a sample's rays found no surface within the cage and a recovery step (a
+deeper cage, unbounded rays, the closest-point search) found one, and a *miss* when no
+surface was found at all (the nearest vertex's normal was used).
 """
 
 from __future__ import annotations

@@ -117,7 +117,8 @@ def run(args) -> int:
     cage = bake_cage(high, options, results["hausdorff"])
     work_s = time.perf_counter() - t_work
 
-    files = [f"{name}.png" for name in args.maps] + ["mask.png", "health.png", "bake.json"] + (["low_uv.obj"] if parametrized else [])
+    files = ([f"{name}.png" for name in args.maps] + ["mask.png", "health.png", "bake.json"]
+             + (["low_uv.obj"] if parametrized else []))
     with staged_output(args.out, files, inputs=[args.high, args.low]) as stage:
         images = {
             "normal": lambda: encode_normals(result.normal_ts, green=args.green),

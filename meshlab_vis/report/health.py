@@ -114,6 +114,7 @@ def health_html(health: dict, rule: str, atlas_src: str = HEALTH_FILES[0], model
     legend = ", ".join(f"{name}: rgb{colour}" for name, colour in COLOURS.items())
     return f"""<h2>Bake health (rule: {html.escape(rule)})</h2>
 <table>{body}</table>
-<div class="row"><img src="{atlas_src}" alt="bake health on the atlas"> <img src="{model_src}" alt="bake health on the model"></div>
+<div class="row"><img src="{atlas_src}" alt="bake health on the atlas">
+<img src="{model_src}" alt="bake health on the model"></div>
 <p>Flagged texels on the atlas (left) and on the LOD (right, two sides). {html.escape(legend)}.</p>
 """
