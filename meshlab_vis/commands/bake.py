@@ -127,7 +127,8 @@ def run(args) -> int:
         warnings.append(f"{args.high} has no colour (no vertex colours, texture or coloured material): "
                         "basecolor.png is plain white")
         print(f"warning: {warnings[-1]}", file=sys.stderr)
-    files = ([f"{name}.png" for name in args.maps] + ["mask.png", "health.png", "bake.json", "lod.glb", "lod.obj", "lod.mtl"]
+    files = ([f"{name}.png" for name in args.maps]
+             + ["mask.png", "health.png", "bake.json", "lod.glb", "lod.obj", "lod.mtl"]
              + (["low_uv.obj"] if parametrized else []))
     # The exported model's normal map: glTF and the MTL readers take OpenGL (+Y) maps.
     normal_name = "normal.png" if "normal" in args.maps and args.green == "opengl" else "lod_normal.png"
