@@ -37,3 +37,37 @@ def load_coloured(path: str | os.PathLike) -> Mesh:
     if m.has_vertex_color():
         return as_mesh(V, F, colors=m.vertex_color_matrix())
     raise ValueError(f"{path} has neither a texture nor vertex colours")
+
+
+def write_glb_asset(mesh: Mesh, path: str | os.PathLike) -> Path:
+    """``mesh`` (one textured material, per-corner UVs) as a glTF binary asset written by
+    trimesh: vertices split where UVs are (as glTF stores them), the texture as its
+    ``baseColorTexture``."""
+    import trimesh
+    from PIL import Image
+
+    corners = mesh.F.ravel()
+    V = mesh.V[corners]
+    uv = mesh.UV[mesh.FUV.ravel()]
+    key = np.column_stack([corners, mesh.FUV.ravel()])
+    _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    material = trimesh.visual.material.PBRMaterial(
+        baseColorTexture=Image.fromarray(mesh.materials[0].texture), metallicFactor=0.0, roughnessFactor=0.7)
+    tm = trimesh.Trimesh(V[first], inverse.reshape(-1, 3), process=False,
+                         visual=trimesh.visual.TextureVisuals(uv=uv[first], material=material))
+    path = Path(path)
+    path.write_bytes(trimesh.exchange.gltf.export_glb(tm))
+    return path
+
+
+def load_glb_asset(path: str | os.PathLike) -> Mesh:
+    """The first textured primitive of a GLB file read by trimesh, as a Mesh."""
+    import trimesh
+
+    tm = trimesh.load(str(path), force="mesh", process=False)
+    material = tm.visual.material
+    texture = np.asarray(material.baseColorTexture.convert("RGBA"))
+    factor = np.asarray(material.baseColorFactor if material.baseColorFactor is not None else [255] * 4) / 255.0
+    F = np.asarray(tm.faces)
+    return as_mesh(np.asarray(tm.vertices), F, UV=np.asarray(tm.visual.uv), FUV=F,
+                   materials=(as_material("asset", base_color=factor, texture=texture, texture_source=str(path)),))

@@ -16,7 +16,7 @@ import numpy as np
 
 from data_gen.analytic import displaced_plane
 from meshlab_vis.io.srgb import linear_to_srgb
-from meshlab_vis.mesh import Mesh, as_material
+from meshlab_vis.mesh import Mesh, as_material, as_mesh
 
 
 def colour_field(xy: np.ndarray, *, half: float = 1.0, checks: int = 6, edge: float = 0.01) -> np.ndarray:
@@ -64,3 +64,42 @@ def texel_truth(res: int, *, per_side: int = 8, half: float = 1.0) -> np.ndarray
         rgb = colour_field(np.column_stack([x.ravel(), y.ravel()]) * 2 * half - half, half=half)
         out[row] = rgb.reshape(per_side, res, per_side, 3).mean(axis=(0, 2))
     return out
+
+
+def brick_sphere(n_around: int = 256, n_along: int = 128, *, depth: float = 0.04, texture_res: int = 512,
+                 tiles: tuple[int, int] = (4, 2)) -> Mesh:
+    """A sphere of radius 1 built as a textured asset: a latitude-longitude grid whose
+    seam column is split in UV, displaced outward by ``depth`` times the brick wall's
+    height (``textures.bricks``, tiled ``tiles`` times around and along) and textured
+    with the wall's colour (sRGB) on one atlas; (2 n_around (n_along - 1)) triangles
+    (the poles are fans)."""
+    from data_gen.textures import bricks
+
+    height, albedo = bricks(texture_res)
+    lon = np.linspace(0.0, 1.0, n_around + 1)
+    lat = np.linspace(0.0, 1.0, n_along + 1)
+    u, v = np.meshgrid(lon, lat, indexing="xy")  # (n_along + 1, n_around + 1)
+    theta, phi = 2 * np.pi * u, np.pi * v
+    d = np.stack([np.sin(phi) * np.cos(theta), -np.cos(phi), np.sin(phi) * np.sin(theta)], axis=-1)
+    # The wall's height at each vertex (texture rows: v grows with the row index here).
+    tu = (u * tiles[0] * texture_res).astype(int) % texture_res
+    tv = (v * tiles[1] * texture_res).astype(int) % texture_res
+    V = (d * (1.0 + depth * height[tv, tu])[..., None]).reshape(-1, 3)
+    UV = np.column_stack([u.ravel(), v.ravel()])
+    w = n_around + 1
+    i, j = np.meshgrid(np.arange(n_around), np.arange(n_along), indexing="xy")
+    a = (j * w + i).ravel()
+    b, c, e = a + 1, a + w, a + w + 1
+    F = np.concatenate([np.column_stack([a, e, b]), np.column_stack([a, c, e])])
+    # Drop the zero-area triangles at the poles.
+    keep = np.ones(len(F), bool)
+    keep[: n_around] = False  # (a, e, b) of the first row has b and a at the south pole
+    keep[len(F) // 2 + n_around * (n_along - 1):] = False  # (a, c, e) of the last row
+    F = F[keep]
+    # Merge the positions of the seam (u = 1 equals u = 0) and the poles; UVs stay split.
+    key = np.round(V, 9)
+    _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    texels = np.tile(np.flipud(linear_to_srgb(albedo)), (tiles[1], tiles[0], 1))  # row 0 at the top (v = 1)
+    mesh = as_mesh(V[first], inverse.ravel()[F], UV=UV, FUV=F,
+                   materials=(as_material("bricks", texture=texels, texture_source="bricks"),))
+    return mesh

@@ -7,6 +7,9 @@ the interpolated vertex colour (glTF's rule: ``baseColorFactor * baseColorTextur
 COLOR_0``); a factor that is absent counts as 1. Textures are decoded to linear light
 once and kept as a mip pyramid of 2 x 2 box means; each lookup is trilinear (bilinear
 in the two levels around the sample's footprint, repeat wrap as glTF and OBJ default to).
+The levels are stored as sRGB RGBA8, as GPUs store them (a quarter of float RGBA's memory:
+the lookups stay in cache), and decoded per texel through a 256-entry table before they
+are blended: the filtering is in linear light.
 The footprint of a sample is one texel of the bake divided among its samples, carried
 from the low face to the hit face by the ratio of their UV densities: a texture much
 finer than the bake is averaged, not aliased. All values are linear RGBA; the texel
@@ -18,13 +21,13 @@ from __future__ import annotations
 import numpy as np
 
 from meshlab_vis.bake import kernels
-from meshlab_vis.io.srgb import decode_rgba, decode_rgba8
+from meshlab_vis.io.srgb import LINEAR_TO_SRGB8_THRESHOLDS, SRGB8_TO_LINEAR, decode_rgba
 from meshlab_vis.mesh import Mesh, face_areas
 
 
 def mip_pyramid(linear: np.ndarray) -> list[np.ndarray]:
     """Levels of 2 x 2 box means of a (h, w, 4) float32 linear image, down to 1 x 1
-    (odd sizes repeat their last row or column), finest first."""
+    (odd sizes repeat their last row or column), finest first, float32 linear."""
     levels = [np.ascontiguousarray(linear, np.float32)]
     while max(levels[-1].shape[:2]) > 1:
         a = levels[-1]
@@ -33,6 +36,22 @@ def mip_pyramid(linear: np.ndarray) -> list[np.ndarray]:
         if a.shape[1] % 2:
             a = np.concatenate([a, a[:, -1:]], axis=1)
         levels.append(np.ascontiguousarray(0.25 * (a[0::2, 0::2] + a[1::2, 0::2] + a[0::2, 1::2] + a[1::2, 1::2])))
+    return levels
+
+
+def srgb8_pyramid(texture: np.ndarray) -> list[np.ndarray]:
+    """The mip levels of an sRGB RGBA8 texture (h, w, 4), each averaged in linear light
+    from the level above and stored as sRGB RGBA8 (rounded), finest (the texture) first."""
+    h, w = texture.shape[:2]
+    if max(h, w) == 1:
+        return [texture]
+    half = np.empty(((h + 1) // 2, (w + 1) // 2, 4), np.float32)
+    kernels.halve_srgb8(texture, SRGB8_TO_LINEAR, half)
+    levels = [texture]
+    for level in mip_pyramid(half):
+        code = np.empty(level.shape, np.uint8)
+        kernels.encode_srgb8(level.reshape(-1, 4), LINEAR_TO_SRGB8_THRESHOLDS, code.reshape(-1, 4))
+        levels.append(code)
     return levels
 
 
@@ -47,16 +66,16 @@ class ColourSource:
 
     Attributes
     ----------
-    corner_uv : (M, 3, 2) float32 per-corner UVs ((0, 3, 2) without a texture)
+    face_data : (M, 8) float32 per face: its corners' UVs (6; zero without a texture), its
+        UV area per world area (the texture's density) and its material (0 when there
+        are none), one cache line per face
     corner_col : (M, 3, 4) float32 linear vertex colours per corner ((0, 3, 4) without)
-    face_mat : (M,) int32 material of each face (0 when there are none)
     factor : (n_mat, 4) float32 linear base colour of each material (white if none)
     mat_levels : (n_mat, 2) int64 first level and level count of each material's
         texture (count 0: no texture)
     levels : (L, 3) int64 texel offset, width and height of every mip level
-    texels : (T, 4) float32 linear texels of all levels, rows from the top (v = 1)
-    uv_per_world : (M,) float32 UV area per world area of each face (the texture's
-        density)
+    texels : (T, 4) uint8 sRGB texels of all levels, rows from the top (v = 1)
+    decode : (256,) float32 linear value of each sRGB code
     has_alpha : bool, some colour has alpha below 1
     """
 
@@ -64,14 +83,15 @@ class ColourSource:
         M = high.n_faces
         materials = high.materials or ()
         textured = high.has_texture
-        self.face_mat = (np.zeros(M, np.int32) if high.face_material is None
-                         else np.ascontiguousarray(high.face_material, np.int32))
+        self.face_data = np.zeros((M, 8), np.float32)
+        if high.face_material is not None:
+            self.face_data[:, 7] = high.face_material
         self.factor = np.array([m.base_color for m in materials] or [np.ones(4)], np.float32).reshape(-1, 4)
         pyramids, alpha_low = [], bool((self.factor[:, 3] < 1).any())
         for m in materials:
             if textured and m.texture is not None:
                 alpha_low |= bool((m.texture[..., 3] < 255).any())
-                pyramids.append(mip_pyramid(decode_rgba8(m.texture)))
+                pyramids.append(srgb8_pyramid(m.texture))
             else:
                 pyramids.append([])
         if not pyramids:
@@ -86,14 +106,10 @@ class ColourSource:
                 offset += w * h
         self.mat_levels = np.array(table, np.int64).reshape(-1, 2)
         self.levels = np.array(levels or [(0, 0, 0)], np.int64).reshape(-1, 3)
-        self.texels = np.concatenate(chunks) if chunks else np.zeros((1, 4), np.float32)
+        self.texels = np.concatenate(chunks) if chunks else np.zeros((1, 4), np.uint8)
+        self.decode = SRGB8_TO_LINEAR
         if textured:
-            self.corner_uv = np.ascontiguousarray(high.UV[high.FUV], np.float32)
-            world = face_areas(high.V, high.F)
-            self.uv_per_world = (uv_area(high.UV, high.FUV) / np.maximum(world, 1e-300)).astype(np.float32)
-        else:
-            self.corner_uv = np.zeros((0, 3, 2), np.float32)
-            self.uv_per_world = np.zeros(M, np.float32)
+            kernels.face_uv_density(high.V, high.F, high.UV, high.FUV, self.face_data)
         if high.colors is not None:
             alpha_low |= bool((high.colors[:, 3] < 1).any())
             self.corner_col = np.ascontiguousarray(decode_rgba(high.colors)[high.F], np.float32)
@@ -107,8 +123,8 @@ class ColourSource:
         (k,) float32 of corners 1 and 2), written into ``out`` (k, 4) float32.
         ``footprint`` (k,) float32: world area one sample stands for (it picks the mip
         level)."""
-        kernels.surface_colour(face, u, v, footprint, self.corner_uv, self.corner_col, self.face_mat, self.factor,
-                               self.mat_levels, self.levels, self.texels, self.uv_per_world, out)
+        kernels.surface_colour(face, u, v, footprint, self.face_data, self.corner_col, self.factor, self.mat_levels,
+                               self.levels, self.texels, self.decode, out)
 
 
 def sample_footprint(low: Mesh, res: int, samples: int) -> np.ndarray:

@@ -340,79 +340,145 @@ def warm_up() -> None:
     _warm_up_colour(f4, k)
 
 
-@njit(cache=True, nogil=True)
-def _bilinear_wrap(texels, offset, w, h, s, t, out):  # pragma: no cover - compiled
-    """Add the bilinear lookup of one level (texel ``offset``, size w x h, rows from the
-    top) at texture coordinates (s, t), times ``out[4]`` (its weight), into
-    ``out[0:4]``. Coordinates outside [0, 1] repeat the texture (tiling), but no lookup
-    blends texels across the texture's edge: UVs of a texture that does not tile reach
-    its border texels exactly (an edge-clamped lookup inside each repeat)."""
-    x = (s - np.floor(s)) * w - 0.5
-    y = (1.0 - (t - np.floor(t))) * h - 0.5
+@njit(cache=True, nogil=True, inline="always")
+def _bilinear(texels, decode, offset, w, h, s, t):  # pragma: no cover - compiled
+    """The bilinear lookup, in linear light, of one level (texel ``offset``, size w x h,
+    rows from the top, sRGB-encoded RGBA8 decoded through the 256-entry table
+    ``decode``; alpha is linear) at texture coordinates (s, t): (r, g, b, a).
+    Coordinates outside [0, 1] repeat the texture (tiling), but no lookup blends texels
+    across the texture's edge: UVs of a texture that does not tile reach its border
+    texels exactly (an edge-clamped lookup inside each repeat)."""
+    x = (s - np.floor(s)) * np.float32(w) - np.float32(0.5)
+    y = (np.float32(1.0) - (t - np.floor(t))) * np.float32(h) - np.float32(0.5)
     x0, y0 = np.floor(x), np.floor(y)
     fx, fy = x - x0, y - y0
     i0, j0 = int(x0), int(y0)
-    i1, j1 = min(i0 + 1, w - 1), min(j0 + 1, h - 1)
-    i0, j0 = max(i0, 0), max(j0, 0)
-    a = offset + j0 * w
-    b = offset + j1 * w
-    weight = out[4]
-    for c in range(4):
-        top = texels[a + i0, c] * (1.0 - fx) + texels[a + i1, c] * fx
-        bottom = texels[b + i0, c] * (1.0 - fx) + texels[b + i1, c] * fx
-        out[c] += weight * (top * (1.0 - fy) + bottom * fy)
+    i1 = i0 + 1 if i0 + 1 < w else w - 1
+    j1 = j0 + 1 if j0 + 1 < h else h - 1
+    i0 = i0 if i0 > 0 else 0
+    j0 = j0 if j0 > 0 else 0
+    p00, p10 = offset + j0 * w + i0, offset + j0 * w + i1
+    p01, p11 = offset + j1 * w + i0, offset + j1 * w + i1
+    one = np.float32(1.0)
+    w00, w10, w01, w11 = (one - fx) * (one - fy), fx * (one - fy), (one - fx) * fy, fx * fy
+    r = w00 * decode[texels[p00, 0]] + w10 * decode[texels[p10, 0]] + w01 * decode[texels[p01, 0]] + w11 * decode[texels[p11, 0]]
+    g = w00 * decode[texels[p00, 1]] + w10 * decode[texels[p10, 1]] + w01 * decode[texels[p01, 1]] + w11 * decode[texels[p11, 1]]
+    b = w00 * decode[texels[p00, 2]] + w10 * decode[texels[p10, 2]] + w01 * decode[texels[p01, 2]] + w11 * decode[texels[p11, 2]]
+    a = (w00 * np.float32(texels[p00, 3]) + w10 * np.float32(texels[p10, 3]) + w01 * np.float32(texels[p01, 3])
+         + w11 * np.float32(texels[p11, 3])) * np.float32(1.0 / 255.0)
+    return r, g, b, a
 
 
 @njit(cache=True, nogil=True)
-def surface_colour(face, u, v, footprint, corner_uv, corner_col, face_mat, factor, mat_levels, levels, texels,
-                   uv_per_world, out):  # pragma: no cover - compiled
+def surface_colour(face, u, v, footprint, face_data, corner_col, factor, mat_levels, levels, texels, decode,
+                   out):  # pragma: no cover - compiled
     """Linear RGBA of the high surface at hits: material factor x trilinear texture x
-    vertex colour (``bake.colour.ColourSource`` describes the arrays).
+    vertex colour (``bake.colour.ColourSource`` describes the arrays; ``face_data`` (M,
+    8) float32 holds each face's corner UVs, UV density and material, one cache line).
 
     face (k,) int (-1: face 0), u, v (k,) float32 barycentrics of corners 1 and 2,
     footprint (k,) float32 world area per sample. Writes out (k, 4) float32.
     """
-    textured = corner_uv.shape[0] > 0
     coloured = corner_col.shape[0] > 0
-    acc = np.empty(5, np.float32)
+    one = np.float32(1.0)
     for i in range(face.shape[0]):
         f = max(face[i], 0)
         w1, w2 = u[i], v[i]
-        w0 = 1.0 - w1 - w2
-        m = face_mat[f]
-        for c in range(4):
-            out[i, c] = factor[m, c]
+        w0 = one - w1 - w2
+        m = int(face_data[f, 7])
+        r, g, b, a = factor[m, 0], factor[m, 1], factor[m, 2], factor[m, 3]
         first, count = mat_levels[m, 0], mat_levels[m, 1]
-        if textured and count > 0:
-            s = w0 * corner_uv[f, 0, 0] + w1 * corner_uv[f, 1, 0] + w2 * corner_uv[f, 2, 0]
-            t = w0 * corner_uv[f, 0, 1] + w1 * corner_uv[f, 1, 1] + w2 * corner_uv[f, 2, 1]
-            w, h = levels[first, 1], levels[first, 2]
+        if count > 0:
+            s = w0 * face_data[f, 0] + w1 * face_data[f, 2] + w2 * face_data[f, 4]
+            t = w0 * face_data[f, 1] + w1 * face_data[f, 3] + w2 * face_data[f, 5]
             # Texels of level 0 one sample covers; its mip level is half their log2.
-            area = footprint[i] * uv_per_world[f] * w * h
-            lod = 0.5 * np.log2(area) if area > 1.0 else 0.0
-            lod = min(lod, count - 1.0)
+            area = footprint[i] * face_data[f, 6] * np.float32(levels[first, 1] * levels[first, 2])
+            lod = np.float32(0.5) * np.log2(area) if area > one else np.float32(0.0)
+            top = np.float32(count - 1)
+            lod = lod if lod < top else top
             l0 = int(lod)
-            l1 = min(l0 + 1, count - 1)
-            frac = lod - l0
-            for c in range(4):
-                acc[c] = 0.0
-            acc[4] = 1.0 - frac
+            frac = lod - np.float32(l0)
             L = first + l0
-            _bilinear_wrap(texels, levels[L, 0], levels[L, 1], levels[L, 2], s, t, acc)
+            tr, tg, tb, ta = _bilinear(texels, decode, levels[L, 0], levels[L, 1], levels[L, 2], s, t)
             if frac > 0.0:
-                acc[4] = frac
-                L = first + l1
-                _bilinear_wrap(texels, levels[L, 0], levels[L, 1], levels[L, 2], s, t, acc)
-            for c in range(4):
-                out[i, c] *= acc[c]
+                L = first + (l0 + 1 if l0 + 1 < count else count - 1)
+                ur, ug, ub, ua = _bilinear(texels, decode, levels[L, 0], levels[L, 1], levels[L, 2], s, t)
+                keep = one - frac
+                tr, tg, tb, ta = keep * tr + frac * ur, keep * tg + frac * ug, keep * tb + frac * ub, keep * ta + frac * ua
+            r, g, b, a = r * tr, g * tg, b * tb, a * ta
         if coloured:
-            for c in range(4):
-                out[i, c] *= w0 * corner_col[f, 0, c] + w1 * corner_col[f, 1, c] + w2 * corner_col[f, 2, c]
+            r *= w0 * corner_col[f, 0, 0] + w1 * corner_col[f, 1, 0] + w2 * corner_col[f, 2, 0]
+            g *= w0 * corner_col[f, 0, 1] + w1 * corner_col[f, 1, 1] + w2 * corner_col[f, 2, 1]
+            b *= w0 * corner_col[f, 0, 2] + w1 * corner_col[f, 1, 2] + w2 * corner_col[f, 2, 2]
+            a *= w0 * corner_col[f, 0, 3] + w1 * corner_col[f, 1, 3] + w2 * corner_col[f, 2, 3]
+        out[i, 0], out[i, 1], out[i, 2], out[i, 3] = r, g, b, a
 
 
 def _warm_up_colour(f4, k) -> None:
-    """Load :func:`surface_colour` once on tiny arrays of the baker's dtypes."""
-    surface_colour(np.zeros(k, np.int64), np.zeros(k, f4), np.zeros(k, f4), np.ones(k, f4),
-                   np.zeros((1, 3, 2), f4), np.ones((1, 3, 4), f4), np.zeros(1, np.int32), np.ones((1, 4), f4),
-                   np.array([[0, 1]], np.int64), np.array([[0, 1, 1]], np.int64), np.ones((1, 4), f4),
-                   np.ones(1, f4), np.zeros((k, 4), f4))
+    """Load :func:`surface_colour` and the colour source's loops once on tiny arrays of
+    the baker's dtypes."""
+    V, F = np.eye(3), np.array([[0, 1, 2]], np.int64)
+    face_uv_density(V, F, np.eye(3)[:, :2].copy(), F, np.zeros((1, 8), f4))
+    halve_srgb8(np.zeros((2, 2, 4), np.uint8), np.ones(256, f4), np.zeros((1, 1, 4), f4))
+    encode_srgb8(np.zeros((1, 4), f4), np.ones(255, f4), np.zeros((1, 4), np.uint8))
+    surface_colour(np.zeros(k, np.int64), np.zeros(k, f4), np.zeros(k, f4), np.ones(k, f4), np.zeros((1, 8), f4),
+                   np.ones((1, 3, 4), f4), np.ones((1, 4), f4), np.array([[0, 1]], np.int64),
+                   np.array([[0, 1, 1]], np.int64), np.ones((1, 4), np.uint8), np.ones(256, f4), np.zeros((k, 4), f4))
+
+
+@njit(cache=True, nogil=True)
+def face_uv_density(V, F, UV, FUV, face_data):  # pragma: no cover - compiled
+    """Per-corner UVs and UV area per world area of every face, in one pass.
+
+    V (n, 3), F (m, 3), UV (k, 2), FUV (m, 3); writes face_data[:, 0:6] (m, 8) float32
+    the corners' (u, v) and face_data[:, 6] the density (0 on faces of zero world area).
+    """
+    for f in range(F.shape[0]):
+        a, b, c = F[f, 0], F[f, 1], F[f, 2]
+        e1x, e1y, e1z = V[b, 0] - V[a, 0], V[b, 1] - V[a, 1], V[b, 2] - V[a, 2]
+        e2x, e2y, e2z = V[c, 0] - V[a, 0], V[c, 1] - V[a, 1], V[c, 2] - V[a, 2]
+        x, y, z = e1y * e2z - e1z * e2y, e1z * e2x - e1x * e2z, e1x * e2y - e1y * e2x
+        world = 0.5 * np.sqrt(x * x + y * y + z * z)
+        p, q, r = FUV[f, 0], FUV[f, 1], FUV[f, 2]
+        for j in range(2):
+            face_data[f, j] = UV[p, j]
+            face_data[f, 2 + j] = UV[q, j]
+            face_data[f, 4 + j] = UV[r, j]
+        uv = 0.5 * abs((UV[q, 0] - UV[p, 0]) * (UV[r, 1] - UV[p, 1]) - (UV[q, 1] - UV[p, 1]) * (UV[r, 0] - UV[p, 0]))
+        face_data[f, 6] = uv / world if world > 0.0 else 0.0
+
+
+@njit(cache=True, nogil=True)
+def halve_srgb8(src, decode, dst):  # pragma: no cover - compiled
+    """2 x 2 box means in linear light of an sRGB RGBA8 image src (h, w, 4) (alpha
+    linear; odd sizes repeat the last row or column) into dst ((h + 1) // 2,
+    (w + 1) // 2, 4) float32 linear."""
+    h, w = src.shape[0], src.shape[1]
+    for y in range(dst.shape[0]):
+        y0, y1 = 2 * y, min(2 * y + 1, h - 1)
+        for x in range(dst.shape[1]):
+            x0, x1 = 2 * x, min(2 * x + 1, w - 1)
+            for c in range(3):
+                dst[y, x, c] = 0.25 * (decode[src[y0, x0, c]] + decode[src[y0, x1, c]]
+                                       + decode[src[y1, x0, c]] + decode[src[y1, x1, c]])
+            dst[y, x, 3] = (np.float32(src[y0, x0, 3]) + np.float32(src[y0, x1, 3]) + np.float32(src[y1, x0, 3])
+                            + np.float32(src[y1, x1, 3])) * np.float32(0.25 / 255.0)
+
+
+@njit(cache=True, nogil=True)
+def encode_srgb8(linear, thresholds, out):  # pragma: no cover - compiled
+    """Linear RGBA (k, 4) float32 -> sRGB RGBA8 (k, 4) uint8 (alpha linear), rounded:
+    the code of a value is the number of ``thresholds`` (255,) (the linear values half
+    way between codes) it reaches, found by bisection."""
+    for i in range(linear.shape[0]):
+        for c in range(3):
+            x = linear[i, c]
+            lo, hi = 0, thresholds.shape[0]
+            while lo < hi:
+                mid = (lo + hi) // 2
+                if thresholds[mid] <= x:
+                    lo = mid + 1
+                else:
+                    hi = mid
+            out[i, c] = lo
+        out[i, 3] = int(min(max(linear[i, 3], 0.0), 1.0) * 255.0 + 0.5)

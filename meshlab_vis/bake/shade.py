@@ -169,7 +169,9 @@ def shade_hits(corner: CornerData, scene: RayScene, options: ShadeOptions, hits,
     layout = options.layout
     face, u, v = hits
     if "basecolor" in layout:
-        corner.colours(low_face, face, u, v, out[:, layout.slice("basecolor")])
+        colour = np.empty((face.shape[0], 4), np.float32)  # contiguous: the lookup is faster
+        corner.colours(low_face, face, u, v, colour)
+        out[:, layout.slice("basecolor")] = colour
     T, B, N = frames
     nh = corner.shade(face, u, v, T, B, N, out[:, layout.slice("normal_ts")])
     out[:, layout.column("height")] = dist

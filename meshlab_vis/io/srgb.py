@@ -32,7 +32,11 @@ def linear_to_srgb(linear) -> np.ndarray:
 
 
 #: Linear value of each 8-bit sRGB code (a lookup is exact and 20x faster than the curve).
-_DECODE8 = srgb_to_linear(np.arange(256, dtype=np.float64) / 255.0).astype(np.float32)
+SRGB8_TO_LINEAR = srgb_to_linear(np.arange(256, dtype=np.float64) / 255.0).astype(np.float32)
+_DECODE8 = SRGB8_TO_LINEAR
+#: The linear values half way (in sRGB) between consecutive 8-bit codes: a linear value's
+#: rounded code is the number of these it reaches.
+LINEAR_TO_SRGB8_THRESHOLDS = srgb_to_linear((np.arange(1, 256, dtype=np.float64) - 0.5) / 255.0).astype(np.float32)
 
 
 def decode_rgba8(rgba: np.ndarray) -> np.ndarray:
@@ -42,6 +46,12 @@ def decode_rgba8(rgba: np.ndarray) -> np.ndarray:
     out[..., :3] = _DECODE8[rgba[..., :3]]
     out[..., 3] = rgba[..., 3] / np.float32(255.0)
     return out
+
+
+def encode_rgba8(rgba: np.ndarray) -> np.ndarray:
+    """(..., 4) float linear RGBA in [0, 1] -> (..., 4) uint8 sRGB RGBA (alpha linear),
+    rounded."""
+    return np.round(encode_rgba(rgba) * 255.0).astype(np.uint8)
 
 
 def decode_rgba(rgba: np.ndarray) -> np.ndarray:
