@@ -13,6 +13,7 @@ import argparse
 import importlib
 import os
 import sys
+import warnings
 
 from meshlab_vis.errors import MeshlabVisError
 
@@ -28,6 +29,8 @@ COMMANDS = {
     "gallery": ("meshlab_vis.commands.gallery",
                 "GLSL surface-detail materials (normal, bump, displacement, parallax, relief, specular, alpha, "
                 "light maps)"),
+    "batch": ("meshlab_vis.commands.batch",
+              "parameter sweeps (meshes x faces x map sizes x samples) on Dask, resumable, with a report"),
 }
 
 
@@ -55,8 +58,14 @@ def _command_of(argv: list[str]) -> str | None:
     return word if word in COMMANDS else None
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Warnings (e.g. a reader's missing texture) as one ``warning:`` line, no source line."""
+    print(f"warning: {message}", file=sys.stderr if file is None else file)
+
+
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
+    warnings.showwarning = _show_warning
     args = build_parser(_command_of(argv)).parse_args(argv)
     try:
         return int(args.func(args) or 0)

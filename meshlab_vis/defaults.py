@@ -47,8 +47,9 @@ class FramingDefaults:
     elevation: float = 15.0
     #: Full vertical field of view, degrees.
     view_angle: float = 30.0
-    #: The bounding sphere fills this fraction of the view's height (a small margin).
-    fill: float = 0.92
+    #: Free border on each side of a view, as a fraction of its width and height: the
+    #: camera stands where every corner of the model's bounding box lies inside it.
+    margin: float = 0.05
     #: Key light relative to the camera, degrees: from the upper left, so shading and
     #: the shadow on the ground both show.
     light_azimuth: float = -40.0
@@ -82,10 +83,31 @@ OUT = OutputDefaults()
 
 @dataclass(frozen=True)
 class SimplifyDefaults:
-    #: Input faces above which a fast quadric pre-pass runs before pymeshlab's QEC.
+    #: Input faces above which a pre-pass (meshoptimizer) makes an intermediate mesh
+    #: that the candidate simplifiers start from (QEC costs ~40 us per input face).
     staged_above: int = 400_000
-    #: Target face count of the pre-pass (pymeshlab's QEC then finishes).
-    staged_target: int = 50_000
+    #: The intermediate mesh's faces: at least ``staged_target``, and
+    #: ``intermediate_per_face`` per target face (20k for 500: the candidates there take
+    #: under a second; 50k measured no closer on the default model).
+    staged_target: int = 20_000
+    intermediate_per_face: int = 40
+    #: The pre-pass first clusters vertices down to this many faces (0.3 s on 3.6M; a
+    #: grid cell about 1/600 of the model).
+    sloppy_target: int = 400_000
+    #: A dense vertex this many times farther from the LOD than the mean marks a
+    #: collapsed part; its QEC weight is 1 + (d / mean)^2, at most ``max_weight``.
+    collapse_ratio: float = 8.0
+    max_weight: float = 1000.0
+    #: Dense vertices (subsampled) and LOD samples of the candidates' Hausdorff estimate.
+    reference_points: int = 20_000
+    reference_low_samples: int = 8_000
+    #: How many of the closest candidates get their vertices fitted, and in how many
+    #: project-and-solve rounds.
+    fitted_candidates: int = 3
+    fit_iterations: int = 3
+    #: The LOD kept is at least as close as every single pass where a candidate is: its
+    #: mean no larger than theirs, its max within this factor of theirs.
+    max_tolerance: float = 1.05
 
 
 SIMPLIFY = SimplifyDefaults()
@@ -208,11 +230,11 @@ SHADOWS = ShadowDefaults()
 
 @dataclass(frozen=True)
 class ViewerDefaults:
-    #: Pipeline panel start values: small enough that a first run on the default model
-    #: finishes in well under a minute on two cores.
-    faces: int = 500
-    res: int = 1024
-    samples: int = 1
+    #: Pipeline panel start values: the demo's (the viewer shows what ``make demo``
+    #: measures; its stage results come from the disk cache after the first run).
+    faces: int = DEMO.faces
+    res: int = DEMO.res
+    samples: int = DEMO.samples
     #: Results kept per pipeline stage in memory (a 2048 px bake holds a few hundred MB),
     #: and on disk per stage and for loaded meshes (between runs of the viewer).
     cache_per_stage: int = 3
@@ -338,6 +360,118 @@ class MaterialDefaults:
 
 
 MATERIALS = MaterialDefaults()
+
+
+# --------------------------------------------------------------------------- reading files
+#: Largest coordinate magnitude a reader accepts. VTK and the GPU hold positions as
+#: float32 (largest value 3.4e38) and square them (lengths, dot products), so the square
+#: of a coordinate must fit: 1e18**2 = 1e36. In float64 (the library's own arithmetic) a
+#: product of up to 17 such coordinates stays finite. Real models (millimetres to
+#: kilometres, geographic coordinates) are many orders of magnitude below it.
+MAX_COORDINATE = 1e18
+
+
+@dataclass(frozen=True)
+class UpDefaults:
+    """How a model's up axis is found when ``--up`` is not given
+    (``geometry.up_axis.detect_up``)."""
+
+    #: File formats whose up axis is a rule: glTF 2.0 (+Y, its specification), STL (+Z,
+    #: the build direction of 3D printing and CAD), OBJ (+Y, the common exporters'
+    #: default).
+    by_suffix: tuple = ((".gltf", "y"), (".glb", "y"), (".stl", "z"), (".obj", "y"))
+    #: (suffix, word in the header, axis): a program named in a file's header whose
+    #: files keep its up axis. Blender's PLY exporter keeps its +Z up.
+    by_generator: tuple = ((".ply", "blender", "z"),)
+    #: Bytes of the file's start searched for those words (a PLY header is text).
+    header_bytes: int = 4096
+    #: The shape heuristic: a face is part of the base on an axis when its centroid lies
+    #: within this fraction of the model's extent above the lowest point and it faces
+    #: down within this angle (degrees). A base is clear when it holds at least
+    #: ``base_min_area`` of the surface and ``base_ratio`` times any other axis's: the
+    #: Stanford bunny's base on +Y is 4.9% of its surface, 13x the next axis's, a T-pose
+    #: figure's soles 3.6x its chest's; a cube's three are equal and pymeshlab's femur
+    #: (1.6x) is too close to call: +Y then.
+    base_slab: float = 0.01
+    base_angle: float = 30.0
+    base_min_area: float = 0.005
+    base_ratio: float = 2.0
+    #: Faces scored at most (a strided subset above: a fraction of areas needs no more).
+    max_faces: int = 500_000
+    #: No convention and no clear base: +Y, the most common convention.
+    fallback: str = "y"
+
+
+UP = UpDefaults()
+
+
+@dataclass(frozen=True)
+class BatchDefaults:
+    """``meshlab-vis batch``: parameter sweeps on Dask (``pipeline/batch.py``)."""
+
+    #: The spec's grid where it leaves a key out: the demo's LOD and map, and 512-pixel
+    #: views (a sweep renders every view of every run; 1024 costs 4x the render time).
+    faces: tuple = (DEMO.faces,)
+    res: tuple = (1024,)
+    samples: tuple = (DEMO.samples,)
+    view_size: int = 512
+    #: Memory limit per worker process ("auto": the machine's memory over the worker
+    #: count, Dask's own rule). A worker above 95% of it is restarted and its run retried.
+    memory_limit: str = "auto"
+    #: Largest grid a spec may ask for (a typo such as faces = [500, 5000000] x 40 inputs
+    #: should fail at once rather than queue days of work).
+    max_runs: int = 10_000
+    #: Thumbnail width of each run's comparison in ``report.html``, pixels.
+    thumb_width: int = 360
+    out: str = "out/batch"
+
+
+BATCH = BatchDefaults()
+
+
+@dataclass(frozen=True)
+class DistanceDefaults:
+    #: Dense meshes up to this many faces get an exact low -> high Hausdorff side (an AABB
+    #: over them builds in well under a second); above it the nearest-vertex bound is used.
+    exact_below: int = 500_000
+
+
+DISTANCE = DistanceDefaults()
+
+
+@dataclass(frozen=True)
+class BakeRuleDefaults:
+    #: Which high-res surface a texel sample takes. "cage": the one a viewer sees from
+    #: outside the LOD within the cage (a ray from the cage inwards, the first face
+    #: turned towards it; back faces passed through): right on layered geometry (an eye
+    #: in its socket, a mouth interior, cloth over a body), where the nearest surface is
+    #: often an inner shell. "nearest": the surface nearest along +-N within the cage.
+    #: Chosen by measurement (README, "Bake rule").
+    rule: str = "cage"
+    #: Rounds of neighbour averaging of the cage's vertex directions after the
+    #: area-weighted normals. None: every round turns the rays further from the LOD's
+    #: normals where a 500-face LOD bends sharply (inverted texels on pymeshlab's cow
+    #: 0.016% at 0 rounds, 0.85% at 1, 1.4% at 2; fallback texels on its bunny 0.19%,
+    #: 0.16%, 0.34%).
+    cage_smoothing: int = 0
+
+
+BAKE_RULE = BakeRuleDefaults()
+#: The bake rules (``Options.bake_rule``, ``--bake-rule``).
+BAKE_RULES = ("cage", "nearest")
+
+
+@dataclass(frozen=True)
+class AtlasDensityDefaults:
+    #: Utilization (chart area over atlas area) an atlas should reach: where the
+    #: packer's density search ends below it, more tries follow (geometry.packing).
+    target: float = 0.75
+    #: Utilizations above ``target`` of those tries, densest first (0: the target).
+    #: Each costs up to three packings, only on atlases that end below the target.
+    levels: tuple = (0.01, 0.005, 0.0)
+
+
+ATLAS_DENSITY = AtlasDensityDefaults()
 
 
 @dataclass(frozen=True)

@@ -3,6 +3,7 @@
 LOW keeps its own UVs when it has them (else it is parametrized first); tangents are
 computed per corner. Writes one PNG per map (``basecolor.png``: sRGB, with alpha when
 HIGH has any), ``mask.png`` (coverage in grey, texels whose rays missed in red),
+``health.png`` (the bake's suspicious texels on the atlas, ``report.health``),
 ``lod.glb`` and ``lod.obj`` + ``lod.mtl`` (LOW with its maps) and ``bake.json``,
 atomically.
 """
@@ -19,7 +20,8 @@ import numpy as np
 
 from meshlab_vis.bake.images import encode_normals, height_to_unit
 from meshlab_vis.bake.raster import overlapping_faces
-from meshlab_vis.defaults import BAKE, DEMO, MATERIALS, OUT
+from meshlab_vis.commands.inputs import MESH_HELP, add_input_options
+from meshlab_vis.defaults import BAKE, BAKE_RULE, BAKE_RULES, DEMO, MATERIALS, OUT
 from meshlab_vis.geometry.normals import vertex_normals
 from meshlab_vis.io.gltf import write_glb
 from meshlab_vis.io.images import save_map, write_png_atomic
@@ -33,6 +35,7 @@ from meshlab_vis.pipeline.stages import bake_cage, run_stages
 from meshlab_vis.progress import Progress
 from meshlab_vis.render.light import Light
 from meshlab_vis.report.figures import coverage_image
+from meshlab_vis.report.health import atlas_health_image
 
 MAPS = ("normal", "object_normal", "height", "ao", "light", "basecolor")
 
@@ -56,8 +59,9 @@ def _light(text: str) -> tuple[float, ...]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("high", type=Path, help="high-resolution source mesh")
+    parser.add_argument("high", type=Path, help=f"high-resolution source mesh ({MESH_HELP})")
     parser.add_argument("low", type=Path, help="low-poly target mesh (its UVs are kept if present)")
+    add_input_options(parser)
     parser.add_argument("--maps", type=_maps, default=("normal",), help=f"comma-separated: {','.join(MAPS)}")
     parser.add_argument("--res", type=int, default=DEMO.res, help=f"map size in texels (default {DEMO.res})")
     parser.add_argument("--samples", type=int, default=DEMO.samples, help="samples per texel: 1, 4, 9 or 16")
@@ -66,6 +70,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--ao-rays", type=int, default=BAKE.ao_rays, help="AO rays per texel")
     parser.add_argument("--light", type=_light, default=None,
                         help="light for the light map: x,y,z[,radius] (default: above the model)")
+    parser.add_argument("--bake-rule", choices=BAKE_RULES, default=BAKE_RULE.rule,
+                        help=f"which surface a texel shows: the first front face from the cage inwards, or the "
+                             f"nearest along the normal (default {BAKE_RULE.rule})")
     parser.add_argument("--bits", type=int, choices=(8, 16), default=8, help="PNG bit depth")
     parser.add_argument("--green", choices=("opengl", "directx"), default="opengl", help="normal map Y convention")
     parser.add_argument("--out", type=Path, default=Path(OUT.bake), help=f"output directory (default {OUT.bake})")
@@ -83,11 +90,11 @@ def run(args) -> int:
     progress = Progress(stream=None if args.quiet else sys.stderr)
     options = Options(res=args.res, samples=args.samples, gutter=args.gutter, cage=args.cage,
                       ao_rays=args.ao_rays if "ao" in args.maps else 0, object_space="object_normal" in args.maps,
-                      basecolor="basecolor" in args.maps)
+                      bake_rule=args.bake_rule, basecolor="basecolor" in args.maps)
     options.validate()  # before the loads
     with progress.stage("load"):
-        high = load_mesh(args.high)
-        low = load_mesh(args.low)
+        high = load_mesh(args.high, weld=args.weld)
+        low = load_mesh(args.low, weld=args.weld)
     if "light" in args.maps:
         if args.light is None:
             light = _default_light(high)
@@ -120,7 +127,7 @@ def run(args) -> int:
         warnings.append(f"{args.high} has no colour (no vertex colours, texture or coloured material): "
                         "basecolor.png is plain white")
         print(f"warning: {warnings[-1]}", file=sys.stderr)
-    files = ([f"{name}.png" for name in args.maps] + ["mask.png", "bake.json", "lod.glb", "lod.obj", "lod.mtl"]
+    files = ([f"{name}.png" for name in args.maps] + ["mask.png", "health.png", "bake.json", "lod.glb", "lod.obj", "lod.mtl"]
              + (["low_uv.obj"] if parametrized else []))
     # The exported model's normal map: glTF and the MTL readers take OpenGL (+Y) maps.
     normal_name = "normal.png" if "normal" in args.maps and args.green == "opengl" else "lod_normal.png"
@@ -147,6 +154,7 @@ def run(args) -> int:
                                                 basecolor_map="basecolor.png" if base_rgb is not None else None),
                                        encoding="ascii")
         write_png_atomic(stage / "mask.png", coverage_image(result.coverage, result.miss))
+        write_png_atomic(stage / "health.png", atlas_health_image(result.flags, result.coverage > 0))
         if parametrized:
             save_obj(low, stage / "low_uv.obj")
         h = result.height
@@ -163,6 +171,7 @@ def run(args) -> int:
             "height_encoding": "png = (h - height_range[0]) / (height_range[1] - height_range[0])",
             "light": None if light is None else {"position": list(light.position), "radius": light.radius},
             "parametrized": parametrized, "warnings": warnings,
+            "bake_rule": options.bake_rule, "health": result.stats["health"],
         })
     if not args.quiet:
         print(f"baked {', '.join(args.maps)} at {args.res}x{args.res} in {work_s:.2f} s "

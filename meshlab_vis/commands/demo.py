@@ -10,9 +10,10 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from meshlab_vis.commands.arguments import positive_int
-from meshlab_vis.commands.inputs import describe_input, load_input
-from meshlab_vis.defaults import DEMO, OUT
+from meshlab_vis.commands.arguments import add_up_argument, positive_int
+from meshlab_vis.commands.inputs import MESH_HELP, add_input_options, describe_input, load_input
+from meshlab_vis.defaults import BAKE_RULE, BAKE_RULES, DEMO, OUT
+from meshlab_vis.geometry.up_axis import detect_up
 from meshlab_vis.pipeline.demo import run_demo
 from meshlab_vis.pipeline.options import Options
 from meshlab_vis.progress import Progress
@@ -20,7 +21,8 @@ from meshlab_vis.report.demo import write_demo
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--input", metavar="PATH", help="mesh file (default: the built-in scaly bunny, 3.6M faces)")
+    p.add_argument("--input", metavar="PATH", help=f"{MESH_HELP} file (default: the built-in scaly bunny, 3.6M faces)")
+    add_input_options(p)
     p.add_argument("--faces", type=positive_int, default=DEMO.faces, help=f"LOD face count (default {DEMO.faces})")
     p.add_argument("--res", type=positive_int, default=DEMO.res, help=f"normal map size (default {DEMO.res})")
     p.add_argument("--samples", type=positive_int, default=DEMO.samples,
@@ -32,6 +34,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-shadows", action="store_true", help="render without the shadow pass")
     p.add_argument("--msaa", type=int, choices=(0, 2, 4, 8), default=DEMO.multi_samples,
                    help=f"multisample anti-aliasing samples per pixel (default {DEMO.multi_samples})")
+    add_up_argument(p)
+    p.add_argument("--bake-rule", choices=BAKE_RULES, default=BAKE_RULE.rule,
+                   help=f"which surface a texel shows: cage or nearest (default {BAKE_RULE.rule})")
     p.add_argument("--out", type=Path, default=Path(OUT.demo), help=f"output directory (default {OUT.demo})")
     p.add_argument("--quiet", action="store_true", help="no per-stage progress")
 
@@ -40,7 +45,7 @@ def options_of(args) -> Options:
     """The pipeline options the demo's arguments ask for."""
     return Options(faces=args.faces, res=args.res, samples=args.samples, view_size=args.size,
                    frame_repeats=args.frames, gutter=args.gutter, shadows=not args.no_shadows,
-                   multi_samples=args.msaa)
+                   multi_samples=args.msaa, bake_rule=args.bake_rule)
 
 
 def run(args) -> int:
@@ -52,9 +57,12 @@ def run(args) -> int:
     if not args.quiet:
         print(f"meshlab-vis demo -> {args.out}", file=sys.stderr)
     with progress.stage("load", describe_input(input_path)):
-        high, source = load_input(input_path, progress)
+        high, source = load_input(input_path, progress, args.weld)
+    up = detect_up(source, high.V, high.F, given=args.up)
+    progress.note("up axis", f"{up.axis}: {up.reason}")
     # An input with colour gets the base-colour map and the colour views.
-    result = run_demo(high, source, replace(options, basecolor=high.has_color), progress)
+    options = replace(options, up=up.axis, basecolor=high.has_color)
+    result = run_demo(high, source, options, progress)
     with progress.stage("write", str(args.out)):
         write_demo(result, args.out)
     m = result.metrics

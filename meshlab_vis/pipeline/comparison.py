@@ -66,13 +66,13 @@ def appearance_actors(mesh: Mesh, normal_map=None) -> list:
 
 
 def render_comparison(high: Mesh, low: Mesh, bake: BakeResult, *, size: int, repeats: int, shadows: bool,
-                      multi_samples: int = DEMO.multi_samples, scene=None,
+                      multi_samples: int = DEMO.multi_samples, up: str = "y", scene=None,
                       progress: Progress | None = None) -> dict:
-    """Render the views of the module text with one camera and light; name ->
-    ``render.offscreen.View``. ``scene``: a ``geometry.rays.RayScene`` over ``high``
-    (for the per-vertex colour of the ``vertex`` view; built here if None)."""
+    """Render the views of the module text with one camera and light, standing on the
+    ``up`` axis; name -> ``render.offscreen.View``. ``scene``: a ``geometry.rays.RayScene``
+    over ``high`` (for the per-vertex colour of the ``vertex`` view; built here if None)."""
     progress = progress or silent()
-    camera, light = framing(high.V)
+    camera, light = framing(high.V, up=up)
     normal_rgb = encode_normals(bake.normal_ts)
     if bake.basecolor is not None and high.has_color:
         base_rgb = encode_rgba(bake.basecolor)
@@ -93,7 +93,7 @@ def render_comparison(high: Mesh, low: Mesh, bake: BakeResult, *, size: int, rep
     for name, actors in plan:
         with progress.stage(f"render {name}", f"{size}x{size}"):
             views[name] = render_view(actors(), camera, light, size=size, shadows=shadows, repeats=repeats,
-                                      multi_samples=multi_samples)
+                                      multi_samples=multi_samples, progress=progress)
     return views
 
 

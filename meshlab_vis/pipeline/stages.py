@@ -10,8 +10,8 @@ hausdorff  simplify             (none)                                      geom
 atlas      simplify             method, res, gutter                         geometry.atlas
 tangents   atlas                (none)                                      geometry.tangents
 bake       tangents, hausdorff  samples, cage, ao_rays, light, object_space bake.maps
-                                basecolor
-render     tangents, bake       view_size, frame_repeats, shadows, msaa     pipeline.comparison
+                                bake_rule, basecolor
+render     tangents, bake       view_size, frame_repeats, shadows, msaa, up pipeline.comparison
 compare    render               (none)                                      pipeline.comparison
 =========  ===================  ==========================================  =========================
 
@@ -111,7 +111,7 @@ def _bake(run: Run) -> BakeResult:
     cage = bake_cage(run.high, o, run.results["hausdorff"])
     return bake_maps(run.high, run.results["tangents"], res=o.res, samples=o.samples, cage=cage,
                      ao_rays=o.ao_rays, light=o.light, object_space=o.object_space, basecolor=o.basecolor,
-                     scene=run.ray_scene(), progress=run.progress)
+                     scene=run.ray_scene(), progress=run.progress, rule=o.bake_rule)
 
 
 def _bake_message(run: Run) -> str:
@@ -134,12 +134,14 @@ STAGES: tuple[Stage, ...] = (
     Stage("tangents", ("atlas",), (),
           lambda run: compute_tangents(run.mesh("atlas")),
           lambda run: ""),
-    Stage("bake", ("tangents", "hausdorff"), ("samples", "cage", "ao_rays", "light", "object_space", "basecolor"),
+    Stage("bake", ("tangents", "hausdorff"),
+          ("samples", "cage", "ao_rays", "light", "object_space", "bake_rule", "basecolor"),
           _bake, _bake_message),
-    Stage("render", ("tangents", "bake"), ("view_size", "frame_repeats", "shadows", "multi_samples"),
+    Stage("render", ("tangents", "bake"), ("view_size", "frame_repeats", "shadows", "multi_samples", "up"),
           lambda run: render_comparison(run.high, run.results["tangents"], run.results["bake"],
                                         size=run.options.view_size, repeats=run.options.frame_repeats,
                                         shadows=run.options.shadows, multi_samples=run.options.multi_samples,
+                                        up=run.options.up,
                                         scene=run.ray_scene() if run.results["bake"].basecolor is not None else None,
                                         progress=run.progress)),
     Stage("compare", ("render",), (),

@@ -22,9 +22,11 @@ from meshlab_vis.io.srgb import encode_rgba
 from meshlab_vis.pipeline.comparison import COLOUR_VIEWS, PLAIN_VIEWS, colour_views
 from meshlab_vis.report.atlas_sequence import atlas_sequence
 from meshlab_vis.report.figures import heatmap, labelled_row
+from meshlab_vis.report.health import HEALTH_FILES, health_html, write_health
 
 _COMMON_FILES = ("comparison.png", "normal_map.png", "atlas.png", "atlas_sequence.png", "lod.obj", "lod.mtl",
-                 "lod.npz", "lod.glb", "metrics.json", "report.html")
+                 "lod.npz", "lod.glb", "metrics.json", "report.html",
+                 *HEALTH_FILES)
 #: The files of a demo without colour.
 DEMO_FILES = (*(f"views/{v}.png" for v in PLAIN_VIEWS), *(f"views/flip_{v}.png" for v in PLAIN_VIEWS[1:]),
               *_COMMON_FILES)
@@ -77,6 +79,7 @@ def write_demo(result, out_dir: str | os.PathLike, progress=None) -> Path:
         (stage / "lod.mtl").write_text(mtl_text("lod", "normal_map.png", MATERIALS.surface_color,
                                                 basecolor_map="basecolor.png" if colour else None), encoding="ascii")
         write_glb(stage / "lod.glb", low, normal_rgb, basecolor_rgb=base_rgb)
+        write_health(stage, bake, low, m["options"]["view_size"])
         write_json(stage / "metrics.json", m)
         (stage / "report.html").write_text(demo_html(m), encoding="utf-8")
     return Path(out_dir)
@@ -128,5 +131,6 @@ th{{background:#f4f4f4}} .row img{{width:32%}}</style></head><body>
 <div class="row"><img src="normal_map.png" alt="normal map"> {'<img src="basecolor.png" alt="base colour map"> ' if peer == "vertex" else ""}<img src="atlas.png" alt="atlas"></div>
 <p>Tangent-space normal map (OpenGL +Y, linear){", base-colour map (sRGB)" if peer == "vertex" else ""} and the atlas's charts. Model: <code>lod.glb</code>, <code>lod.obj</code> + <code>lod.mtl</code>.</p>
 <img src="atlas_sequence.png" alt="atlas sequence">
+{health_html(m["bake"]["health"], m["bake"]["rule"])}
 </body></html>
 """
