@@ -70,10 +70,28 @@ def validate_glb(paths) -> None:
                         + "\n".join(report["messages"][:20]))
 
 
+def written_by_the_project(path) -> bool:
+    """True for a GLB whose JSON chunk names this project as its generator (the files the
+    reader tests craft, broken on purpose, name none)."""
+    import json
+    import struct
+
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(20)
+            if len(head) < 20 or head[:4] != b"glTF":
+                return False
+            length = struct.unpack("<I", head[12:16])[0]
+            doc = json.loads(fh.read(min(length, 1 << 24)))
+    except (OSError, ValueError, struct.error):
+        return False
+    return isinstance(doc, dict) and isinstance(doc.get("asset"), dict) and doc["asset"].get("generator") == "meshlab_vis"
+
+
 @pytest.fixture(autouse=True)
 def glb_files_valid(request):
-    """Every GLB a test writes into its ``tmp_path`` passes the glTF-Validator."""
+    """Every GLB the project writes into a test's ``tmp_path`` passes the glTF-Validator."""
     folder = request.getfixturevalue("tmp_path") if "tmp_path" in request.fixturenames else None
     yield
     if folder is not None:
-        validate_glb(sorted(folder.rglob("*.glb")))
+        validate_glb([p for p in sorted(folder.rglob("*.glb")) if written_by_the_project(p)])
