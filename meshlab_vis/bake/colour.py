@@ -1,0 +1,163 @@
+"""The high mesh's surface colour, looked up at ray hits: what the ``basecolor`` channel
+bakes.
+
+At a hit (face, barycentrics) the colour is the product, in linear light, of the face's
+material ``base_color``, its base-colour texture at the interpolated per-corner UV, and
+the interpolated vertex colour (glTF's rule: ``baseColorFactor * baseColorTexture *
+COLOR_0``); a factor that is absent counts as 1. Textures are decoded to linear light
+once and kept as a mip pyramid of 2 x 2 box means; each lookup is trilinear (bilinear
+in the two levels around the sample's footprint, repeat wrap as glTF and OBJ default to).
+The levels are stored as sRGB RGBA8, as GPUs store them (a quarter of float RGBA's memory:
+the lookups stay in cache), and decoded per texel through a 256-entry table before they
+are blended: the filtering is in linear light.
+The footprint of a sample is one texel of the bake divided among its samples, carried
+from the low face to the hit face by the ratio of their UV densities: a texture much
+finer than the bake is averaged, not aliased. All values are linear RGBA; the texel
+means of the baker then average them in linear light, and the writers encode sRGB.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from meshlab_vis.bake import kernels
+from meshlab_vis.io.srgb import LINEAR_TO_SRGB8_THRESHOLDS, SRGB8_TO_LINEAR, decode_rgba
+from meshlab_vis.mesh import Mesh, face_areas
+
+
+def mip_pyramid(linear: np.ndarray) -> list[np.ndarray]:
+    """Levels of 2 x 2 box means of a (h, w, 4) float32 linear image, down to 1 x 1
+    (odd sizes repeat their last row or column), finest first, float32 linear."""
+    levels = [np.ascontiguousarray(linear, np.float32)]
+    while max(levels[-1].shape[:2]) > 1:
+        a = levels[-1]
+        if a.shape[0] % 2:
+            a = np.concatenate([a, a[-1:]], axis=0)
+        if a.shape[1] % 2:
+            a = np.concatenate([a, a[:, -1:]], axis=1)
+        levels.append(np.ascontiguousarray(0.25 * (a[0::2, 0::2] + a[1::2, 0::2] + a[0::2, 1::2] + a[1::2, 1::2])))
+    return levels
+
+
+def srgb8_pyramid(texture: np.ndarray) -> list[np.ndarray]:
+    """The mip levels of an sRGB RGBA8 texture (h, w, 4), each averaged in linear light
+    from the level above and stored as sRGB RGBA8 (rounded), finest (the texture) first."""
+    h, w = texture.shape[:2]
+    if max(h, w) == 1:
+        return [texture]
+    half = np.empty(((h + 1) // 2, (w + 1) // 2, 4), np.float32)
+    kernels.halve_srgb8(texture, SRGB8_TO_LINEAR, half)
+    levels = [texture]
+    for level in mip_pyramid(half):
+        code = np.empty(level.shape, np.uint8)
+        kernels.encode_srgb8(level.reshape(-1, 4), LINEAR_TO_SRGB8_THRESHOLDS, code.reshape(-1, 4))
+        levels.append(code)
+    return levels
+
+
+def uv_area(UV: np.ndarray, FUV: np.ndarray) -> np.ndarray:
+    """Unsigned UV-space area of every face, (m,) float64."""
+    a, b, c = UV[FUV[:, 0]], UV[FUV[:, 1]], UV[FUV[:, 2]]
+    return 0.5 * np.abs((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+
+
+class ColourSource:
+    """The surface colour of ``high`` in the arrays the compiled lookup reads.
+
+    Attributes
+    ----------
+    face_data : (M, 8) float32 per face: its corners' UVs (6; zero without a texture), its
+        UV area per world area (the texture's density) and its material (0 when there
+        are none), one cache line per face
+    corner_col : (M, 3, 4) float32 linear vertex colours per corner ((0, 3, 4) without)
+    factor : (n_mat, 4) float32 linear base colour of each material (white if none)
+    mat_levels : (n_mat, 2) int64 first level and level count of each material's
+        texture (count 0: no texture)
+    levels : (L, 3) int64 texel offset, width and height of every mip level
+    texels : (T, 4) uint8 sRGB texels of all levels, rows from the top (v = 1)
+    decode : (256,) float32 linear value of each sRGB code
+    has_alpha : bool, some colour has alpha below 1
+    """
+
+    def __init__(self, high: Mesh):
+        M = high.n_faces
+        materials = high.materials or ()
+        textured = high.has_texture
+        self.face_data = np.zeros((M, 8), np.float32)
+        if high.face_material is not None:
+            self.face_data[:, 7] = high.face_material
+        self.factor = np.array([m.base_color for m in materials] or [np.ones(4)], np.float32).reshape(-1, 4)
+        pyramids, alpha_low = [], bool((self.factor[:, 3] < 1).any())
+        for m in materials:
+            if textured and m.texture is not None:
+                alpha_low |= bool((m.texture[..., 3] < 255).any())
+                pyramids.append(srgb8_pyramid(m.texture))
+            else:
+                pyramids.append([])
+        if not pyramids:
+            pyramids = [[]]
+        table, levels, chunks, offset = [], [], [], 0
+        for pyramid in pyramids:
+            table.append((len(levels), len(pyramid)))
+            for level in pyramid:
+                h, w = level.shape[:2]
+                levels.append((offset, w, h))
+                chunks.append(level.reshape(-1, 4))
+                offset += w * h
+        self.mat_levels = np.array(table, np.int64).reshape(-1, 2)
+        self.levels = np.array(levels or [(0, 0, 0)], np.int64).reshape(-1, 3)
+        self.texels = np.concatenate(chunks) if chunks else np.zeros((1, 4), np.uint8)
+        self.decode = SRGB8_TO_LINEAR
+        if textured:
+            kernels.face_uv_density(high.V, high.F, high.UV, high.FUV, self.face_data)
+        if high.colors is not None:
+            alpha_low |= bool((high.colors[:, 3] < 1).any())
+            self.corner_col = np.ascontiguousarray(decode_rgba(high.colors)[high.F], np.float32)
+        else:
+            self.corner_col = np.zeros((0, 3, 4), np.float32)
+        self.has_alpha = alpha_low
+
+    def lookup(self, face: np.ndarray, u: np.ndarray, v: np.ndarray, footprint: np.ndarray,
+               out: np.ndarray) -> None:
+        """Linear RGBA at hits (face (k,), -1: none, read as face 0; barycentrics u, v
+        (k,) float32 of corners 1 and 2), written into ``out`` (k, 4) float32.
+        ``footprint`` (k,) float32: world area one sample stands for (it picks the mip
+        level)."""
+        kernels.surface_colour(face, u, v, footprint, self.face_data, self.corner_col, self.factor, self.mat_levels,
+                               self.levels, self.texels, self.decode, out)
+
+
+def sample_footprint(low: Mesh, res: int, samples: int) -> np.ndarray:
+    """World area per texel sample on every face of ``low`` at a bake of ``res`` texels
+    with ``samples`` per texel, (m,) float32 (0 on faces without UV area)."""
+    area_uv = uv_area(low.UV, low.FUV)
+    world = face_areas(low.V, low.F)
+    per_texel = np.where(area_uv > 0, world / np.maximum(area_uv, 1e-300), 0.0) / float(res * res)
+    return (per_texel / samples).astype(np.float32)
+
+
+def vertex_colours_of(high: Mesh, low: Mesh, scene) -> np.ndarray:
+    """The colour a simplifier keeps at each of ``low``'s vertices: ``high``'s surface
+    colour where the vertex's normal line meets it (the nearest hit along +-N; the
+    closest hit in any direction where that line meets nothing), averaged over the
+    vertex's share of the surface (a third of its faces' area picks the mip level).
+
+    low : with vertex normals ``N``; scene : a ``geometry.rays.RayScene`` over ``high``.
+    Returns (n, 4) float32 sRGB-encoded RGBA (``Mesh.colors``'s encoding).
+    """
+    from meshlab_vis.bake.nearest import nearest_any_direction, nearest_surface
+    from meshlab_vis.io.srgb import encode_rgba
+
+    p = np.ascontiguousarray(low.V, np.float32)
+    n = np.ascontiguousarray(low.N if low.N is not None else np.zeros_like(low.V), np.float32)
+    near = nearest_surface(scene, p, n, np.inf)
+    face, u, v = near.face.copy(), near.u.copy(), near.v.copy()
+    lost = np.flatnonzero(face < 0)
+    if lost.size:
+        hits, _ = nearest_any_direction(scene, p[lost])
+        face[lost], u[lost], v[lost] = hits.face, hits.u, hits.v
+    share = np.zeros(low.n_vertices)
+    np.add.at(share, low.F.ravel(), np.repeat(face_areas(low.V, low.F) / 3.0, 3))
+    out = np.empty((low.n_vertices, 4), np.float32)
+    ColourSource(high).lookup(face, u, v, share.astype(np.float32), out)
+    return encode_rgba(out)
