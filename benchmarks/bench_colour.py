@@ -10,7 +10,7 @@
    same rays; best of three each, interleaved).
 3. FLIP on pymeshlab's samples (``bunny10k_textured.obj`` + ``TextureDouble_A.png``,
    ``colored_airplane.ply``) and a textured glTF asset made here (``brick_sphere`` written
-   as GLB by trimesh and read back): FLIP of the LOD + base colour + normal map against
+   as GLB by trimesh), all read by ``io.read.load_mesh``: FLIP of the LOD + base colour + normal map against
    the textured original, divided by the FLIP of the LOD carrying the colour only per
    vertex (goal <= 0.4).
 
@@ -21,6 +21,7 @@ Timings are wall-clock on a shared machine: read the ratios, not the seconds.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import tempfile
 import time
@@ -30,7 +31,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from colour_samples import load_coloured, load_glb_asset, sample_dir, write_glb_asset  # noqa: E402
+from small_lods import sample_dir  # noqa: E402
 
 from data_gen.analytic import flat_plane  # noqa: E402
 from data_gen.colour import brick_sphere, coloured_plane, texel_truth  # noqa: E402
@@ -39,11 +40,34 @@ from meshlab_vis.defaults import COLOUR  # noqa: E402
 from meshlab_vis.geometry.normals import vertex_normals  # noqa: E402
 from meshlab_vis.geometry.tangents import compute_tangents  # noqa: E402
 from meshlab_vis.io.obj import save_obj  # noqa: E402
-from meshlab_vis.io.srgb import linear_to_srgb, srgb_to_linear  # noqa: E402
+from meshlab_vis.io.read import load_mesh  # noqa: E402
+from meshlab_vis.io.srgb import linear_to_srgb  # noqa: E402
+from meshlab_vis.mesh import Mesh  # noqa: E402
 from meshlab_vis.pipeline.demo import run_demo  # noqa: E402
 from meshlab_vis.pipeline.options import Options  # noqa: E402
 from meshlab_vis.pipeline.stages import build_lod  # noqa: E402
 from meshlab_vis.progress import Progress  # noqa: E402
+
+
+def write_glb_asset(mesh: Mesh, path: str | os.PathLike) -> Path:
+    """``mesh`` (one textured material, per-corner UVs) as a glTF binary asset written by
+    trimesh: vertices split where UVs are (as glTF stores them), the texture as its
+    ``baseColorTexture``."""
+    import trimesh
+    from PIL import Image
+
+    corners = mesh.F.ravel()
+    V = mesh.V[corners]
+    uv = mesh.UV[mesh.FUV.ravel()]
+    key = np.column_stack([corners, mesh.FUV.ravel()])
+    _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    material = trimesh.visual.material.PBRMaterial(
+        baseColorTexture=Image.fromarray(mesh.materials[0].texture), metallicFactor=0.0, roughnessFactor=0.7)
+    tm = trimesh.Trimesh(V[first], inverse.reshape(-1, 3), process=False,
+                         visual=trimesh.visual.TextureVisuals(uv=uv[first], material=material))
+    path = Path(path)
+    path.write_bytes(trimesh.exchange.gltf.export_glb(tm))
+    return path
 
 
 def delta_e(srgb_image: np.ndarray, truth_linear: np.ndarray) -> np.ndarray:
@@ -111,7 +135,7 @@ def fidelity(quick: bool) -> list[dict]:
 
 
 def bake_cost(quick: bool) -> list[dict]:
-    cases = [("bunny10k_textured", load_coloured(sample_dir() / "bunny10k_textured.obj"), 1024),
+    cases = [("bunny10k_textured", load_mesh(sample_dir() / "bunny10k_textured.obj"), 1024),
              ("coloured plane", coloured_plane(256 if quick else 700, source="texture", texture_res=2048), 1024)]
     rows = []
     print("\n2. cost of the base colour: bake normal + basecolor vs normal alone (same LOD, best of 3)")
@@ -138,9 +162,9 @@ def bake_cost(quick: bool) -> list[dict]:
 
 def flip_goal(quick: bool) -> list[dict]:
     with tempfile.TemporaryDirectory() as tmp:
-        asset = load_glb_asset(write_glb_asset(brick_sphere(), Path(tmp) / "brick_sphere.glb"))
-    cases = [("bunny10k_textured.obj", load_coloured(sample_dir() / "bunny10k_textured.obj")),
-             ("colored_airplane.ply", load_coloured(sample_dir() / "colored_airplane.ply")),
+        asset = load_mesh(write_glb_asset(brick_sphere(), Path(tmp) / "brick_sphere.glb"))
+    cases = [("bunny10k_textured.obj", load_mesh(sample_dir() / "bunny10k_textured.obj")),
+             ("colored_airplane.ply", load_mesh(sample_dir() / "colored_airplane.ply")),
              ("brick_sphere.glb", asset)]
     size, res = (256, 512) if quick else (512, 1024)
     print(f"\n3. FLIP, 500-face LODs, {res}^2 maps, {size}^2 views: mapped = LOD + base colour + normal map, "

@@ -70,10 +70,28 @@ def validate_glb(paths) -> None:
                         + "\n".join(report["messages"][:20]))
 
 
+def written_by_the_project(path) -> bool:
+    """Whether a GLB file carries the project's ``asset.generator`` (the files tests build
+    by hand as reader inputs, some broken on purpose, do not)."""
+    import json
+    import struct
+
+    data = path.read_bytes()
+    if len(data) < 20 or data[:4] != b"glTF":
+        return False
+    length = struct.unpack_from("<I", data, 12)[0]
+    try:
+        doc = json.loads(data[20:20 + length])
+    except ValueError:
+        return False
+    return isinstance(doc, dict) and doc.get("asset", {}).get("generator") == "meshlab_vis"
+
+
 @pytest.fixture(autouse=True)
 def glb_files_valid(request):
-    """Every GLB a test writes into its ``tmp_path`` passes the glTF-Validator."""
+    """Every GLB the project writes in a test (into its ``tmp_path``) passes the
+    glTF-Validator."""
     folder = request.getfixturevalue("tmp_path") if "tmp_path" in request.fixturenames else None
     yield
     if folder is not None:
-        validate_glb(sorted(folder.rglob("*.glb")))
+        validate_glb([p for p in sorted(folder.rglob("*.glb")) if written_by_the_project(p)])

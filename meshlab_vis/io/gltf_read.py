@@ -28,7 +28,7 @@ import numpy as np
 
 from meshlab_vis.defaults import MAX_FACES
 from meshlab_vis.errors import MeshError, MeshWarning
-from meshlab_vis.io.colorspace import srgb_encode
+from meshlab_vis.io.srgb import linear_to_srgb
 from meshlab_vis.io.gltf import CHUNK_BIN, CHUNK_JSON, GLB_MAGIC
 from meshlab_vis.io.polygons import fan_triangles, strip_triangles
 from meshlab_vis.io.textures import decode_texture, load_texture_file
@@ -472,7 +472,7 @@ def _color(doc: _Document, attrs: dict, n: int, where: str):
     c = np.asarray(c, np.float64)
     if not np.isfinite(c).all():
         raise MeshError(f"glTF {where}: COLOR_0 holds NaN or infinite values")
-    rgb = srgb_encode(c[:, :3])  # glTF vertex colours are linear; the Mesh stores sRGB
+    rgb = linear_to_srgb(c[:, :3])  # glTF vertex colours are linear; the Mesh stores sRGB
     alpha = np.clip(c[:, 3:4], 0.0, 1.0) if c.shape[1] == 4 else np.ones((n, 1))
     return np.concatenate([rgb, alpha], axis=1)
 

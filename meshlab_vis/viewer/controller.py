@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import os
 import threading
+from dataclasses import replace
 from pathlib import Path
 from typing import Protocol
 
@@ -28,6 +29,7 @@ from meshlab_vis.geometry.up_axis import UpAxis, check_up, detect_up
 from meshlab_vis.io.gltf import write_glb
 from meshlab_vis.io.obj import write_obj_bundle
 from meshlab_vis.io.read import load_mesh
+from meshlab_vis.io.srgb import encode_rgba
 from meshlab_vis.mesh import Mesh
 from meshlab_vis.pipeline.cache import StageCache
 from meshlab_vis.pipeline.comparison import render_comparison
@@ -318,7 +320,8 @@ class ViewerController(QObject):
                 raise OutputError(f"{path}: that is the input file; choose another name")
             rgb = encode_normals(self.lod.bake.normal_ts)
             if path.suffix.lower() == ".glb":
-                written = [write_glb(path, self.lod.low, rgb)]
+                base = self.lod.bake.basecolor
+                written = [write_glb(path, self.lod.low, rgb, basecolor_rgb=None if base is None else encode_rgba(base))]
             else:
                 written = write_obj_bundle(path, self.lod.low, rgb)
         except MeshlabVisError as exc:
@@ -366,10 +369,14 @@ class ViewerController(QObject):
         return self.start_job("report", work, done)
 
     # ------------------------------------------------------------------ pipeline
+    def _model_options(self, options: Options) -> Options:
+        """``options`` for the loaded model: a model with colour also bakes its base colour."""
+        return replace(options, basecolor=self.high is not None and self.high.has_color)
+
     def plan(self, options: Options) -> list[str]:
         """The stages a run with ``options`` would compute for the loaded model (every
         stage when none is loaded)."""
-        return self.cache.plan(self.high_key, options)
+        return self.cache.plan(self.high_key, self._model_options(options))
 
     def run_pipeline(self, options: Options) -> bool:
         """Make the loaded model's LOD for ``options`` in the background, computing only
@@ -378,7 +385,7 @@ class ViewerController(QObject):
         if self.high is None:
             self.error("open a mesh first (File > Open, or drop a file on the window)")
             return False
-        high, key = self.high, self.high_key
+        high, key, options = self.high, self.high_key, self._model_options(options)
         todo = self.cache.plan(key, options)
         if todo:
             # Here, not at startup: pymeshlab's import and set-up cost a third of a second

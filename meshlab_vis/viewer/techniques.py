@@ -17,7 +17,9 @@ from typing import Callable
 
 from meshlab_vis.bake.images import encode_normals
 from meshlab_vis.defaults import SHADOWS, VIEWER
-from meshlab_vis.render.materials import NormalMapMaterial, PhongMaterial
+from meshlab_vis.errors import OptionError
+from meshlab_vis.io.srgb import encode_rgba
+from meshlab_vis.render.materials import BaseColorMaterial, NormalMapMaterial, PhongMaterial
 from meshlab_vis.render.shadow_volumes import ShadowVolumes
 from meshlab_vis.render.shadows import KERNELS, PCSS, MultiSampleAreaLight, NoShadows, ShadowMap
 
@@ -83,6 +85,15 @@ def _normal_map(lod, knobs):
     return NormalMapMaterial(_normal_rgb(lod), strength=float(knobs["strength"]))
 
 
+def _base_color(lod, knobs):
+    if lod.bake.basecolor is None:
+        raise OptionError("the base colour needs a model with colour (vertex colours, a texture or a coloured "
+                          "material); this one has none: choose Normal map")
+    normal = _normal_rgb(lod) if knobs.get("normal_map", True) else None
+    return BaseColorMaterial(base_color_map=encode_rgba(lod.bake.basecolor), normal_map=normal,
+                             strength=float(knobs.get("strength", 1.0)))
+
+
 #: Shading techniques by key, in panel order. Add an entry to add a material.
 MATERIALS: dict[str, MaterialEntry] = {}
 
@@ -98,6 +109,10 @@ register_material(MaterialEntry(
 register_material(MaterialEntry(
     "normal_map", "Normal map", _normal_map,
     (Knob("strength", "strength", *VIEWER.normal_map_strength),)))
+register_material(MaterialEntry(
+    "base_color", "Base colour (+ normal map)", _base_color,
+    (Knob("normal_map", "with the normal map", True, choices=(True, False)),
+     Knob("strength", "normal strength", *VIEWER.normal_map_strength))))
 
 
 # --------------------------------------------------------------------------- shadows
@@ -177,5 +192,6 @@ register_shadow(ShadowEntry("shadow_volume", "Stencil shadow volumes", _volumes,
 
 def default_material(high) -> str:
     """The key of the LOD + maps view's technique when the model ``high`` (a Mesh) opens:
-    its maps, not plain Phong (the view is there to show them)."""
-    return "normal_map"
+    its maps, not plain Phong (the view is there to show them); with colour, the base
+    colour and the normal map."""
+    return "base_color" if high is not None and high.has_color else "normal_map"

@@ -97,3 +97,22 @@ def test_registering_adds_a_technique_at_the_end(monkeypatch):
     entry = register_shadow(ShadowEntry("test", "Test", lambda knobs, diagonal: NoShadows()))
     assert list(registry)[-1] == "test" and registry["test"] is entry
     assert entry.light_radius({}, 2.0) == 0.0
+
+
+def test_base_colour_technique_and_its_default_for_coloured_models():
+    from meshlab_vis.errors import OptionError
+    from meshlab_vis.render.materials import BaseColorMaterial
+
+    normal_ts = np.zeros((4, 4, 3))
+    normal_ts[..., 2] = 1.0
+    base = np.full((4, 4, 3), 0.2140411)  # linear: sRGB 0.5
+    entry = MATERIALS["base_color"]
+    lod = SimpleNamespace(bake=SimpleNamespace(normal_ts=normal_ts, basecolor=base))
+    material = entry.build(lod, entry.defaults())
+    assert isinstance(material, BaseColorMaterial) and material.normal_map is not None
+    np.testing.assert_allclose(material.base_color_map, 0.5, atol=1e-4)  # bound sRGB-encoded
+    assert entry.build(lod, {**entry.defaults(), "normal_map": False}).normal_map is None
+    with pytest.raises(OptionError, match="no"):
+        entry.build(SimpleNamespace(bake=SimpleNamespace(normal_ts=normal_ts, basecolor=None)), entry.defaults())
+    assert techniques.default_material(SimpleNamespace(has_color=True)) == "base_color"
+    assert techniques.default_material(SimpleNamespace(has_color=False)) == "normal_map"
