@@ -8,7 +8,10 @@
 - ``uv_layout.png``: the layout coloured by L2 stretch with chart outlines;
 - ``charts.png``: the charts on the mesh; ``checker.png``: a checkerboard on the mesh;
 - ``sheet.png``: charts on the mesh, the base mesh, the atlas before pull-push filling
-  and the textured base mesh.
+  and the textured base mesh (a checkerboard);
+- ``atlas_sequence.png``: the same four panels with the mesh's own colour (textures,
+  vertex colours) baked onto its new atlas (``report.atlas_sequence``), or with its
+  normal map shading when it has no colour.
 
 ``--compare`` runs every method on the same mesh and writes ``compare.json``,
 ``compare.md`` (one table) and ``compare.png`` (the layouts side by side).
@@ -38,9 +41,11 @@ from meshlab_vis.io.obj import save_obj
 from meshlab_vis.io.output import staged_output, write_json
 from meshlab_vis.io.read import load_mesh
 from meshlab_vis.progress import Progress
+from meshlab_vis.report.atlas_sequence import atlas_sequence
 from meshlab_vis.report.figures import labelled_row
 
-SINGLE_FILES = ("uv.obj", "atlas.json", "uv_layout.png", "charts.png", "checker.png", "sheet.png")
+SINGLE_FILES = ("uv.obj", "atlas.json", "uv_layout.png", "charts.png", "checker.png", "sheet.png",
+                "atlas_sequence.png")
 COMPARE_FILES = ("compare.json", "compare.md", "compare.png")
 #: Side of the rendered views and the layout images, pixels.
 VIEW_SIZE = 640
@@ -101,7 +106,7 @@ def run(args) -> int:
     with progress.stage("atlas", f"{args.method}, {args.res} px, gutter {args.gutter}"):
         atlas, time_s = _timed_atlas(mesh, args.method, args.res, args.gutter, progress)
     summary = {"input": str(args.input), "faces": mesh.n_faces, **atlas_summary(atlas, time_s)}
-    _write_single(args, atlas, summary, progress)
+    _write_single(args, mesh, atlas, summary, progress)
     if not args.quiet:
         print(f"{atlas.n_charts} charts in {time_s:.2f} s | utilization {summary['utilization']:.3f}, "
               f"L2 stretch {summary['l2_stretch']:.4f}, folds {summary['folded_faces']}, "
@@ -109,7 +114,7 @@ def run(args) -> int:
     return 0
 
 
-def _write_single(args, atlas, summary: dict, progress) -> None:
+def _write_single(args, original, atlas, summary: dict, progress) -> None:
     mesh = atlas.mesh
     shown = mesh.replace(N=vertex_normals(mesh.V, mesh.F))
     res = min(atlas.resolution, 1024)
@@ -132,14 +137,31 @@ def _write_single(args, atlas, summary: dict, progress) -> None:
             ["charts on the mesh", "base mesh", "atlas before pull-push filling", "textured base mesh"],
             [f"{atlas.n_charts} charts", f"{mesh.n_faces:,} faces",
              f"{atlas.resolution} px, gutter {atlas.gutter}", f"{fig.CHECKER_CELLS} checker cells"])
+    with progress.stage("bake", "the mesh's colour onto its atlas"):
+        sequence = _colour_sequence(original, shown, atlas)
     with progress.stage("write", str(args.out)), \
             staged_output(args.out, SINGLE_FILES, inputs=[args.input]) as stage:
+        write_png_atomic(stage / "atlas_sequence.png", sequence)
         save_obj(mesh, stage / "uv.obj")
         write_json(stage / "atlas.json", summary)
         write_png_atomic(stage / "uv_layout.png", layout)
         write_png_atomic(stage / "charts.png", labelled_row(charts_views, ["front", "back"]))
         write_png_atomic(stage / "checker.png", labelled_row(checker_views, ["front", "back"]))
         write_png_atomic(stage / "sheet.png", sheet)
+
+
+def _colour_sequence(original, shown, atlas) -> np.ndarray:
+    """``atlas_sequence.png``: the input's colour (and normals) baked from the input
+    itself onto its new atlas, at the atlas's resolution (at most 1024)."""
+    from meshlab_vis.bake.maps import bake_maps
+    from meshlab_vis.geometry.tangents import compute_tangents
+
+    low = compute_tangents(shown)
+    source = original.replace(N=shown.N)
+    res = min(atlas.resolution, 1024)
+    bake = bake_maps(source, low, res=res, samples=1, cage=1e-3 * max(source.bbox_diagonal(), 1e-12),
+                     basecolor=source.has_color, object_space=False)
+    return atlas_sequence(source, low, atlas.chart, bake, size=VIEW_SIZE)
 
 
 def _resize(image: np.ndarray, size: int):
