@@ -40,7 +40,10 @@ def test_stl_soup_gives_the_lod_of_the_obj(tmp_path):
     stl, weld = read_mesh(tmp_path / "shape.stl")
     assert (weld.before, weld.after) == (3 * shape.n_faces, shape.n_vertices)
 
-    options = Options(faces=300, res=128, samples=1, view_size=160, frame_repeats=1, shadows=False)
+    # 256 px: the views frame the bounding box's corners with a margin, so a sphere
+    # spans about 58% of the view; at 160 px the two ratios' pixel noise (0.03-0.06
+    # apart) nears the tolerance.
+    options = Options(faces=300, res=128, samples=1, view_size=256, frame_repeats=1, shadows=False)
     obj_m = lod_metrics(tmp_path / "shape.obj", options)
     stl_m = lod_metrics(tmp_path / "shape.stl", options)
     # The welded soup lists its vertices in another order than the OBJ, so the simplifier
