@@ -1,5 +1,6 @@
 """``meshlab-vis demo``: the original, its LOD and the LOD with its baked normal map,
-side by side, compared and written as a report (``out/demo`` by default)."""
+side by side, compared and written as a report (``out/demo`` by default). An input with
+colour also gets a base-colour map and the colour views (``pipeline.comparison``)."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ from pathlib import Path
 
 from meshlab_vis.commands.arguments import add_up_argument, positive_int
 from meshlab_vis.commands.inputs import MESH_HELP, add_input_options, describe_input, load_input
-from meshlab_vis.defaults import DEMO, OUT
+from meshlab_vis.defaults import BAKE_RULE, BAKE_RULES, DEMO, OUT
 from meshlab_vis.geometry.up_axis import detect_up
 from meshlab_vis.pipeline.demo import run_demo
 from meshlab_vis.pipeline.options import Options
@@ -34,6 +35,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--msaa", type=int, choices=(0, 2, 4, 8), default=DEMO.multi_samples,
                    help=f"multisample anti-aliasing samples per pixel (default {DEMO.multi_samples})")
     add_up_argument(p)
+    p.add_argument("--bake-rule", choices=BAKE_RULES, default=BAKE_RULE.rule,
+                   help=f"which surface a texel shows: cage or nearest (default {BAKE_RULE.rule})")
     p.add_argument("--out", type=Path, default=Path(OUT.demo), help=f"output directory (default {OUT.demo})")
     p.add_argument("--quiet", action="store_true", help="no per-stage progress")
 
@@ -42,7 +45,7 @@ def options_of(args) -> Options:
     """The pipeline options the demo's arguments ask for."""
     return Options(faces=args.faces, res=args.res, samples=args.samples, view_size=args.size,
                    frame_repeats=args.frames, gutter=args.gutter, shadows=not args.no_shadows,
-                   multi_samples=args.msaa)
+                   multi_samples=args.msaa, bake_rule=args.bake_rule)
 
 
 def run(args) -> int:
@@ -57,15 +60,16 @@ def run(args) -> int:
         high, source = load_input(input_path, progress, args.weld)
     up = detect_up(source, high.V, high.F, given=args.up)
     progress.note("up axis", f"{up.axis}: {up.reason}")
-    options = replace(options, up=up.axis)
+    # An input with colour gets the base-colour map and the colour views.
+    options = replace(options, up=up.axis, basecolor=high.has_color)
     result = run_demo(high, source, options, progress)
     with progress.stage("write", str(args.out)):
         write_demo(result, args.out)
     m = result.metrics
     wall = time.perf_counter() - start
     print(
-        f"{m['high_faces']:,} -> {m['low_faces']:,} faces | FLIP low {m['flip']['low']:.4f}, "
-        f"mapped {m['flip']['mapped']:.4f} (ratio {m['flip_ratio_mapped_to_low']:.3f}) | "
+        f"{m['high_faces']:,} -> {m['low_faces']:,} faces | FLIP {m['peer_view']} {m['flip'][m['peer_view']]:.4f}, "
+        f"mapped {m['flip']['mapped']:.4f} (ratio to {m['peer_view']} {m['flip_ratio']:.3f}) | "
         f"frame high {m['frame_time_s']['high']:.3f} s, mapped {m['frame_time_s']['mapped']:.4f} s "
         f"(ratio {m['frame_time_ratio_mapped_to_high']:.4f}) | {wall:.1f} s | {args.out}/report.html"
     )
