@@ -17,8 +17,10 @@ Inputs (written to a temporary folder as PLY): the Stanford bunny shipped with p
 (56k faces), two displaced spheres (82k faces) and a displaced plane (100k faces);
 ``--big`` uses 327k-face spheres and a 200k-face plane instead.
 
-Run: ``python benchmarks/bench_batch.py [--big] [--keep DIR]`` (about 5 minutes on an idle
-2-core machine).
+Run: ``python benchmarks/bench_batch.py [--big] [--native-threads 1] [--keep DIR]`` (about 5
+minutes on an idle 2-core machine). ``--native-threads 1`` runs every configuration, the
+plain process included, with single-threaded numba, BLAS and llvmpipe: the 1-worker batch
+then uses one core like each of the two workers.
 """
 
 from __future__ import annotations
@@ -81,9 +83,18 @@ def plain(spec_path: str, out: str) -> None:
         assert row["status"] == "ok", row["error"]
 
 
+#: ``--native-threads``: threads of numba, BLAS and llvmpipe in every process (None: the
+#: batch's default, cores / workers, and the libraries' own default in the plain process).
+NATIVE_THREADS: int | None = None
+
+
 def env() -> dict:
     e = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
     e["PYTHONPATH"] = str(ROOT) + os.pathsep + e.get("PYTHONPATH", "")
+    if NATIVE_THREADS:
+        from meshlab_vis.pipeline.batch import worker_environment
+
+        e.update({k: v for k, v in worker_environment(NATIVE_THREADS).items() if k.endswith("_THREADS")})
     return e
 
 
@@ -99,8 +110,9 @@ def timed(command: list[str], label: str) -> float:
 
 
 def batch_command(spec: Path, out: Path, workers: int, *extra: str) -> list[str]:
+    threads = ("--native-threads", str(NATIVE_THREADS)) if NATIVE_THREADS else ()
     return [sys.executable, "-m", "meshlab_vis.cli", "batch", str(spec), "--out", str(out), "--workers",
-            str(workers), "--quiet", *extra]
+            str(workers), "--quiet", *threads, *extra]
 
 
 def kill_and_resume(spec: Path, out: Path, after: int) -> None:
@@ -129,11 +141,16 @@ def main() -> None:
     parser.add_argument("--big", action="store_true", help="327k-face spheres and a 200k-face plane")
     parser.add_argument("--keep", type=Path, help="keep the inputs and outputs in this folder")
     parser.add_argument("--skip-resume", action="store_true")
+    parser.add_argument("--native-threads", type=int, default=None,
+                        help="threads of numba, BLAS and llvmpipe in every configuration (default: the batch's "
+                             "cores / workers; the plain process's library defaults)")
     parser.add_argument("--plain", nargs=2, metavar=("SPEC", "OUT"), help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.plain:
         plain(*args.plain)
         return
+    global NATIVE_THREADS
+    NATIVE_THREADS = args.native_threads
 
     folder = args.keep or Path(tempfile.mkdtemp(prefix="bench-batch-"))
     folder.mkdir(parents=True, exist_ok=True)

@@ -110,11 +110,12 @@ class _client:
 
 class RunsDisplay:
     """Runs done, failures and time left: a live bar on a terminal (rich), one line per
-    finished run otherwise (logs)."""
+    finished run otherwise (logs). Time left is extrapolated from the runs computed so
+    far (rows kept by ``--resume`` take no time)."""
 
     def __init__(self, total: int, quiet: bool = False, stream=sys.stderr):
         self.total, self.quiet, self.stream = total, quiet, stream
-        self.failed = 0
+        self.failed = self.computed = 0
         self._bar = self._task = None
         self._start = time.perf_counter()
 
@@ -125,33 +126,36 @@ class RunsDisplay:
         print(f"meshlab-vis batch: {title}", file=self.stream, flush=True)
         if self.stream.isatty():
             from rich.console import Console
-            from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
-                                       TimeRemainingColumn)
+            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
             self._bar = Progress(TextColumn("runs"), BarColumn(), MofNCompleteColumn(),
                                  TextColumn("[red]{task.fields[failed]} failed"), TimeElapsedColumn(),
-                                 TextColumn("left"), TimeRemainingColumn(),
-                                 console=Console(file=self.stream), transient=False)
-            self._task = self._bar.add_task("runs", total=self.total, failed=0)
+                                 TextColumn("{task.fields[left]}"), console=Console(file=self.stream))
+            self._task = self._bar.add_task("runs", total=self.total, failed=0, left="")
             self._bar.start()
 
-    def row(self, row: dict, done: int, total: int) -> None:
+    def time_left(self, done: int) -> str:
+        if not self.computed:
+            return ""
+        seconds = (time.perf_counter() - self._start) / self.computed * (self.total - done)
+        return f"~{seconds:.0f} s left"
+
+    def row(self, row: dict, done: int, total: int, computed: bool = True) -> None:
         self.failed += row["status"] != "ok"
+        self.computed += computed
         if self.quiet:
             return
         if self._bar is not None:
-            self._bar.update(self._task, completed=done, failed=self.failed)
+            self._bar.update(self._task, completed=done, failed=self.failed, left=self.time_left(done))
             if row["status"] != "ok":
                 self._bar.console.print(f"[red]error[/red] {Path(row['input']).name} faces={row['faces']}: "
                                         f"{row['error']}", markup=True, highlight=False)
             return
-        elapsed = time.perf_counter() - self._start
-        left = elapsed / done * (total - done)
         what = (f"FLIP {row['flip_low']:.4f} -> {row['flip_mapped']:.4f}, {row['time_s']:.1f} s"
                 if row["status"] == "ok" else f"error: {row['error']}")
         print(f"  [{done:>{len(str(total))}}/{total}] {Path(row['input']).name} faces={row['faces']} "
-              f"res={row['res']} samples={row['samples']}: {what} | {self.failed} failed | ~{left:.0f} s left",
-              file=self.stream, flush=True)
+              f"res={row['res']} samples={row['samples']}: {what}{'' if computed else ' (kept)'} | "
+              f"{self.failed} failed | {self.time_left(done)}", file=self.stream, flush=True)
 
     def stop(self) -> None:
         if self._bar is not None:

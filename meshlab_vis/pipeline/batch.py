@@ -480,7 +480,7 @@ def start_local_cluster(workers: int, *, memory_limit: str = BATCH.memory_limit,
     env = worker_environment(native_threads or native_threads_for(workers))
     try:
         return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, memory_limit=memory_limit,
-                            env=env, dashboard_address=None, silence_logs=logging.ERROR)
+                            env=env, dashboard_address=":0", silence_logs=logging.ERROR)
     except ValueError as exc:  # a memory limit Dask cannot parse
         raise OptionError(f"--memory-limit {memory_limit!r}: {exc}; give e.g. 4GiB or auto") from None
 
@@ -523,8 +523,10 @@ def run_batch(client, runs: list[RunSpec], out_dir: str | os.PathLike, *, write:
         Writes a finished run's files (runs on the workers; ``report.batch.write_run``).
     resume : bool
         Keep the runs ``out_dir/runs`` already holds (:func:`finished_row`).
-    on_row : callable(row, done, total) or None
-        Called in the client as each row arrives (the progress display).
+    on_row : callable(row, done, total, computed) or None
+        Called in the client as each row arrives (the progress display); ``computed``
+        is False for rows known without running anything (kept by ``resume``, or an
+        input that cannot be read).
     """
     from distributed import as_completed
 
@@ -533,16 +535,16 @@ def run_batch(client, runs: list[RunSpec], out_dir: str | os.PathLike, *, write:
     by_key: dict[str, list[int]] = {}
     total, done = len(runs), 0
 
-    def deliver(index: int, row: dict) -> None:
+    def deliver(index: int, row: dict, computed: bool) -> None:
         nonlocal done
         rows[index] = {**row, "input": runs[index].input}
         done += 1
         if on_row is not None:
-            on_row(rows[index], done, total)
+            on_row(rows[index], done, total, computed)
 
     for i, run in enumerate(runs):
         if run.problem is not None:
-            deliver(i, error_row(run, run.problem))
+            deliver(i, error_row(run, run.problem), False)
         else:
             by_key.setdefault(run.key, []).append(i)
     skipped = 0
@@ -551,7 +553,7 @@ def run_batch(client, runs: list[RunSpec], out_dir: str | os.PathLike, *, write:
             row = finished_row(out_dir, key)
             if row is not None:
                 for i in by_key.pop(key):
-                    deliver(i, row)
+                    deliver(i, row, False)
                     skipped += 1
     todo = [runs[indices[0]] for indices in by_key.values()]
     futures = _submit(client, todo, out_dir, write, token=uuid.uuid4().hex[:8])
@@ -563,7 +565,7 @@ def run_batch(client, runs: list[RunSpec], out_dir: str | os.PathLike, *, write:
             except Exception as exc:  # the task could not finish: its worker died too often
                 row = error_row(run, _lost_message(exc))
             for i in by_key[run.key]:
-                deliver(i, row)
+                deliver(i, row, True)
     finally:
         client.cancel(list(futures))
     remove_stale_staging(out_dir)

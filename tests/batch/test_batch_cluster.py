@@ -81,7 +81,7 @@ def test_rows_schema_a_bad_input_and_one_content_under_two_names(client, meshes,
     spec = _spec(meshes, ["a.ply", "a_renamed.ply", "bad.ply"], faces=(150,), samples=(1, 4))
     runs = _runs(spec)
     seen = []
-    outcome = batch.run_batch(client, runs, tmp_path, write=write_run, on_row=lambda row, d, t: seen.append(d))
+    outcome = batch.run_batch(client, runs, tmp_path, write=write_run, on_row=lambda row, d, t, c: seen.append(d))
     assert seen == list(range(1, 7))
     rows = outcome.rows
     assert [(r["input"], r["faces"], r["samples"]) for r in rows] == [
@@ -147,6 +147,19 @@ def test_a_worker_killed_in_the_middle_of_a_run_is_retried_elsewhere(client, mes
     assert len(rows) == 2 and all(r["status"] == "ok" for r in rows), [r["error"] for r in rows]
     assert killed not in {r["worker"] for r in rows}
     assert all((tmp_path / r["run_dir"] / "row.json").is_file() for r in rows)
+
+
+def test_the_command_runs_on_an_existing_scheduler(client, meshes, tmp_path):
+    (tmp_path / "spec.toml").write_text(SPEC.format(inputs=f'"{meshes}/b.ply"', faces=[150], samples=[1]))
+    client.wait_for_workers(2, timeout=120)  # (after the kill above, the restarted worker may still be starting)
+    address = client.scheduler.address
+    done = subprocess.run([sys.executable, "-m", "meshlab_vis.cli", "batch", str(tmp_path / "spec.toml"), "--out",
+                           str(tmp_path / "out"), "--scheduler", address], cwd=ROOT, capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "1/1 runs ok" in done.stdout and "on 2 workers" in done.stderr
+    assert json.loads((tmp_path / "out" / "batch.json").read_text())["workers"] == 2
+    assert client.run(lambda: os.environ.get("NUMBA_NUM_THREADS")) == dict.fromkeys(client.run(os.getpid), "1")
 
 
 def _children(pid: int) -> list:
