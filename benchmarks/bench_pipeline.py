@@ -87,18 +87,16 @@ def peer_runs(high, faces: int, with_qec: bool) -> dict:
         return high.V[used], F.reshape(-1, 3)
 
     def meshlib_decimate():
-        import meshlib.mrmeshnumpy as mn
-        import meshlib.mrmeshpy as mr
-
-        mesh = mn.meshFromFacesVerts(np.ascontiguousarray(high.F, np.int32), np.ascontiguousarray(high.V, np.float32))
-        s = mr.DecimateSettings()
-        s.strategy = mr.DecimateStrategy.MinimizeError
-        s.maxError = 1e30
-        s.maxDeletedFaces = high.n_faces - faces
-        s.subdivideParts = 2
-        s.packMesh = True
-        mr.decimateMesh(mesh, s)
-        return np.asarray(mn.getNumpyVerts(mesh), np.float64), np.asarray(mn.getNumpyFaces(mesh.topology), np.int64)
+        # MeshLib's TBB aborts in a process whose TBB Embree already started: run it in
+        # a fresh interpreter on a copy of the mesh.
+        with tempfile.TemporaryDirectory() as tmp:
+            np.savez(Path(tmp) / "in.npz", V=high.V, F=high.F)
+            done = subprocess.run([sys.executable, __file__, "--meshlib-peer", tmp, "--faces", str(faces)],
+                                  capture_output=True, text=True)
+            if done.returncode != 0:
+                raise ImportError(done.stderr.strip().splitlines()[-1] if done.stderr.strip() else "failed")
+            out = np.load(Path(tmp) / "out.npz")
+            return out["V"], out["F"], float(out["seconds"])
 
     runs = {"previous": previous, "meshoptimizer": meshoptimizer_simplify, "meshlib": meshlib_decimate}
     if with_qec:
@@ -107,12 +105,34 @@ def peer_runs(high, faces: int, with_qec: bool) -> dict:
     for name, run in runs.items():
         start = time.perf_counter()
         try:
-            V, F = run()
+            made = run()
         except ImportError as exc:
-            print(f"    {name}: skipped ({exc})", flush=True)
+            print(f"    {name}: skipped ({exc})", file=sys.stderr, flush=True)
             continue
-        out[name] = (time.perf_counter() - start, V, F)
+        seconds = made[2] if len(made) == 3 else time.perf_counter() - start
+        out[name] = (seconds, made[0], made[1])
     return out
+
+
+def meshlib_peer(folder: str, faces: int) -> None:
+    """MeshLib's parallel ``decimateMesh`` (2 parts) on ``folder/in.npz`` -> ``out.npz``
+    (its time covers the decimation and the conversions, not the interpreter start)."""
+    import meshlib.mrmeshnumpy as mn
+    import meshlib.mrmeshpy as mr
+
+    data = np.load(Path(folder) / "in.npz")
+    start = time.perf_counter()
+    mesh = mn.meshFromFacesVerts(np.ascontiguousarray(data["F"], np.int32), np.ascontiguousarray(data["V"], np.float32))
+    s = mr.DecimateSettings()
+    s.strategy = mr.DecimateStrategy.MinimizeError
+    s.maxError = 1e30
+    s.maxDeletedFaces = int(data["F"].shape[0]) - faces
+    s.subdivideParts = 2
+    s.packMesh = True
+    mr.decimateMesh(mesh, s)
+    V = np.asarray(mn.getNumpyVerts(mesh), np.float64)
+    F = np.asarray(mn.getNumpyFaces(mesh.topology), np.int64)
+    np.savez(Path(folder) / "out.npz", V=V, F=F, seconds=time.perf_counter() - start)
 
 
 def worker(subdivisions: int, faces: int, with_qec: bool) -> dict:
@@ -202,7 +222,11 @@ def main() -> None:
                         help="Loop subdivisions of the default recipe (2: 0.9M, 3: 3.6M, 4: 14.4M)")
     parser.add_argument("--skip-qec", action="store_true", help="no single-pass QEC (85-200 s on 3.6M)")
     parser.add_argument("--worker", type=int, help=argparse.SUPPRESS)
+    parser.add_argument("--meshlib-peer", help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.meshlib_peer:
+        meshlib_peer(args.meshlib_peer, args.faces)
+        return
     if args.worker is not None:
         np.seterr(all="ignore")
         print(json.dumps(worker(args.worker, args.faces, with_qec=not args.skip_qec and args.worker <= 3)))
@@ -216,8 +240,11 @@ def main() -> None:
         done = subprocess.run(cmd, capture_output=True, text=True,
                               env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parent.parent)})
         if done.returncode != 0:
-            print(f"== subdivisions {k}: failed\n{done.stderr[-2000:]}")
+            print(f"== subdivisions {k}: failed\n{done.stderr[-2000:]}", flush=True)
             continue
+        for line in done.stderr.splitlines():
+            if "skipped" in line:
+                print(line)
         report(json.loads(done.stdout.strip().splitlines()[-1]))
         print(f"  load average {os.getloadavg()[0]:.1f}", flush=True)
 

@@ -83,8 +83,9 @@ OUT = OutputDefaults()
 @dataclass(frozen=True)
 class SimplifyDefaults:
     #: Input faces above which a pre-pass (meshoptimizer) makes an intermediate mesh
-    #: that the candidate simplifiers start from (QEC costs ~40 us per input face).
-    staged_above: int = 400_000
+    #: that the candidate simplifiers start from (QEC costs ~40 us per input face, and
+    #: three candidates run: on 225k faces unstaged they took 6x the staged path).
+    staged_above: int = 100_000
     #: The intermediate mesh's faces: at least ``staged_target``, and
     #: ``intermediate_per_face`` per target face (20k for 500: the candidates there take
     #: under a second; 50k measured no closer on the default model).
