@@ -42,8 +42,12 @@ def test_collapse_check_finds_lost_legs_only(quadruped):
     V, F = quadric_collapse(quadruped.V, quadruped.F, 150, preservetopology=False)
     w = collapse_weights(quadruped.V, V, F)
     assert w is not None and w.max() > 10.0
-    feet = quadruped.V[:, 1] < 0.1  # the legs' lower ends, gone from this LOD
-    assert np.median(w[feet]) > 10.0 and np.median(w) < 3.0
+    # The strongly weighted vertices are on the lost thin parts (hind legs and tail, all
+    # below the body's axis at y = 0.55), the body's core keeps weights near 1.
+    strong = w > 50.0
+    assert strong.sum() > 50 and quadruped.V[strong, 1].max() < 0.5
+    core = (np.abs(quadruped.V[:, 0]) < 0.2) & (np.abs(quadruped.V[:, 1] - 0.55) < 0.1)
+    assert np.median(w[core]) < 3.0
     sphere = hard_cases.many_components(count=1)
     Vs, Fs = quadric_collapse(sphere.V, sphere.F, 200)
     assert collapse_weights(sphere.V, Vs, Fs) is None
