@@ -32,9 +32,20 @@ RUNS = {
     "atlas": lambda out, high, low: ["atlas", low, "--res", "128", "--out", out],
     "shadows": lambda out, high, low: ["shadows", "--quick", "--out", out],
     "gallery": lambda out, high, low: ["gallery", "--quick", "--out", out],
+    "batch": lambda out, high, low: ["batch", _batch_spec(out, high), "--workers", "1", "--out", out],
     "view": lambda out, high, low: ["view", high, "--screenshot", f"{out}/view.png", "--faces", "200", "--res", "64",
                                     "--samples", "1", "--size", "1000x480"],
 }
+
+
+def _batch_spec(out: str, high: str) -> str:
+    """A one-run sweep of ``high`` beside ``out`` (the spec's path)."""
+    spec = Path(out).parent / "spec.toml"
+    spec.write_text(f'[batch]\ninputs = ["{Path(high).as_posix()}"]\nfaces = [200]\nres = [128]\n'
+                    'samples = [1]\nsize = 128\nframes = 1\n', encoding="utf-8")
+    return str(spec)
+
+
 #: The runs that take longest (tens of seconds on two cores): each also runs in-process in
 #: its own module's tests.
 HEAVY = {"shadows", "gallery"}
