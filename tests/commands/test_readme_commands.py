@@ -20,6 +20,14 @@ from meshlab_vis.cli import COMMANDS
 
 README = Path(__file__).resolve().parents[2] / "README.md"
 
+def _spec(out: str, high: str) -> str:
+    """A one-run sweep of ``high`` at reduced sizes, written beside ``out``; its path."""
+    spec = Path(out).parent / "sweep.toml"
+    spec.write_text(f'[batch]\ninputs = ["{high}"]\nfaces = [200]\nres = [128]\nsamples = [1]\nsize = 128\n'
+                    "frames = 1\n", encoding="utf-8")
+    return str(spec)
+
+
 #: Each command's reduced run: its arguments, given the folders ``out`` (for the command's
 #: outputs), the sample ``high`` (pymeshlab's Stanford bunny) and ``low`` (a 200-face LOD
 #: of it).
@@ -32,12 +40,13 @@ RUNS = {
     "atlas": lambda out, high, low: ["atlas", low, "--res", "128", "--out", out],
     "shadows": lambda out, high, low: ["shadows", "--quick", "--out", out],
     "gallery": lambda out, high, low: ["gallery", "--quick", "--out", out],
+    "batch": lambda out, high, low: ["batch", _spec(out, high), "--out", out, "--workers", "1"],
     "view": lambda out, high, low: ["view", high, "--screenshot", f"{out}/view.png", "--faces", "200", "--res", "64",
                                     "--samples", "1", "--size", "1000x480"],
 }
 #: The runs that take longest (tens of seconds on two cores): each also runs in-process in
 #: its own module's tests.
-HEAVY = {"shadows", "gallery"}
+HEAVY = {"shadows", "gallery", "batch"}
 
 
 def readme_commands() -> list[str]:
@@ -49,7 +58,7 @@ def readme_commands() -> list[str]:
 
 def test_the_runs_cover_the_readme_table_and_the_cli():
     names = readme_commands()
-    assert len(names) == len(set(names)) >= 7
+    assert len(names) == len(set(names)) >= 8
     assert set(names) == set(COMMANDS), "the README's table and the CLI list different commands"
     assert set(names) == set(RUNS), "give every README command a reduced run in RUNS"
 
