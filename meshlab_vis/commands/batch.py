@@ -155,7 +155,8 @@ class RunsDisplay:
                 if row["status"] == "ok" else f"error: {row['error']}")
         print(f"  [{done:>{len(str(total))}}/{total}] {Path(row['input']).name} faces={row['faces']} "
               f"res={row['res']} samples={row['samples']}: {what}{'' if computed else ' (kept)'} | "
-              f"{self.failed} failed | {self.time_left(done)}", file=self.stream, flush=True)
+              f"{self.failed} failed" + (f" | {self.time_left(done)}" if self.computed else ""),
+              file=self.stream, flush=True)
 
     def stop(self) -> None:
         if self._bar is not None:
