@@ -105,3 +105,13 @@ def test_workers_get_a_headless_window_and_their_share_of_the_threads(monkeypatc
     env = worker_environment(1)
     assert env["NUMBA_NUM_THREADS"] == env["LP_NUM_THREADS"] == env["OPENBLAS_NUM_THREADS"] == "1"
     assert native_threads_for(1) == (os.cpu_count() or 1) and native_threads_for(10_000) == 1
+
+
+def test_the_command_refuses_a_bad_spec_before_starting_workers(tmp_path, capsys):
+    from meshlab_vis.cli import main
+
+    assert main(["batch", str(tmp_path / "nope.toml"), "--out", str(tmp_path / "out")]) == 2
+    assert "error:" in capsys.readouterr().err and not (tmp_path / "out").exists()
+    (tmp_path / "spec.toml").write_text('[batch]\ninputs = ["*.ply"]\n')
+    assert main(["batch", str(tmp_path / "spec.toml"), "--out", str(tmp_path / "out")]) == 2
+    assert "matches no file" in capsys.readouterr().err and not (tmp_path / "out").exists()
