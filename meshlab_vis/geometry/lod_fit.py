@@ -141,8 +141,9 @@ def fit_vertices(V: np.ndarray, F: np.ndarray, reference: SurfaceReference, *, i
     F : (m, 3) int
     reference : SurfaceReference
     iterations : int
-        Project-and-solve rounds; each is kept only if the estimate's max and mean do not
-        both get worse and no face flips.
+        Project-and-solve rounds. A round's step (or its half or quarter) is kept only if
+        no face turns over and one of max and mean improves while the other holds (mean
+        within 2%, max within 5%); the first round that cannot be kept ends the fit.
     smooth : float
         Weight of the displacement's graph Laplacian against the data terms (relative
         to the mean data weight per vertex).
