@@ -22,10 +22,13 @@ REGRESSIONS = sorted(p for p in (HERE / "regressions").glob("*/*") if p.is_file(
 
 @pytest.mark.parametrize("reader", READERS)
 def test_short_fuzz_run_finds_nothing(tmp_path, reader):
-    run = subprocess.run(
-        [sys.executable, str(HERE / "fuzz_readers.py"), reader, f"-max_total_time={SECONDS}", "-timeout=10",
-         "-rss_limit_mb=2048", f"-artifact_prefix={tmp_path}/", "-print_final_stats=1", str(tmp_path / "corpus")],
-        capture_output=True, text=True, timeout=SECONDS + 120, cwd=tmp_path)
+    command = [sys.executable, str(HERE / "fuzz_readers.py"), reader, f"-max_total_time={SECONDS}", "-timeout=10",
+               "-rss_limit_mb=2048", f"-artifact_prefix={tmp_path}/", "-print_final_stats=1", str(tmp_path / "corpus")]
+    # libFuzzer's memory limit reads the peak RSS, and Linux carries a forked child's peak
+    # (the parent's whole size: a test worker holds gigabytes) across exec. A shell that
+    # forks the fuzzer starts it from the shell's own few megabytes.
+    run = subprocess.run(["/bin/sh", "-c", '"$@"; exit $?', "sh", *command],
+                         capture_output=True, text=True, timeout=SECONDS + 120, cwd=tmp_path)
     found = sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(("crash-", "timeout-", "oom-", "leak-")))
     assert run.returncode == 0 and not found, f"{reader}: {found}\n{run.stderr[-6000:]}"
     assert "Done" in run.stderr, run.stderr[-2000:]
