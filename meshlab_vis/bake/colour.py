@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from meshlab_vis.bake import kernels
+from meshlab_vis.geometry.uv_metrics import signed_uv_areas
 from meshlab_vis.io.srgb import LINEAR_TO_SRGB8_THRESHOLDS, SRGB8_TO_LINEAR, decode_rgba
 from meshlab_vis.mesh import Mesh, face_areas
 
@@ -53,12 +54,6 @@ def srgb8_pyramid(texture: np.ndarray) -> list[np.ndarray]:
         kernels.encode_srgb8(level.reshape(-1, 4), LINEAR_TO_SRGB8_THRESHOLDS, code.reshape(-1, 4))
         levels.append(code)
     return levels
-
-
-def uv_area(UV: np.ndarray, FUV: np.ndarray) -> np.ndarray:
-    """Unsigned UV-space area of every face, (m,) float64."""
-    a, b, c = UV[FUV[:, 0]], UV[FUV[:, 1]], UV[FUV[:, 2]]
-    return 0.5 * np.abs((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
 
 
 class ColourSource:
@@ -130,7 +125,7 @@ class ColourSource:
 def sample_footprint(low: Mesh, res: int, samples: int) -> np.ndarray:
     """World area per texel sample on every face of ``low`` at a bake of ``res`` texels
     with ``samples`` per texel, (m,) float32 (0 on faces without UV area)."""
-    area_uv = uv_area(low.UV, low.FUV)
+    area_uv = np.abs(signed_uv_areas(low.UV, low.FUV))
     world = face_areas(low.V, low.F)
     per_texel = np.where(area_uv > 0, world / np.maximum(area_uv, 1e-300), 0.0) / float(res * res)
     return (per_texel / samples).astype(np.float32)

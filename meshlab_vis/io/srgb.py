@@ -33,7 +33,6 @@ def linear_to_srgb(linear) -> np.ndarray:
 
 #: Linear value of each 8-bit sRGB code (a lookup is exact and 20x faster than the curve).
 SRGB8_TO_LINEAR = srgb_to_linear(np.arange(256, dtype=np.float64) / 255.0).astype(np.float32)
-_DECODE8 = SRGB8_TO_LINEAR
 #: The linear values half way (in sRGB) between consecutive 8-bit codes: a linear value's
 #: rounded code is the number of these it reaches.
 LINEAR_TO_SRGB8_THRESHOLDS = srgb_to_linear((np.arange(1, 256, dtype=np.float64) - 0.5) / 255.0).astype(np.float32)
@@ -43,15 +42,9 @@ def decode_rgba8(rgba: np.ndarray) -> np.ndarray:
     """(..., 4) uint8 sRGB RGBA (alpha linear) -> (..., 4) float32 linear RGBA in [0, 1]."""
     rgba = np.asarray(rgba)
     out = np.empty(rgba.shape, np.float32)
-    out[..., :3] = _DECODE8[rgba[..., :3]]
+    out[..., :3] = SRGB8_TO_LINEAR[rgba[..., :3]]
     out[..., 3] = rgba[..., 3] / np.float32(255.0)
     return out
-
-
-def encode_rgba8(rgba: np.ndarray) -> np.ndarray:
-    """(..., 4) float linear RGBA in [0, 1] -> (..., 4) uint8 sRGB RGBA (alpha linear),
-    rounded."""
-    return np.round(encode_rgba(rgba) * 255.0).astype(np.uint8)
 
 
 def decode_rgba(rgba: np.ndarray) -> np.ndarray:

@@ -17,7 +17,6 @@ from typing import Callable
 
 from meshlab_vis.bake.images import encode_normals
 from meshlab_vis.defaults import SHADOWS, VIEWER
-from meshlab_vis.errors import OptionError
 from meshlab_vis.io.srgb import encode_rgba
 from meshlab_vis.render.materials import BaseColorMaterial, NormalMapMaterial, PhongMaterial
 from meshlab_vis.render.shadow_volumes import ShadowVolumes
@@ -86,12 +85,10 @@ def _normal_map(lod, knobs):
 
 
 def _base_color(lod, knobs):
-    if lod.bake.basecolor is None:
-        raise OptionError("the base colour needs a model with colour (vertex colours, a texture or a coloured "
-                          "material); this one has none: choose Normal map")
+    # A model without colour has no base-colour map: its base colour is plain white.
+    base = None if lod.bake.basecolor is None else encode_rgba(lod.bake.basecolor)
     normal = _normal_rgb(lod) if knobs.get("normal_map", True) else None
-    return BaseColorMaterial(base_color_map=encode_rgba(lod.bake.basecolor), normal_map=normal,
-                             strength=float(knobs.get("strength", 1.0)))
+    return BaseColorMaterial(base_color_map=base, normal_map=normal, strength=float(knobs.get("strength", 1.0)))
 
 
 #: Shading techniques by key, in panel order. Add an entry to add a material.

@@ -117,9 +117,9 @@ def test_glb_with_a_base_colour_map_and_the_mtl_names_it(tmp_path, lod):
     assert "map_Kd basecolor.png" in text and "Kd 1.0000 1.0000 1.0000" in text and "norm normal.png" in text
 
 
-def test_the_validator_catches_a_broken_glb(tmp_path, lod):
+def test_the_validator_catches_a_broken_glb(tmp_path_factory, lod):
     """The check every test's GLB files go through fails on a file that breaks the spec."""
-    from conftest import validate_glb
+    from gltf_validation import validate_glb
 
     from meshlab_vis.bake.images import encode_normals
     from meshlab_vis.io.gltf import gltf_buffers, pack_glb
@@ -127,7 +127,7 @@ def test_the_validator_catches_a_broken_glb(tmp_path, lod):
 
     doc, binary = gltf_buffers(lod.low, png_bytes(quantize(encode_normals(lod.bake.normal_ts))))
     del doc["accessors"][doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"]]["min"]
-    bad = tmp_path.parent / f"{tmp_path.name}-broken.glb"  # outside tmp_path: the autouse check skips it
+    bad = tmp_path_factory.mktemp("broken") / "broken.glb"  # not in a tmp_path: the autouse check skips it
     bad.write_bytes(pack_glb(doc, binary))
     with pytest.raises(pytest.fail.Exception, match="errors"):
         validate_glb([bad])

@@ -100,7 +100,6 @@ def test_registering_adds_a_technique_at_the_end(monkeypatch):
 
 
 def test_base_colour_technique_and_its_default_for_coloured_models():
-    from meshlab_vis.errors import OptionError
     from meshlab_vis.render.materials import BaseColorMaterial
 
     normal_ts = np.zeros((4, 4, 3))
@@ -112,7 +111,7 @@ def test_base_colour_technique_and_its_default_for_coloured_models():
     assert isinstance(material, BaseColorMaterial) and material.normal_map is not None
     np.testing.assert_allclose(material.base_color_map, 0.5, atol=1e-4)  # bound sRGB-encoded
     assert entry.build(lod, {**entry.defaults(), "normal_map": False}).normal_map is None
-    with pytest.raises(OptionError, match="no"):
-        entry.build(SimpleNamespace(bake=SimpleNamespace(normal_ts=normal_ts, basecolor=None)), entry.defaults())
+    plain = entry.build(SimpleNamespace(bake=SimpleNamespace(normal_ts=normal_ts, basecolor=None)), entry.defaults())
+    assert plain.base_color_map is None and plain.factor == (1.0, 1.0, 1.0)  # no colour: white
     assert techniques.default_material(SimpleNamespace(has_color=True)) == "base_color"
     assert techniques.default_material(SimpleNamespace(has_color=False)) == "normal_map"
