@@ -18,6 +18,7 @@ import numpy as np
 from meshlab_vis.bake import kernels
 from meshlab_vis.defaults import BAKE_RULE
 from meshlab_vis.geometry.normals import face_normals
+from meshlab_vis.io.weld import weld_map
 
 
 def cage_directions(V: np.ndarray, F: np.ndarray, smoothing: int = BAKE_RULE.cage_smoothing) -> np.ndarray:
@@ -27,9 +28,8 @@ def cage_directions(V: np.ndarray, F: np.ndarray, smoothing: int = BAKE_RULE.cag
     the area-weighted normal there, then ``smoothing`` rounds of averaging with the
     positions it shares an edge with.
     """
-    _, weld = np.unique(V, axis=0, return_inverse=True)
-    weld = weld.reshape(-1)
-    n_pos = int(weld.max()) + 1 if weld.size else 0
+    keep, weld = weld_map(np.asarray(V, np.float64))
+    n_pos = int(keep.size)
     WF = weld[F]
     # Area weights, not angle weights: the rays then run along the LOD's shading normal
     # wherever it is smooth (pymeshlab's cow at 500 faces: 0.016% inverted texels
