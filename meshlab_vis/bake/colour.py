@@ -22,7 +22,7 @@ import numpy as np
 
 from meshlab_vis.bake import kernels
 from meshlab_vis.geometry.uv_metrics import signed_uv_areas
-from meshlab_vis.io.srgb import LINEAR_TO_SRGB8_THRESHOLDS, SRGB8_TO_LINEAR, decode_rgba
+from meshlab_vis.io.srgb import LINEAR_TO_SRGB8_THRESHOLDS, SRGB8_TO_LINEAR, decode_rgba, encode_rgba
 from meshlab_vis.mesh import Mesh, face_areas
 
 
@@ -141,7 +141,6 @@ def vertex_colours_of(high: Mesh, low: Mesh, scene) -> np.ndarray:
     Returns (n, 4) float32 sRGB-encoded RGBA (``Mesh.colors``'s encoding).
     """
     from meshlab_vis.bake.nearest import nearest_any_direction, nearest_surface
-    from meshlab_vis.io.srgb import encode_rgba
 
     p = np.ascontiguousarray(low.V, np.float32)
     n = np.ascontiguousarray(low.N if low.N is not None else np.zeros_like(low.V), np.float32)
