@@ -18,6 +18,9 @@ means of the baker then average them in linear light, and the writers encode sRG
 
 from __future__ import annotations
 
+import weakref
+from dataclasses import dataclass
+
 import numpy as np
 
 from meshlab_vis.bake import kernels
@@ -56,20 +59,58 @@ def srgb8_pyramid(texture: np.ndarray) -> list[np.ndarray]:
     return levels
 
 
+@dataclass(frozen=True)
+class TextureLevels:
+    """A texture's mip pyramid as the compiled lookup reads it: ``texels`` (T,) uint32
+    one sRGB RGBA8 texel each (red in the low byte) of all levels, finest first, rows
+    from the top; ``sizes`` (L, 3) int64 each level's first texel, width and height;
+    ``has_alpha`` whether some texel has alpha below 255."""
+
+    texels: np.ndarray
+    sizes: np.ndarray
+    has_alpha: bool
+
+
+#: The levels of every texture in use, by the id of its array (dropped with the array):
+#: a texture is read-only once in a Material, so its pyramid is built once however
+#: often it is baked or looked up.
+_LEVELS: dict[int, TextureLevels] = {}
+
+
+def texture_levels(texture: np.ndarray) -> TextureLevels:
+    """The :class:`TextureLevels` of an sRGB RGBA8 texture (h, w, 4), built on first use
+    (``srgb8_pyramid``) and kept while the array lives."""
+    key = id(texture)
+    levels = _LEVELS.get(key)
+    if levels is None:
+        pyramid = srgb8_pyramid(texture)
+        sizes, offset = [], 0
+        for level in pyramid:
+            sizes.append((offset, level.shape[1], level.shape[0]))
+            offset += level.shape[0] * level.shape[1]
+        # Little-endian words whatever the machine's byte order: red is the low byte.
+        texels = np.concatenate([np.ascontiguousarray(level).reshape(-1).view("<u4") for level in pyramid])
+        levels = TextureLevels(texels.astype(np.uint32, copy=False), np.array(sizes, np.int64),
+                               bool((texture[..., 3] < 255).any()))
+        _LEVELS[key] = levels
+        weakref.finalize(texture, _LEVELS.pop, key, None)
+    return levels
+
+
 class ColourSource:
     """The surface colour of ``high`` in the arrays the compiled lookup reads.
 
     Attributes
     ----------
-    face_data : (M, 8) float32 per face: its corners' UVs (6; zero without a texture), its
-        UV area per world area (the texture's density) and its material (0 when there
-        are none), one cache line per face
+    face_data : (M, 8) float32 per face: its corners' UVs (6; zero without a texture),
+        log2 of its material's level-0 texels per world area (the texture's density) and
+        its material (0 when there are none), one cache line per face
     corner_col : (M, 3, 4) float32 linear vertex colours per corner ((0, 3, 4) without)
     factor : (n_mat, 4) float32 linear base colour of each material (white if none)
     mat_levels : (n_mat, 2) int64 first level and level count of each material's
         texture (count 0: no texture)
     levels : (L, 3) int64 texel offset, width and height of every mip level
-    texels : (T, 4) uint8 sRGB texels of all levels, rows from the top (v = 1)
+    texels : (T,) uint32 sRGB RGBA8 texels of all levels (``TextureLevels``)
     decode : (256,) float32 linear value of each sRGB code
     has_alpha : bool, some colour has alpha below 1
     """
@@ -82,29 +123,29 @@ class ColourSource:
         if high.face_material is not None:
             self.face_data[:, 7] = high.face_material
         self.factor = np.array([m.base_color for m in materials] or [np.ones(4)], np.float32).reshape(-1, 4)
-        pyramids, alpha_low = [], bool((self.factor[:, 3] < 1).any())
-        for m in materials:
+        alpha_low = bool((self.factor[:, 3] < 1).any())
+        table, sizes, chunks, offset, log_texels = [], [], [], 0, []
+        for m in materials or (None,):
             if textured and m.texture is not None:
-                alpha_low |= bool((m.texture[..., 3] < 255).any())
-                pyramids.append(srgb8_pyramid(m.texture))
+                tex = texture_levels(m.texture)
+                alpha_low |= tex.has_alpha
+                table.append((len(sizes), len(tex.sizes)))
+                sizes.extend((offset + first, w, h) for first, w, h in tex.sizes.tolist())
+                chunks.append(tex.texels)
+                offset += tex.texels.size
+                log_texels.append(np.log2(float(m.texture.shape[0] * m.texture.shape[1])))
             else:
-                pyramids.append([])
-        if not pyramids:
-            pyramids = [[]]
-        table, levels, chunks, offset = [], [], [], 0
-        for pyramid in pyramids:
-            table.append((len(levels), len(pyramid)))
-            for level in pyramid:
-                h, w = level.shape[:2]
-                levels.append((offset, w, h))
-                chunks.append(level.reshape(-1, 4))
-                offset += w * h
+                table.append((len(sizes), 0))
+                log_texels.append(0.0)
         self.mat_levels = np.array(table, np.int64).reshape(-1, 2)
-        self.levels = np.array(levels or [(0, 0, 0)], np.int64).reshape(-1, 3)
-        self.texels = np.concatenate(chunks) if chunks else np.zeros((1, 4), np.uint8)
+        self.levels = np.array(sizes or [(0, 0, 0)], np.int64).reshape(-1, 3)
+        # One texture (the common case) is read in place; several are laid end to end.
+        self.texels = (chunks[0] if len(chunks) == 1 else np.concatenate(chunks) if chunks
+                       else np.zeros(1, np.uint32))
         self.decode = SRGB8_TO_LINEAR
         if textured:
-            kernels.face_uv_density(high.V, high.F, high.UV, high.FUV, self.face_data)
+            kernels.face_uv_density(high.V, high.F, high.UV, high.FUV, np.array(log_texels, np.float32),
+                                    self.face_data)
         if high.colors is not None:
             alpha_low |= bool((high.colors[:, 3] < 1).any())
             self.corner_col = np.ascontiguousarray(decode_rgba(high.colors)[high.F], np.float32)
@@ -112,14 +153,39 @@ class ColourSource:
             self.corner_col = np.zeros((0, 3, 4), np.float32)
         self.has_alpha = alpha_low
 
+    @property
+    def arrays(self) -> tuple:
+        """(face_data, corner_col, factor, mat_levels, levels, texels, decode): the
+        ``source`` the compiled lookup (``kernels.shade_hits``) reads."""
+        return (self.face_data, self.corner_col, self.factor, self.mat_levels, self.levels, self.texels,
+                self.decode)
+
     def lookup(self, face: np.ndarray, u: np.ndarray, v: np.ndarray, footprint: np.ndarray,
                out: np.ndarray) -> None:
         """Linear RGBA at hits (face (k,), -1: none, read as face 0; barycentrics u, v
         (k,) float32 of corners 1 and 2), written into ``out`` (k, 4) float32.
         ``footprint`` (k,) float32: world area one sample stands for (it picks the mip
         level)."""
-        kernels.surface_colour(face, u, v, footprint, self.face_data, self.corner_col, self.factor, self.mat_levels,
-                               self.levels, self.texels, self.decode, out)
+        self.lookup_at(face, u, v, np.arange(face.shape[0], dtype=np.int32), log2_footprint(footprint), out)
+
+    def lookup_at(self, face: np.ndarray, u: np.ndarray, v: np.ndarray, at: np.ndarray, log_footprint: np.ndarray,
+                  out: np.ndarray) -> None:
+        """:meth:`lookup` with the footprints as ``log2_footprint`` values, hit i's
+        being ``log_footprint[at[i]]`` (at (k,) int32: e.g. the low face of each sample,
+        with one footprint per low face)."""
+        kernels.shade_hits(_NO_NORMALS, face, u, v, _NO_ROWS, _NO_ROWS, _NO_ROWS, _NO_ROWS, _NO_ROWS,
+                           np.asarray(at, np.int32), log_footprint, self.arrays, out)
+
+
+#: The normal inputs and outputs of a colour-only ``kernels.shade_hits`` pass: no rows.
+_NO_NORMALS, _NO_ROWS = np.zeros((0, 3, 3), np.float32), np.zeros((0, 3), np.float32)
+
+
+def log2_footprint(footprint: np.ndarray) -> np.ndarray:
+    """log2 of world areas per sample (any shape), float32 (-inf where 0): the form the
+    compiled lookups add to each face's log2 texel density to pick a mip level."""
+    with np.errstate(divide="ignore"):
+        return np.log2(np.asarray(footprint, np.float32))
 
 
 def sample_footprint(low: Mesh, res: int, samples: int) -> np.ndarray:

@@ -34,7 +34,7 @@ def interpolate(W, face, bary, p, n, t4):  # pragma: no cover - compiled
             t4[i, c] = b0 * W[f, 0, 6 + c] + b1 * W[f, 1, 6 + c] + b2 * W[f, 2, 6 + c]
 
 
-#: Samples ahead whose high-mesh face data ``shade_normals`` prefetches (the faces hit
+#: Samples ahead whose high-mesh face data ``shade_hits`` prefetches (the faces hit
 #: by neighbouring rays lie far apart in memory: each one is a cache miss otherwise).
 PREFETCH_AHEAD = 16
 
@@ -60,29 +60,112 @@ def _prefetch(typingctx, arr, index):
 
 
 @njit(cache=True, nogil=True)
-def shade_normals(corner_n, face, u, v, T, B, N, nh, ts):  # pragma: no cover - compiled
-    """The high mesh's unit interpolated normal at each hit and its tangent-space form.
+def shade_hits(corner_n, face, u, v, T, B, N, nh, ts, low_face, log_footprint, source,
+               colour):  # pragma: no cover - compiled
+    """What the baker reads off the high mesh at each hit, in one pass: the unit
+    interpolated normal and its tangent-space form (where ``corner_n`` has rows) and the
+    surface colour (where ``colour`` has rows).
 
-    corner_n : (M, 3, 3) float32 vertex normals per face corner; face (k,) int (-1: no
-    hit, face 0 is used), u, v (k,) float32 barycentrics of the hit; T, B, N (k, 3)
-    float32 frames. Writes nh (k, 3) and ts (k, 3) = (nh . T, nh . B, nh . N).
+    face (k,) int (-1: no hit, face 0 is used), u, v (k,) float32 barycentrics of
+    corners 1 and 2 of the hit.
+    Normals: corner_n (M, 3, 3) float32 vertex normals per face corner ((0, 3, 3): no
+    normals), T, B, N (k, 3) float32 frames; writes nh (k, 3) and ts (k, 3) = (nh . T,
+    nh . B, nh . N).
+    Colour: low_face (k,) int picks each sample's entry of log_footprint (float32, log2
+    of the world area one sample stands for: per low face in the baker, per sample for
+    ``bake.colour.ColourSource.lookup``); ``source`` the arrays of
+    ``bake.colour.ColourSource.arrays``; writes colour (k, 4) float32 linear RGBA:
+    material factor x trilinear texture x vertex colour ((0, 4): no colour).
+    Texture lookups are bilinear in the levels around the footprint (texels one uint32
+    of sRGB RGBA8 each, red in the low byte, decoded through the 256-entry table
+    ``decode``; alpha linear). Coordinates outside [0, 1] repeat the texture (tiling),
+    but no lookup blends texels across the texture's edge: UVs of a texture that does
+    not tile reach its border texels exactly (an edge-clamped lookup inside each
+    repeat).
     """
     k = face.shape[0]
+    normals, coloured = corner_n.shape[0] > 0, colour.shape[0] > 0
+    # Unpacked once: an array taken from a tuple (or passed to an inlined helper) inside
+    # the loop costs two atomic reference count updates per sample.
+    face_data, corner_col, factor, mat_levels, levels, texels, decode = source
+    vertex_coloured = corner_col.shape[0] > 0
+    one, zero = np.float32(1.0), np.float32(0.0)
+    byte, s8, s16, s24 = np.uint32(255), np.uint32(8), np.uint32(16), np.uint32(24)
     for i in range(k):
         if i + PREFETCH_AHEAD < k:
-            _prefetch(corner_n, max(face[i + PREFETCH_AHEAD], 0))
+            ahead = max(face[i + PREFETCH_AHEAD], 0)
+            if normals:
+                _prefetch(corner_n, ahead)
+            if coloured:
+                _prefetch(face_data, ahead)
         f = max(face[i], 0)
         w1, w2 = u[i], v[i]
-        w0 = 1.0 - w1 - w2
-        x = w0 * corner_n[f, 0, 0] + w1 * corner_n[f, 1, 0] + w2 * corner_n[f, 2, 0]
-        y = w0 * corner_n[f, 0, 1] + w1 * corner_n[f, 1, 1] + w2 * corner_n[f, 2, 1]
-        z = w0 * corner_n[f, 0, 2] + w1 * corner_n[f, 1, 2] + w2 * corner_n[f, 2, 2]
-        inv = 1.0 / max(np.sqrt(x * x + y * y + z * z), 1e-30)
-        x, y, z = x * inv, y * inv, z * inv
-        nh[i, 0], nh[i, 1], nh[i, 2] = x, y, z
-        ts[i, 0] = x * T[i, 0] + y * T[i, 1] + z * T[i, 2]
-        ts[i, 1] = x * B[i, 0] + y * B[i, 1] + z * B[i, 2]
-        ts[i, 2] = x * N[i, 0] + y * N[i, 1] + z * N[i, 2]
+        if normals:
+            n0 = 1.0 - w1 - w2  # float64: the normals' interpolation as it always was
+            x = n0 * corner_n[f, 0, 0] + w1 * corner_n[f, 1, 0] + w2 * corner_n[f, 2, 0]
+            y = n0 * corner_n[f, 0, 1] + w1 * corner_n[f, 1, 1] + w2 * corner_n[f, 2, 1]
+            z = n0 * corner_n[f, 0, 2] + w1 * corner_n[f, 1, 2] + w2 * corner_n[f, 2, 2]
+            inv = 1.0 / max(np.sqrt(x * x + y * y + z * z), 1e-30)
+            x, y, z = x * inv, y * inv, z * inv
+            nh[i, 0], nh[i, 1], nh[i, 2] = x, y, z
+            ts[i, 0] = x * T[i, 0] + y * T[i, 1] + z * T[i, 2]
+            ts[i, 1] = x * B[i, 0] + y * B[i, 1] + z * B[i, 2]
+            ts[i, 2] = x * N[i, 0] + y * N[i, 1] + z * N[i, 2]
+        if not coloured:
+            continue
+        w0 = one - w1 - w2
+        m = int(face_data[f, 7])
+        r, g, b, a = factor[m, 0], factor[m, 1], factor[m, 2], factor[m, 3]
+        first, count = mat_levels[m, 0], mat_levels[m, 1]
+        if count > 0:
+            s = w0 * face_data[f, 0] + w1 * face_data[f, 2] + w2 * face_data[f, 4]
+            t = w0 * face_data[f, 1] + w1 * face_data[f, 3] + w2 * face_data[f, 5]
+            s, t = s - np.floor(s), one - (t - np.floor(t))  # repeat; rows from the top
+            # log2 of the level-0 texels one sample covers; its mip level is half that.
+            covered = log_footprint[low_face[i]] + face_data[f, 6]
+            lod = np.float32(0.5) * covered if covered > zero else zero
+            top = np.float32(count - 1)
+            lod = lod if lod < top else top
+            l0 = int(lod)
+            frac = lod - np.float32(l0)
+            # Level l0 with weight 1 - frac, then (frac > 0) the next with weight frac.
+            L, weight = first + l0, one - frac if frac > zero else one
+            tr, tg, tb, ta = zero, zero, zero, zero
+            for _ in range(2):
+                offset, w, h = levels[L, 0], levels[L, 1], levels[L, 2]
+                tx = s * np.float32(w) - np.float32(0.5)
+                ty = t * np.float32(h) - np.float32(0.5)
+                x0, y0 = np.floor(tx), np.floor(ty)
+                fx, fy = tx - x0, ty - y0
+                i0, j0 = int(x0), int(y0)
+                i1 = i0 + 1 if i0 + 1 < w else w - 1
+                j1 = j0 + 1 if j0 + 1 < h else h - 1
+                i0 = i0 if i0 > 0 else 0
+                j0 = j0 if j0 > 0 else 0
+                # Unsigned indices (all in range): numba then skips the wraparound test.
+                row0, row1 = np.uint64(offset + j0 * w), np.uint64(offset + j1 * w)
+                c0, c1 = np.uint64(i0), np.uint64(i1)
+                q00, q10, q01, q11 = texels[row0 + c0], texels[row0 + c1], texels[row1 + c0], texels[row1 + c1]
+                w00, w10, w01, w11 = (one - fx) * (one - fy), fx * (one - fy), (one - fx) * fy, fx * fy
+                tr += weight * (w00 * decode[q00 & byte] + w10 * decode[q10 & byte] + w01 * decode[q01 & byte]
+                                + w11 * decode[q11 & byte])
+                tg += weight * (w00 * decode[(q00 >> s8) & byte] + w10 * decode[(q10 >> s8) & byte]
+                                + w01 * decode[(q01 >> s8) & byte] + w11 * decode[(q11 >> s8) & byte])
+                tb += weight * (w00 * decode[(q00 >> s16) & byte] + w10 * decode[(q10 >> s16) & byte]
+                                + w01 * decode[(q01 >> s16) & byte] + w11 * decode[(q11 >> s16) & byte])
+                ta += weight * ((w00 * np.float32(q00 >> s24) + w10 * np.float32(q10 >> s24)
+                                 + w01 * np.float32(q01 >> s24) + w11 * np.float32(q11 >> s24))
+                                * np.float32(1.0 / 255.0))
+                if not frac > zero:
+                    break
+                L, weight = first + (l0 + 1 if l0 + 1 < count else count - 1), frac
+            r, g, b, a = r * tr, g * tg, b * tb, a * ta
+        if vertex_coloured:
+            r *= w0 * corner_col[f, 0, 0] + w1 * corner_col[f, 1, 0] + w2 * corner_col[f, 2, 0]
+            g *= w0 * corner_col[f, 0, 1] + w1 * corner_col[f, 1, 1] + w2 * corner_col[f, 2, 1]
+            b *= w0 * corner_col[f, 0, 2] + w1 * corner_col[f, 1, 2] + w2 * corner_col[f, 2, 2]
+            a *= w0 * corner_col[f, 0, 3] + w1 * corner_col[f, 1, 3] + w2 * corner_col[f, 2, 3]
+        colour[i, 0], colour[i, 1], colour[i, 2], colour[i, 3] = r, g, b, a
 
 
 @njit(cache=True, nogil=True)
@@ -358,7 +441,10 @@ def warm_up() -> None:
     fragment_frames(v3[0], np.ones((k, 4), f4), v3[1], v3[2], v3[3])
     out = np.zeros((k, 4), f4)
     one = np.zeros(k, f4)
-    shade_normals(np.zeros((1, 3, 3), f4), face64, one, one, v3[0], v3[1], v3[2], v3[3], out[:, 0:3])
+    wide = np.zeros((k, 8), f4)  # the baker's channels: normals and colour are column views
+    for colour, source in ((np.zeros((0, 4), f4), empty_colour_source()), (wide[:, 4:8], _one_texel_source())):
+        shade_hits(np.zeros((1, 3, 3), f4), face64, one, one, v3[0], v3[1], v3[2], v3[3], wide[:, 0:3], face32,
+                   np.zeros(1, f4), source, colour)
     span = np.zeros(1, np.int64)
     texel_means(face32, out, span, span + k, 0, 1, np.zeros((k, 4), f4), np.zeros(k, f4))
     through_rays(v3[0], v3[1], np.ones(k, f4), f4(1.0), v3[4], v3[5])
@@ -376,98 +462,41 @@ def warm_up() -> None:
     _warm_up_colour(f4, k)
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _bilinear(texels, decode, offset, w, h, s, t):  # pragma: no cover - compiled
-    """The bilinear lookup, in linear light, of one level (texel ``offset``, size w x h,
-    rows from the top, sRGB-encoded RGBA8 decoded through the 256-entry table
-    ``decode``; alpha is linear) at texture coordinates (s, t): (r, g, b, a).
-    Coordinates outside [0, 1] repeat the texture (tiling), but no lookup blends texels
-    across the texture's edge: UVs of a texture that does not tile reach its border
-    texels exactly (an edge-clamped lookup inside each repeat)."""
-    x = (s - np.floor(s)) * np.float32(w) - np.float32(0.5)
-    y = (np.float32(1.0) - (t - np.floor(t))) * np.float32(h) - np.float32(0.5)
-    x0, y0 = np.floor(x), np.floor(y)
-    fx, fy = x - x0, y - y0
-    i0, j0 = int(x0), int(y0)
-    i1 = i0 + 1 if i0 + 1 < w else w - 1
-    j1 = j0 + 1 if j0 + 1 < h else h - 1
-    i0 = i0 if i0 > 0 else 0
-    j0 = j0 if j0 > 0 else 0
-    p00, p10 = offset + j0 * w + i0, offset + j0 * w + i1
-    p01, p11 = offset + j1 * w + i0, offset + j1 * w + i1
-    one = np.float32(1.0)
-    w00, w10, w01, w11 = (one - fx) * (one - fy), fx * (one - fy), (one - fx) * fy, fx * fy
-    r = w00 * decode[texels[p00, 0]] + w10 * decode[texels[p10, 0]] + w01 * decode[texels[p01, 0]] + w11 * decode[texels[p11, 0]]
-    g = w00 * decode[texels[p00, 1]] + w10 * decode[texels[p10, 1]] + w01 * decode[texels[p01, 1]] + w11 * decode[texels[p11, 1]]
-    b = w00 * decode[texels[p00, 2]] + w10 * decode[texels[p10, 2]] + w01 * decode[texels[p01, 2]] + w11 * decode[texels[p11, 2]]
-    a = (w00 * np.float32(texels[p00, 3]) + w10 * np.float32(texels[p10, 3]) + w01 * np.float32(texels[p01, 3])
-         + w11 * np.float32(texels[p11, 3])) * np.float32(1.0 / 255.0)
-    return r, g, b, a
-
-
-@njit(cache=True, nogil=True)
-def surface_colour(face, u, v, footprint, face_data, corner_col, factor, mat_levels, levels, texels, decode,
-                   out):  # pragma: no cover - compiled
-    """Linear RGBA of the high surface at hits: material factor x trilinear texture x
-    vertex colour (``bake.colour.ColourSource`` describes the arrays; ``face_data`` (M,
-    8) float32 holds each face's corner UVs, UV density and material, one cache line).
-
-    face (k,) int (-1: face 0), u, v (k,) float32 barycentrics of corners 1 and 2,
-    footprint (k,) float32 world area per sample. Writes out (k, 4) float32.
-    """
-    coloured = corner_col.shape[0] > 0
-    one = np.float32(1.0)
-    for i in range(face.shape[0]):
-        f = max(face[i], 0)
-        w1, w2 = u[i], v[i]
-        w0 = one - w1 - w2
-        m = int(face_data[f, 7])
-        r, g, b, a = factor[m, 0], factor[m, 1], factor[m, 2], factor[m, 3]
-        first, count = mat_levels[m, 0], mat_levels[m, 1]
-        if count > 0:
-            s = w0 * face_data[f, 0] + w1 * face_data[f, 2] + w2 * face_data[f, 4]
-            t = w0 * face_data[f, 1] + w1 * face_data[f, 3] + w2 * face_data[f, 5]
-            # Texels of level 0 one sample covers; its mip level is half their log2.
-            area = footprint[i] * face_data[f, 6] * np.float32(levels[first, 1] * levels[first, 2])
-            lod = np.float32(0.5) * np.log2(area) if area > one else np.float32(0.0)
-            top = np.float32(count - 1)
-            lod = lod if lod < top else top
-            l0 = int(lod)
-            frac = lod - np.float32(l0)
-            L = first + l0
-            tr, tg, tb, ta = _bilinear(texels, decode, levels[L, 0], levels[L, 1], levels[L, 2], s, t)
-            if frac > 0.0:
-                L = first + (l0 + 1 if l0 + 1 < count else count - 1)
-                ur, ug, ub, ua = _bilinear(texels, decode, levels[L, 0], levels[L, 1], levels[L, 2], s, t)
-                keep = one - frac
-                tr, tg, tb, ta = keep * tr + frac * ur, keep * tg + frac * ug, keep * tb + frac * ub, keep * ta + frac * ua
-            r, g, b, a = r * tr, g * tg, b * tb, a * ta
-        if coloured:
-            r *= w0 * corner_col[f, 0, 0] + w1 * corner_col[f, 1, 0] + w2 * corner_col[f, 2, 0]
-            g *= w0 * corner_col[f, 0, 1] + w1 * corner_col[f, 1, 1] + w2 * corner_col[f, 2, 1]
-            b *= w0 * corner_col[f, 0, 2] + w1 * corner_col[f, 1, 2] + w2 * corner_col[f, 2, 2]
-            a *= w0 * corner_col[f, 0, 3] + w1 * corner_col[f, 1, 3] + w2 * corner_col[f, 2, 3]
-        out[i, 0], out[i, 1], out[i, 2], out[i, 3] = r, g, b, a
+def empty_colour_source():
+    """The ``source`` tuple of a bake without colour (no rows): the dtypes and ranks of
+    ``bake.colour.ColourSource.arrays``, so one compiled ``shade_hits`` serves both."""
+    f4, i8 = np.float32, np.int64
+    return (np.zeros((1, 8), f4), np.zeros((0, 3, 4), f4), np.ones((1, 4), f4), np.zeros((1, 2), i8),
+            np.zeros((1, 3), i8), np.zeros(1, np.uint32), np.ones(256, f4))
 
 
 def _warm_up_colour(f4, k) -> None:
-    """Load :func:`surface_colour` and the colour source's loops once on tiny arrays of
-    the baker's dtypes."""
+    """Load the colour source's loops and the colour-only form of :func:`shade_hits`
+    (``bake.colour.ColourSource.lookup_at``) once on tiny arrays of their dtypes."""
     V, F = np.eye(3), np.array([[0, 1, 2]], np.int64)
-    face_uv_density(V, F, np.eye(3)[:, :2].copy(), F, np.zeros((1, 8), f4))
+    face_uv_density(V, F, np.eye(3)[:, :2].copy(), F, np.zeros(1, f4), np.zeros((1, 8), f4))
     halve_srgb8(np.zeros((2, 2, 4), np.uint8), np.ones(256, f4), np.zeros((1, 1, 4), f4))
     encode_srgb8(np.zeros((1, 4), f4), np.ones(255, f4), np.zeros((1, 4), np.uint8))
-    surface_colour(np.zeros(k, np.int64), np.zeros(k, f4), np.zeros(k, f4), np.ones(k, f4), np.zeros((1, 8), f4),
-                   np.ones((1, 3, 4), f4), np.ones((1, 4), f4), np.array([[0, 1]], np.int64),
-                   np.array([[0, 1, 1]], np.int64), np.ones((1, 4), np.uint8), np.ones(256, f4), np.zeros((k, 4), f4))
+    rows = np.zeros((0, 3), f4)
+    shade_hits(np.zeros((0, 3, 3), f4), np.zeros(k, np.int64), np.zeros(k, f4), np.zeros(k, f4), rows, rows, rows,
+               rows, rows, np.zeros(k, np.int32), np.zeros(1, f4), _one_texel_source(), np.zeros((k, 4), f4))
+
+
+def _one_texel_source():
+    """A colour ``source`` of one face with a one-texel texture and vertex colours."""
+    f4, i8 = np.float32, np.int64
+    return (np.zeros((1, 8), f4), np.ones((1, 3, 4), f4), np.ones((1, 4), f4), np.array([[0, 1]], i8),
+            np.array([[0, 1, 1]], i8), np.full(1, 0xFFFFFFFF, np.uint32), np.ones(256, f4))
 
 
 @njit(cache=True, nogil=True)
-def face_uv_density(V, F, UV, FUV, face_data):  # pragma: no cover - compiled
-    """Per-corner UVs and UV area per world area of every face, in one pass.
+def face_uv_density(V, F, UV, FUV, log_texels, face_data):  # pragma: no cover - compiled
+    """Per-corner UVs and level-0 texels per world area of every face, in one pass.
 
-    V (n, 3), F (m, 3), UV (k, 2), FUV (m, 3); writes face_data[:, 0:6] (m, 8) float32
-    the corners' (u, v) and face_data[:, 6] the density (0 on faces of zero world area).
+    V (n, 3), F (m, 3), UV (k, 2), FUV (m, 3); log_texels (n_mat,) float32 log2 of each
+    material's level-0 texel count; face_data (m, 8) float32 with the material in
+    column 7. Writes face_data[:, 0:6] the corners' (u, v) and face_data[:, 6] log2 of
+    UV area per world area x the texel count (-inf on faces of zero UV or world area).
     """
     for f in range(F.shape[0]):
         a, b, c = F[f, 0], F[f, 1], F[f, 2]
@@ -481,7 +510,8 @@ def face_uv_density(V, F, UV, FUV, face_data):  # pragma: no cover - compiled
             face_data[f, 2 + j] = UV[q, j]
             face_data[f, 4 + j] = UV[r, j]
         uv = 0.5 * abs((UV[q, 0] - UV[p, 0]) * (UV[r, 1] - UV[p, 1]) - (UV[q, 1] - UV[p, 1]) * (UV[r, 0] - UV[p, 0]))
-        face_data[f, 6] = uv / world if world > 0.0 else 0.0
+        density = uv / world if world > 0.0 else 0.0
+        face_data[f, 6] = np.log2(density) + log_texels[int(face_data[f, 7])]
 
 
 @njit(cache=True, nogil=True)

@@ -15,11 +15,15 @@ import numpy as np
 
 from meshlab_vis.bake import kernels
 from meshlab_vis.bake.channels import ChannelLayout
-from meshlab_vis.bake.colour import ColourSource
+from meshlab_vis.bake.colour import ColourSource, log2_footprint
 from meshlab_vis.geometry.rays import RayScene
 from meshlab_vis.geometry.tangents import fragment_frame, perpendicular_frame
 from meshlab_vis.mesh import Mesh
 from meshlab_vis.render.light import Light
+
+
+#: The colour output and low faces of a shading pass without colour: no rows.
+_NO_COLOUR, _NO_FACE = np.zeros((0, 4), np.float32), np.zeros(0, np.int32)
 
 
 class CornerData:
@@ -44,7 +48,8 @@ class CornerData:
         self.high_corner_N = np.take(high_n.astype(np.float32), high.F, axis=0)
         self.high_F = high.F
         self.colour = colour
-        self.footprint = footprint
+        self.log_footprint = log2_footprint(footprint) if colour is not None else np.zeros(1, np.float32)
+        self._source = colour.arrays if colour is not None else kernels.empty_colour_source()
 
     def _interpolate(self, face: np.ndarray, bary: np.ndarray):
         """Interpolated position (k, 3), normal (k, 3) and tangent (k, 4), float32."""
@@ -53,18 +58,23 @@ class CornerData:
         kernels.interpolate(self.W, face, np.ascontiguousarray(bary, np.float32), p, n, t4)
         return p, n, t4
 
-    def shade(self, face, u, v, T, B, N, ts: np.ndarray) -> np.ndarray:
+    def shade(self, face, u, v, T, B, N, ts: np.ndarray, low_face: np.ndarray | None = None,
+              colour: np.ndarray | None = None) -> np.ndarray:
         """Unit interpolated normals of the high mesh at hits (face, u, v), (k, 3)
         (face -1, no hit, gives face 0's); writes their tangent-space form into ts
-        (k, 3)."""
+        (k, 3) and, with ``colour`` (k, 4) (a colour source needed), the linear RGBA
+        there of samples on the low faces ``low_face`` (k,), in the same pass."""
         nh = np.empty((face.shape[0], 3), np.float32)
-        kernels.shade_normals(self.high_corner_N, face, u, v, T, B, N, nh, ts)
+        if colour is None:
+            colour, low_face = _NO_COLOUR, _NO_FACE if low_face is None else low_face
+        kernels.shade_hits(self.high_corner_N, face, u, v, T, B, N, nh, ts, low_face, self.log_footprint,
+                           self._source, colour)
         return nh
 
     def colours(self, low_face, face, u, v, out: np.ndarray) -> None:
         """Linear RGBA of the high surface at hits (face, u, v) of samples on the low
         faces ``low_face`` (k,), written into ``out`` (k, 4)."""
-        self.colour.lookup(face, u, v, self.footprint[low_face], out)
+        self.colour.lookup_at(face, u, v, low_face, self.log_footprint, out)
 
     def points_normals(self, face, bary):
         """Interpolated positions and (unnormalized) normals of the low mesh at samples
@@ -168,12 +178,9 @@ def shade_hits(corner: CornerData, scene: RayScene, options: ShadeOptions, hits,
     """
     layout = options.layout
     face, u, v = hits
-    if "basecolor" in layout:
-        colour = np.empty((face.shape[0], 4), np.float32)  # contiguous: the lookup is faster
-        corner.colours(low_face, face, u, v, colour)
-        out[:, layout.slice("basecolor")] = colour
     T, B, N = frames
-    nh = corner.shade(face, u, v, T, B, N, out[:, layout.slice("normal_ts")])
+    colour = out[:, layout.slice("basecolor")] if "basecolor" in layout else None
+    nh = corner.shade(face, u, v, T, B, N, out[:, layout.slice("normal_ts")], low_face, colour)
     out[:, layout.column("height")] = dist
     if "normal_os" in layout:
         out[:, layout.slice("normal_os")] = nh

@@ -28,7 +28,8 @@ def test_kernels_match_their_numpy_forms():
     corner_n = rng.normal(size=(7, 3, 3)).astype(np.float32)
     u, v = bary[:, 1].copy(), bary[:, 2].copy()
     nh, ts = np.empty((k, 3), np.float32), np.empty((k, 3), np.float32)
-    kernels.shade_normals(corner_n, face, u, v, T, B, N, nh, ts)
+    kernels.shade_hits(corner_n, face, u, v, T, B, N, nh, ts, face, np.zeros(1, np.float32),
+                       kernels.empty_colour_source(), np.zeros((0, 4), np.float32))
     ref = np.einsum("kc,kcd->kd", bary, corner_n[face])
     ref /= np.linalg.norm(ref, axis=1, keepdims=True)
     np.testing.assert_allclose(nh, ref, atol=1e-5)
