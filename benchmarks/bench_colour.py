@@ -7,7 +7,9 @@
    ``transfer_attributes_to_texture_per_vertex`` ('Vertex Color' / 'Texture Color'), same
    meshes, same resolution, and both times.
 2. Cost: baking ``basecolor`` with ``normal`` against the normal map alone (same LOD,
-   same rays; best of three each, interleaved).
+   same rays; best of three each, interleaved), wall and CPU time; and the one-time
+   cost of a texture's mip pyramid (``bake.colour.texture_levels``: built by the first
+   bake that reads the texture and kept with it), with the ratios a first bake gets.
 3. FLIP on pymeshlab's samples (``bunny10k_textured.obj`` + ``TextureDouble_A.png``,
    ``colored_airplane.ply``) and a textured glTF asset made here (``brick_sphere`` written
    as GLB by trimesh), all read by ``io.read.load_mesh``: FLIP of the LOD + base colour + normal map against
@@ -35,6 +37,7 @@ from small_lods import sample_dir  # noqa: E402
 
 from data_gen.analytic import flat_plane  # noqa: E402
 from data_gen.colour import brick_sphere, coloured_plane, texel_truth  # noqa: E402
+from meshlab_vis.bake.colour import texture_levels  # noqa: E402
 from meshlab_vis.bake.maps import bake_maps  # noqa: E402
 from meshlab_vis.defaults import COLOUR  # noqa: E402
 from meshlab_vis.geometry.normals import vertex_normals  # noqa: E402
@@ -150,13 +153,23 @@ def bake_cost(quick: bool) -> list[dict]:
                               object_space=False)
                 times[colour].append(r.stats["time_s"])
                 cpu[colour].append(time.process_time() - c0)
+        # The mip pyramid of a texture is built by its first bake (or lookup) and kept
+        # with it: timed here on fresh copies, what a first bake adds once.
+        copies = [m.texture.copy() for m in high.materials if m.texture is not None]
+        t0, c0 = time.perf_counter(), time.process_time()
+        for texture in copies:
+            texture_levels(texture)
+        pyramid_s, pyramid_cpu = time.perf_counter() - t0, time.process_time() - c0
         ratio = min(times[True]) / min(times[False])
         cpu_ratio = min(cpu[True]) / min(cpu[False])
         rows.append({"case": name, "normal_s": min(times[False]), "both_s": min(times[True]), "ratio": ratio,
-                     "cpu_ratio": cpu_ratio})
+                     "cpu_ratio": cpu_ratio, "pyramid_s": pyramid_s})
         print(f"   {name:20} normal {min(times[False]):.3f} s, normal + basecolor {min(times[True]):.3f} s: "
               f"ratio {ratio:.3f}, CPU-time ratio {cpu_ratio:.3f} (goal <= {COLOUR.goal_time_ratio}: "
               f"{'met' if max(ratio, cpu_ratio) <= COLOUR.goal_time_ratio else 'NOT met'})")
+        print(f"   {'':20} texture pyramid, built once per texture: {pyramid_s:.3f} s; a first bake with it: "
+              f"ratio {(min(times[True]) + pyramid_s) / min(times[False]):.3f}, "
+              f"CPU-time ratio {(min(cpu[True]) + pyramid_cpu) / min(cpu[False]):.3f}")
     return rows
 
 

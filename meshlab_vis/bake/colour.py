@@ -25,7 +25,8 @@ import numpy as np
 
 from meshlab_vis.bake import kernels
 from meshlab_vis.geometry.uv_metrics import signed_uv_areas
-from meshlab_vis.io.srgb import LINEAR_TO_SRGB8_THRESHOLDS, SRGB8_TO_LINEAR, decode_rgba, encode_rgba
+from meshlab_vis.io.srgb import (LINEAR_TO_SRGB8_START, LINEAR_TO_SRGB8_THRESHOLDS, SRGB8_TO_LINEAR, decode_rgba,
+                                 encode_rgba)
 from meshlab_vis.mesh import Mesh, face_areas
 
 
@@ -54,7 +55,8 @@ def srgb8_pyramid(texture: np.ndarray) -> list[np.ndarray]:
     levels = [texture]
     for level in mip_pyramid(half):
         code = np.empty(level.shape, np.uint8)
-        kernels.encode_srgb8(level.reshape(-1, 4), LINEAR_TO_SRGB8_THRESHOLDS, code.reshape(-1, 4))
+        kernels.encode_srgb8(level.reshape(-1, 4), LINEAR_TO_SRGB8_THRESHOLDS, LINEAR_TO_SRGB8_START,
+                             code.reshape(-1, 4))
         levels.append(code)
     return levels
 

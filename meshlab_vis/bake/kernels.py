@@ -476,7 +476,7 @@ def _warm_up_colour(f4, k) -> None:
     V, F = np.eye(3), np.array([[0, 1, 2]], np.int64)
     face_uv_density(V, F, np.eye(3)[:, :2].copy(), F, np.zeros(1, f4), np.zeros((1, 8), f4))
     halve_srgb8(np.zeros((2, 2, 4), np.uint8), np.ones(256, f4), np.zeros((1, 1, 4), f4))
-    encode_srgb8(np.zeros((1, 4), f4), np.ones(255, f4), np.zeros((1, 4), np.uint8))
+    encode_srgb8(np.zeros((1, 4), f4), np.ones(255, f4), np.zeros(2, np.uint8), np.zeros((1, 4), np.uint8))
     rows = np.zeros((0, 3), f4)
     shade_hits(np.zeros((0, 3, 3), f4), np.zeros(k, np.int64), np.zeros(k, f4), np.zeros(k, f4), rows, rows, rows,
                rows, rows, np.zeros(k, np.int32), np.zeros(1, f4), _one_texel_source(), np.zeros((k, 4), f4))
@@ -532,19 +532,23 @@ def halve_srgb8(src, decode, dst):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def encode_srgb8(linear, thresholds, out):  # pragma: no cover - compiled
+def encode_srgb8(linear, thresholds, start, out):  # pragma: no cover - compiled
     """Linear RGBA (k, 4) float32 -> sRGB RGBA8 (k, 4) uint8 (alpha linear), rounded:
     the code of a value is the number of ``thresholds`` (255,) (the linear values half
-    way between codes) it reaches, found by bisection."""
+    way between codes) it reaches: ``start`` (B + 1,) uint8 the code of the lower end of
+    each of B equal buckets of [0, 1] (``io.srgb.LINEAR_TO_SRGB8_START``, at most one
+    threshold per bucket), then one step up if the value reaches the next threshold."""
+    buckets = np.float32(start.shape[0] - 1)
     for i in range(linear.shape[0]):
         for c in range(3):
             x = linear[i, c]
-            lo, hi = 0, thresholds.shape[0]
-            while lo < hi:
-                mid = (lo + hi) // 2
-                if thresholds[mid] <= x:
-                    lo = mid + 1
-                else:
-                    hi = mid
-            out[i, c] = lo
+            if not x > 0.0:  # also NaN
+                out[i, c] = 0
+            elif x >= 1.0:
+                out[i, c] = 255
+            else:
+                code = int(start[int(x * buckets)])  # x * 2^n: exact, so x is in its bucket
+                while code < 255 and thresholds[code] <= x:
+                    code += 1
+                out[i, c] = code
         out[i, 3] = int(min(max(linear[i, 3], 0.0), 1.0) * 255.0 + 0.5)

@@ -36,6 +36,14 @@ SRGB8_TO_LINEAR = srgb_to_linear(np.arange(256, dtype=np.float64) / 255.0).astyp
 #: The linear values half way (in sRGB) between consecutive 8-bit codes: a linear value's
 #: rounded code is the number of these it reaches.
 LINEAR_TO_SRGB8_THRESHOLDS = srgb_to_linear((np.arange(1, 256, dtype=np.float64) - 0.5) / 255.0).astype(np.float32)
+#: Buckets of [0, 1] in linear light, narrower than the closest two thresholds (3.0e-4
+#: apart, on the curve's linear segment), so each holds at most one threshold.
+LINEAR_TO_SRGB8_BUCKETS = 4096
+#: The rounded code of each bucket's lower end (``LINEAR_TO_SRGB8_BUCKETS`` + 1,) uint8: a
+#: value's code is its bucket's, plus one if it reaches the next threshold.
+LINEAR_TO_SRGB8_START = np.searchsorted(LINEAR_TO_SRGB8_THRESHOLDS,
+                                        np.arange(LINEAR_TO_SRGB8_BUCKETS + 1, dtype=np.float32)
+                                        / np.float32(LINEAR_TO_SRGB8_BUCKETS), side="right").astype(np.uint8)
 
 
 def decode_rgba8(rgba: np.ndarray) -> np.ndarray:

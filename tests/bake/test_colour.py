@@ -94,3 +94,40 @@ def test_mip_pyramid_keeps_the_mean_and_ends_at_one_texel():
     levels = mip_pyramid(image)
     assert [lv.shape[:2] for lv in levels] == [(16, 8), (8, 4), (4, 2), (2, 1), (1, 1)]
     np.testing.assert_allclose(levels[-1][0, 0], image.reshape(-1, 4).mean(axis=0), rtol=1e-5)
+
+
+def test_srgb8_encoding_is_the_rounded_code_of_every_value():
+    """The bucketed encoder (io.srgb.LINEAR_TO_SRGB8_START + one step) gives every value
+    the number of half-way thresholds it reaches, at the thresholds too."""
+    from meshlab_vis.bake import kernels
+    from meshlab_vis.io.srgb import LINEAR_TO_SRGB8_START, LINEAR_TO_SRGB8_THRESHOLDS
+
+    t = LINEAR_TO_SRGB8_THRESHOLDS
+    rng = np.random.default_rng(1)
+    x = np.concatenate([rng.random(40_000), 0.01 * rng.random(40_000), t, np.nextafter(t, np.float32(-1)),
+                        [0.0, -1.0, 1.0, 2.0, np.nan, 1e-30, 0.99999]]).astype(np.float32)
+    x = np.resize(x, (-(-x.size // 4), 4))
+    x[:, 3] = np.clip(np.nan_to_num(x[:, 3]), 0, 1)
+    out = np.empty(x.shape, np.uint8)
+    kernels.encode_srgb8(x, t, LINEAR_TO_SRGB8_START, out)
+    want = np.searchsorted(t, np.nan_to_num(x[:, :3], nan=-1.0), side="right")
+    np.testing.assert_array_equal(out[:, :3], want)
+    curve = np.round(linear_to_srgb(np.nan_to_num(x[:, :3])) * 255)  # the curve itself, off by one at most
+    assert np.abs(out[:, :3] - curve).max() <= 1 and (out[:20_000, :3] == curve[:20_000]).mean() > 0.999
+
+
+def test_texture_levels_are_built_once_per_texture_and_hold_the_pyramid():
+    from meshlab_vis.bake.colour import srgb8_pyramid, texture_levels
+
+    rng = np.random.default_rng(3)
+    texture = rng.integers(0, 256, (6, 5, 4), dtype=np.uint8)
+    levels = texture_levels(texture)
+    assert texture_levels(texture) is levels  # cached while the array lives
+    pyramid = srgb8_pyramid(texture)
+    assert [tuple(s) for s in levels.sizes[:, 1:]] == [(lv.shape[1], lv.shape[0]) for lv in pyramid]
+    for (first, w, h), level in zip(levels.sizes, pyramid):
+        words = levels.texels[first:first + w * h].reshape(h, w)
+        for c in range(4):  # red in the low byte
+            np.testing.assert_array_equal((words >> (8 * c)) & 255, level[..., c])
+    assert not levels.has_alpha or (texture[..., 3] < 255).any()
+    assert texture_levels(texture.copy()) is not levels
