@@ -9,7 +9,10 @@ once and kept as a mip pyramid of 2 x 2 box means; each lookup is trilinear (bil
 in the two levels around the sample's footprint, repeat wrap as glTF and OBJ default to).
 The levels are stored as sRGB RGBA8, as GPUs store them (a quarter of float RGBA's memory:
 the lookups stay in cache), and decoded per texel through a 256-entry table before they
-are blended: the filtering is in linear light.
+are blended: the filtering is in linear light. A texture's pyramid is built once, by the
+first bake or lookup that reads it, and kept while the texture lives
+(:func:`texture_levels`); the baker looks colours up in the same compiled pass that
+interpolates the hit normals (``kernels.shade_hits``).
 The footprint of a sample is one texel of the bake divided among its samples, carried
 from the low face to the hit face by the ratio of their UV densities: a texture much
 finer than the bake is averaged, not aliased. All values are linear RGBA; the texel
