@@ -502,3 +502,18 @@ class ColourDefaults:
 
 
 COLOUR = ColourDefaults()
+
+
+@dataclass(frozen=True)
+class ImageOutputDefaults:
+    #: zlib level of every PNG written (0-9). Level 1 encodes a 2048² normal map about
+    #: 1.7x faster than Pillow's default 6 for files about 15% larger (views and figures
+    #: 0-5% larger): the demo writes a dozen images, and their encoding was most of its
+    #: "write" stage.
+    png_compress_level: int = 1
+    #: Threads that encode and write a report's images at once, and that compare the
+    #: views at once (zlib, FLIP and SSIM release the GIL).
+    threads: int = 2
+
+
+IMAGE_OUTPUT = ImageOutputDefaults()

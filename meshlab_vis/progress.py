@@ -111,6 +111,7 @@ class Progress:
         self.stream = stream
         self.timings: dict[str, float] = {}
         self._cancel = threading.Event()
+        self._parent: Progress | None = None
         self._stage = ""
         use_bars = wants_bars(stream) if bars is None else (bars and stream is not None)
         self._bars = _Bars(stream) if use_bars else None
@@ -120,7 +121,7 @@ class Progress:
 
     def check(self) -> None:
         """Raise :class:`Cancelled` if :meth:`cancel` was called."""
-        if self._cancel.is_set():
+        if self._cancel.is_set() or (self._parent is not None and self._parent._cancel.is_set()):
             raise Cancelled("cancelled by the user")
 
     def update(self, fraction: float, message: str = "") -> None:
@@ -164,6 +165,20 @@ class Progress:
                 print(f"  {elapsed:6.2f} s", file=self.stream, flush=True)
         if self.callback is not None:
             self.callback(name, 1.0, message)
+
+    def detached(self) -> "Progress":
+        """A Progress for work running beside this one's stages on another thread: it
+        prints nothing and calls no callback, keeps its own ``timings``, and stops when
+        this one is cancelled (or itself is, which leaves this one running)."""
+        child = Progress(stream=None)
+        child._parent = self
+        return child
+
+    def record(self, name: str, seconds: float, message: str = "") -> None:
+        """Report a stage that ran beside the others (see :meth:`detached`): its wall
+        time lands in ``timings[name]`` and its line says it overlapped."""
+        self.timings[name] = self.timings.get(name, 0.0) + seconds
+        self.note(name, f"{message}  {seconds:6.2f} s (beside the stages above)")
 
     def track(self, items: Iterable[T], name: str, *, total: int | None = None, message: str = "",
               label: Callable[[T], str] | None = None) -> Iterator[T]:

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -35,6 +36,7 @@ from meshlab_vis.bake.cage import cage_directions
 from meshlab_vis.bake.colour import ColourSource, sample_footprint
 from meshlab_vis.bake.fill import fill_maps
 from meshlab_vis.bake.health import health_counts, texel_flags
+from meshlab_vis.bake.images import encode_normals
 from meshlab_vis.bake.raster import rasterize_uv
 from meshlab_vis.bake.recover import recover_misses
 from meshlab_vis.bake.samples import SampleBaker
@@ -45,6 +47,8 @@ from meshlab_vis.errors import BakeError, MeshError, OptionError
 from meshlab_vis.geometry import ray_kernels
 from meshlab_vis.geometry.normals import face_normals, vertex_normals
 from meshlab_vis.geometry.rays import RayScene
+from meshlab_vis.io.images import quantize
+from meshlab_vis.io.srgb import encode_rgba
 from meshlab_vis.mesh import Mesh
 from meshlab_vis.progress import Progress, silent
 from meshlab_vis.render.light import Light
@@ -81,6 +85,20 @@ class BakeResult:
     flags: np.ndarray | None = None
     basecolor: np.ndarray | None = None
     stats: dict = field(default_factory=dict)
+
+    # The encoded maps, made once: the views, the figures and every file written read these
+    # (a 2048² map costs about 0.2 s to encode).
+    @cached_property
+    def normal_texels(self) -> np.ndarray:
+        """``normal_ts`` as the normal-map image: (res, res, 3) uint8, rgb = n / 2 + 1/2
+        (OpenGL +Y), indexed ``[y, x]`` like the maps."""
+        return quantize(encode_normals(self.normal_ts))
+
+    @cached_property
+    def basecolor_texels(self) -> np.ndarray | None:
+        """``basecolor`` as the base-colour image: (res, res, 3 or 4) uint8 sRGB-encoded
+        (alpha as is), indexed ``[y, x]``; None when no base colour was baked."""
+        return None if self.basecolor is None else quantize(encode_rgba(self.basecolor))
 
 
 def check_resolution(res: int, samples: int = 1) -> None:

@@ -138,7 +138,7 @@ def _write_single(args, original, atlas, summary: dict, progress) -> None:
             [f"{atlas.n_charts} charts", f"{mesh.n_faces:,} faces",
              f"{atlas.resolution} px, gutter {atlas.gutter}", f"{fig.CHECKER_CELLS} checker cells"])
     with progress.stage("bake", "the mesh's colour onto its atlas"):
-        sequence = _colour_sequence(original, shown, atlas)
+        sequence = _colour_sequence(original, shown, atlas, up)
     with progress.stage("write", str(args.out)), \
             staged_output(args.out, SINGLE_FILES, inputs=[args.input]) as stage:
         write_png_atomic(stage / "atlas_sequence.png", sequence)
@@ -150,18 +150,24 @@ def _write_single(args, original, atlas, summary: dict, progress) -> None:
         write_png_atomic(stage / "sheet.png", sheet)
 
 
-def _colour_sequence(original, shown, atlas) -> np.ndarray:
+def _colour_sequence(original, shown, atlas, up: str) -> np.ndarray:
     """``atlas_sequence.png``: the input's colour (and normals) baked from the input
-    itself onto its new atlas, at the atlas's resolution (at most 1024)."""
+    itself onto its new atlas, at the atlas's resolution (at most 1024), seen standing
+    on the ``up`` axis."""
     from meshlab_vis.bake.maps import bake_maps
     from meshlab_vis.geometry.tangents import compute_tangents
+    from meshlab_vis.pipeline.comparison import original_actors
+    from meshlab_vis.render.offscreen import render_view
+    from meshlab_vis.render.scene import framing
 
     low = compute_tangents(shown)
     source = original.replace(N=shown.N)
     res = min(atlas.resolution, 1024)
     bake = bake_maps(source, low, res=res, samples=1, cage=1e-3 * max(source.bbox_diagonal(), 1e-12),
                      basecolor=source.has_color, object_space=False)
-    return atlas_sequence(source, low, atlas.chart, bake, size=VIEW_SIZE)
+    camera, light = framing(source.V, up=up)
+    seen = render_view(original_actors(source), camera, light, size=VIEW_SIZE, shadows=False, repeats=0)
+    return atlas_sequence(seen, low, atlas.chart, bake, light, high_faces=source.n_faces, size=VIEW_SIZE)
 
 
 def _resize(image: np.ndarray, size: int):

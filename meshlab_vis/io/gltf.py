@@ -28,7 +28,7 @@ import numpy as np
 
 from meshlab_vis.defaults import MATERIALS
 from meshlab_vis.errors import MeshError, OutputError
-from meshlab_vis.io.images import png_bytes, quantize
+from meshlab_vis.io.images import map_png, png_has_alpha
 from meshlab_vis.mesh import Mesh
 
 GLB_MAGIC = 0x46546C67  # "glTF"
@@ -225,18 +225,19 @@ def read_glb_mesh(data: bytes) -> dict:
     return out
 
 
-def write_glb(path: str | os.PathLike, mesh: Mesh, normal_rgb: np.ndarray, *, base_color=MATERIALS.surface_color,
-              basecolor_rgb: np.ndarray | None = None) -> Path:
-    """Write ``mesh`` with its normal map (``normal_rgb`` (h, w, 3) in [0, 1], indexed
-    ``[y, x]`` with y growing with v, as the bake stores it) and optionally its
-    base-colour map (``basecolor_rgb`` (h, w, 3 or 4) sRGB-encoded in [0, 1], same
-    indexing; 4 channels: alpha) to a ``.glb``, atomically."""
+def write_glb(path: str | os.PathLike, mesh: Mesh, normal_rgb: np.ndarray | bytes, *,
+              base_color=MATERIALS.surface_color, basecolor_rgb: np.ndarray | bytes | None = None) -> Path:
+    """Write ``mesh`` with its normal map (``normal_rgb`` (h, w, 3) in [0, 1] or uint8,
+    indexed ``[y, x]`` with y growing with v, as the bake stores it) and optionally its
+    base-colour map (``basecolor_rgb`` (h, w, 3 or 4) sRGB-encoded, same indexing; 4
+    channels: alpha) to a ``.glb``, atomically. Either map may be given as its PNG file's
+    bytes instead (``io.images.map_png``), so a map written beside the model is encoded once."""
     path = Path(path)
     if path.suffix.lower() != ".glb":
         raise OutputError(f"{path}: the glTF export writes a binary .glb file; use that suffix")
-    png = png_bytes(quantize(np.flipud(normal_rgb)))
-    base_png = None if basecolor_rgb is None else png_bytes(quantize(np.flipud(basecolor_rgb)))
-    alpha = basecolor_rgb is not None and basecolor_rgb.shape[-1] == 4
+    png = normal_rgb if isinstance(normal_rgb, bytes) else map_png(normal_rgb)
+    base_png = basecolor_rgb if basecolor_rgb is None or isinstance(basecolor_rgb, bytes) else map_png(basecolor_rgb)
+    alpha = base_png is not None and png_has_alpha(base_png)
     data = pack_glb(*gltf_buffers(mesh, png, base_color=base_color, name=path.stem or "lod",
                                   basecolor_png=base_png, alpha=alpha))
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")

@@ -83,7 +83,7 @@ def write_obj_bundle(path: str | os.PathLike, mesh: Mesh, normal_rgb: np.ndarray
     path : path ending in ``.obj``
     mesh : Mesh
         The LOD (UVs per corner, normals).
-    normal_rgb : (h, w, 3) float in [0, 1]
+    normal_rgb : (h, w, 3) float in [0, 1] or uint8
         Tangent-space normal map indexed ``[y, x]`` with y growing with v.
     """
     path = Path(path)

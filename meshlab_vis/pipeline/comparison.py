@@ -15,10 +15,8 @@ import numpy as np
 
 from meshlab_vis.analysis.image_metrics import flip_map, psnr, ssim
 from meshlab_vis.bake.colour import vertex_colours_of
-from meshlab_vis.bake.images import encode_normals
 from meshlab_vis.bake.maps import BakeResult
-from meshlab_vis.defaults import DEMO
-from meshlab_vis.io.srgb import encode_rgba
+from meshlab_vis.defaults import DEMO, IMAGE_OUTPUT
 from meshlab_vis.mesh import Mesh, as_mesh
 from meshlab_vis.progress import Progress, silent
 from meshlab_vis.render.materials import BaseColorMaterial, NormalMapMaterial, PhongMaterial
@@ -65,19 +63,40 @@ def appearance_actors(mesh: Mesh, normal_map=None) -> list:
     return actors
 
 
+def original_actors(mesh: Mesh) -> list:
+    """The actors of the original as the views show it: with its own appearance
+    (:func:`appearance_actors`) when it has colour, in plain Phong otherwise."""
+    return appearance_actors(mesh) if mesh.has_color else [make_actor(mesh, PhongMaterial())]
+
+
+def render_original(high: Mesh, *, colour: bool, size: int, repeats: int, shadows: bool,
+                    multi_samples: int = DEMO.multi_samples, up: str = "y", progress: Progress | None = None,
+                    before_timing=None):
+    """The ``high`` view of :func:`render_comparison`: the original with its own colour
+    (``colour``) or in plain Phong, with the views' camera and light
+    (a ``render.offscreen.View`` with its depth and camera); ``before_timing`` as
+    ``render.offscreen.render_view``'s."""
+    camera, light = framing(high.V, up=up)
+    actors = original_actors(high) if colour else [make_actor(high, PhongMaterial())]
+    return render_view(actors, camera, light, size=size, shadows=shadows, repeats=repeats,
+                       multi_samples=multi_samples, progress=progress, before_timing=before_timing)
+
+
 def render_comparison(high: Mesh, low: Mesh, bake: BakeResult, *, size: int, repeats: int, shadows: bool,
-                      multi_samples: int = DEMO.multi_samples, up: str = "y", scene=None,
+                      multi_samples: int = DEMO.multi_samples, up: str = "y", scene=None, original=None,
                       progress: Progress | None = None) -> dict:
     """Render the views of the module text with one camera and light, standing on the
     ``up`` axis; name -> ``render.offscreen.View``. ``scene``: a ``geometry.rays.RayScene``
-    over ``high`` (for the per-vertex colour of the ``vertex`` view; built here if None)."""
+    over ``high`` (for the per-vertex colour of the ``vertex`` view; built here if None).
+    ``original``: the ``high`` view already rendered (:func:`render_original` with the
+    same arguments), or None to render it here."""
     progress = progress or silent()
     camera, light = framing(high.V, up=up)
-    normal_rgb = encode_normals(bake.normal_ts)
-    if bake.basecolor is not None and high.has_color:
-        base_rgb = encode_rgba(bake.basecolor)
+    normal_rgb = bake.normal_texels
+    colour = bake.basecolor is not None and high.has_color
+    if colour:
+        base_rgb = bake.basecolor_texels
         plan = [
-            ("high", lambda: appearance_actors(high)),
             ("vertex", lambda: [make_actor(low.replace(colors=vertex_colours_of(high, low, scene or _scene(high))),
                                            BaseColorMaterial(vertex_colours=True))]),
             ("basecolor", lambda: [make_actor(low, BaseColorMaterial(base_color_map=base_rgb))]),
@@ -85,11 +104,15 @@ def render_comparison(high: Mesh, low: Mesh, bake: BakeResult, *, size: int, rep
         ]
     else:
         plan = [
-            ("high", lambda: [make_actor(high, PhongMaterial())]),
             ("low", lambda: [make_actor(low, PhongMaterial())]),
             ("mapped", lambda: [make_actor(low, NormalMapMaterial(normal_rgb))]),
         ]
     views = {}
+    if original is None:
+        with progress.stage("render high", f"{size}x{size}"):
+            original = render_original(high, colour=colour, size=size, repeats=repeats, shadows=shadows,
+                                       multi_samples=multi_samples, up=up, progress=progress)
+    views["high"] = original
     for name, actors in plan:
         with progress.stage(f"render {name}", f"{size}x{size}"):
             views[name] = render_view(actors(), camera, light, size=size, shadows=shadows, repeats=repeats,
@@ -107,21 +130,30 @@ def _scene(high: Mesh):
 
 def compare(views: dict) -> tuple[dict, dict]:
     """FLIP, SSIM and PSNR of every view against ``high`` over the model's pixels (the
-    union of both views' masks).
+    union of both views' masks), the views compared at once on ``IMAGE_OUTPUT``'s
+    threads (FLIP and SSIM release the GIL).
 
     Returns the numbers and the per-pixel FLIP maps ``{name: (map (h, w), mask (h, w))}``.
     """
+    from concurrent.futures import ThreadPoolExecutor
+
     ref = views["high"]
+    names = [n for n in views if n != "high"]
+
+    def one(name):
+        mask = ref.mask | views[name].mask
+        error = flip_map(ref.image, views[name].image)
+        return mask, error, ssim(ref.image, views[name].image, mask), psnr(ref.image, views[name].image, mask)
+
+    with ThreadPoolExecutor(max_workers=max(1, min(len(names), IMAGE_OUTPUT.threads))) as pool:
+        done = dict(zip(names, pool.map(one, names)))
     out: dict = {"flip": {}, "ssim": {}, "psnr": {}}
     maps = {}
     union = ref.mask.copy()
-    for name in (n for n in views if n != "high"):
-        mask = ref.mask | views[name].mask
+    for name in names:
+        mask, error, out["ssim"][name], out["psnr"][name] = done[name]
         union |= views[name].mask
-        error = flip_map(ref.image, views[name].image)
         maps[name] = (error, mask)
         out["flip"][name] = float(error[mask].mean())
-        out["ssim"][name] = ssim(ref.image, views[name].image, mask)
-        out["psnr"][name] = psnr(ref.image, views[name].image, mask)
     out["mask_pixels"] = int(union.sum())
     return out, maps

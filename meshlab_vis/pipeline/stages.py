@@ -11,7 +11,10 @@ atlas      simplify             method, res, gutter                           ge
 tangents   atlas                (none)                                        geometry.tangents
 bake       tangents, hausdorff  samples, cage, ao_rays, light, object_space,  bake.maps
                                 bake_rule, basecolor
-render     tangents, bake       view_size, frame_repeats, shadows, msaa, up   pipeline.comparison
+original   the input mesh       view_size, frame_repeats, shadows, msaa, up,  pipeline.comparison
+                                basecolor                                     (in the background)
+render     original, tangents,  view_size, frame_repeats, shadows, msaa, up   pipeline.comparison
+           bake
 compare    render               (none)                                        pipeline.comparison
 =========  ===================  ============================================  =========================
 
@@ -19,11 +22,15 @@ compare    render               (none)                                        pi
 :class:`~meshlab_vis.pipeline.cache.StageCache` (a stage's cache key is its name, its
 options and its inputs' keys, so moving one slider re-runs only what lies downstream);
 ``bake`` gives its LOW mesh as the results of ``simplify`` (and of ``atlas`` when LOW has
-UVs) and runs the rest.
+UVs) and runs the rest. ``original`` (the dense view, seconds of OpenGL that need only the
+input) runs on its own thread from the start, beside the simplifiers, the Hausdorff
+distance and the atlas, which use one core.
 """
 
 from __future__ import annotations
 
+import threading
+import time
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -35,7 +42,7 @@ from meshlab_vis.geometry.rays import RayScene
 from meshlab_vis.geometry.simplify import SimplifyResult, simplify
 from meshlab_vis.geometry.tangents import compute_tangents
 from meshlab_vis.mesh import Mesh
-from meshlab_vis.pipeline.comparison import compare, render_comparison
+from meshlab_vis.pipeline.comparison import compare, render_comparison, render_original
 from meshlab_vis.pipeline.options import Options
 from meshlab_vis.progress import Progress, silent
 
@@ -59,6 +66,8 @@ class Run:
         self.progress = progress
         self.results = results
         self._scene: RayScene | None = None
+        #: Set by a background stage's runner: blocks until the chain waits for the stage.
+        self.wait_quiet: Callable[[], None] | None = None
 
     def mesh(self, stage: str) -> Mesh:
         """The mesh a stage produced (a stage's result is a mesh or holds one as ``.mesh``)."""
@@ -91,6 +100,11 @@ class Stage:
     describe : callable(Run) -> str, or None
         The progress line's text; None for a stage that reports its own sub-stages
         (``render`` times each view).
+    background : str or None
+        The progress name of a stage that runs on its own thread, beside the stages
+        before it in the table, from the moment its inputs are known (the original's
+        view, which reads only the input mesh: its seconds of OpenGL overlap the
+        single-threaded simplifiers); None for a stage run in turn.
     """
 
     name: str
@@ -98,6 +112,7 @@ class Stage:
     options: tuple[str, ...]
     compute: Callable[[Run], Any]
     describe: Callable[[Run], str] | None = None
+    background: str | None = None
 
 
 def bake_cage(high: Mesh, options: Options, distance: Hausdorff | None) -> float:
@@ -137,11 +152,18 @@ STAGES: tuple[Stage, ...] = (
     Stage("bake", ("tangents", "hausdorff"),
           ("samples", "cage", "ao_rays", "light", "object_space", "bake_rule", "basecolor"),
           _bake, _bake_message),
-    Stage("render", ("tangents", "bake"), ("view_size", "frame_repeats", "shadows", "multi_samples", "up"),
+    Stage("original", (), ("view_size", "frame_repeats", "shadows", "multi_samples", "up", "basecolor"),
+          lambda run: render_original(run.high, colour=run.options.basecolor and run.high.has_color,
+                                      size=run.options.view_size, repeats=run.options.frame_repeats,
+                                      shadows=run.options.shadows, multi_samples=run.options.multi_samples,
+                                      up=run.options.up, progress=run.progress, before_timing=run.wait_quiet),
+          lambda run: f"{run.options.view_size}x{run.options.view_size}", background="render high"),
+    Stage("render", ("original", "tangents", "bake"),
+          ("view_size", "frame_repeats", "shadows", "multi_samples", "up"),
           lambda run: render_comparison(run.high, run.results["tangents"], run.results["bake"],
                                         size=run.options.view_size, repeats=run.options.frame_repeats,
                                         shadows=run.options.shadows, multi_samples=run.options.multi_samples,
-                                        up=run.options.up,
+                                        up=run.options.up, original=run.results["original"],
                                         scene=run.ray_scene() if run.results["bake"].basecolor is not None else None,
                                         progress=run.progress)),
     Stage("compare", ("render",), (),
@@ -213,17 +235,90 @@ def run_stages(high: Mesh, options: Options, *, until: str = "compare", given: d
         run.start_ray_scene()
     if cache is not None:
         cache.begin()
-    for name in order:
-        stage = BY_NAME[name]
+    # Background stages start as soon as their inputs are known (not with a cache, which
+    # looks each stage up in turn).
+    beside = _Beside(run) if cache is None else None
+    try:
+        for name in order:
+            if beside is not None:
+                beside.start_ready(order, results)
+            stage = BY_NAME[name]
 
-        def compute(stage=stage):
-            if stage.describe is None:
-                return stage.compute(run)
-            with progress.stage(stage.name, stage.describe(run)):
-                return stage.compute(run)
+            def compute(stage=stage):
+                if stage.describe is None:
+                    return stage.compute(run)
+                with progress.stage(stage.name, stage.describe(run)):
+                    return stage.compute(run)
 
-        results[name] = compute() if cache is None else cache.get(name, keys[name], compute)
+            if beside is not None and name in beside.running:
+                results[name] = beside.join(name)
+            else:
+                results[name] = compute() if cache is None else cache.get(name, keys[name], compute)
+    finally:
+        if beside is not None:
+            beside.stop()
     return results
+
+
+class _Beside:
+    """The background stages of one :func:`run_stages` call, each on its own thread with
+    a detached progress (``Progress.detached``), joined where the chain reaches them.
+
+    A stage's ``Run.wait_quiet`` blocks until then: what it measures (the original's
+    timed frames) waits for the moment the chain waits for it, so the work it ran beside
+    does not slow what it times.
+    """
+
+    def __init__(self, run: Run):
+        self.run = run
+        self.running: dict[str, dict] = {}
+
+    def start_ready(self, order: list[str], results: dict) -> None:
+        """Start every background stage of ``order`` whose inputs are all in ``results``."""
+        from concurrent.futures import ThreadPoolExecutor
+
+        for name in order:
+            stage = BY_NAME[name]
+            if stage.background is None or name in self.running or name in results:
+                continue
+            if all(i in results for i in stage.inputs):
+                job = {"progress": self.run.progress.detached(), "quiet": threading.Event(), "waited": 0.0}
+                own = Run(self.run.high, self.run.options, job["progress"], self.run.results)
+                own._scene = self.run._scene
+                own.wait_quiet = lambda job=job: self._wait(job)
+                job["pool"] = ThreadPoolExecutor(max_workers=1, thread_name_prefix=name)
+                job["started"] = time.perf_counter()
+                job["future"] = job["pool"].submit(stage.compute, own)
+                self.running[name] = job
+
+    @staticmethod
+    def _wait(job: dict) -> None:
+        start = time.perf_counter()
+        while not job["quiet"].wait(0.05):
+            job["progress"].check()
+        job["waited"] += time.perf_counter() - start
+
+    def join(self, name: str):
+        """The stage's result once it is done (its error raised here); its busy time
+        (waiting excluded) and line go to the chain's progress."""
+        job = self.running.pop(name)
+        job["quiet"].set()
+        try:
+            result = job["future"].result()
+        finally:
+            job["pool"].shutdown(wait=True)
+        stage = BY_NAME[name]
+        busy = time.perf_counter() - job["started"] - job["waited"]
+        self.run.progress.record(stage.background, busy, stage.describe(self.run) if stage.describe else "")
+        return result
+
+    def stop(self) -> None:
+        """Cancel and wait for stages still running (the chain failed or stopped before
+        them): nothing is left drawing after the call returns."""
+        for job in self.running.values():
+            job["progress"].cancel()
+            job["pool"].shutdown(wait=True)
+        self.running.clear()
 
 
 @dataclass(frozen=True, eq=False)

@@ -313,7 +313,7 @@ class NormalMapMaterial:
     """Tangent-space normal mapping: the fragment stage perturbs the view-space normal
     that VTK's lighting (every light, the shadow pass) then uses.
 
-    normal_map : (h, w, 3) colours in [0, 1] (rgb = n / 2 + 1/2, OpenGL +Y), indexed
+    normal_map : (h, w, 3) colours in [0, 1] or uint8 (rgb = n / 2 + 1/2, OpenGL +Y), indexed
     ``[y, x]`` with y growing with v. strength scales the map's x and y (1 = as baked).
     albedo : optional (h, w, 3) colour map. The mesh needs per-vertex ``tangent4`` (xyz, w)
     and texture coordinates.

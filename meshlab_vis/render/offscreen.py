@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import statistics
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -25,12 +25,33 @@ BACKGROUND = (1.0, 1.0, 1.0)
 @dataclass(frozen=True, eq=False)
 class View:
     """A rendered view: ``image`` (h, w, 3) uint8, ``mask`` (h, w) bool (model pixels),
-    ``frame_time_s`` (median over timed frames) and ``frame_times_s`` (each frame)."""
+    ``frame_time_s`` (median over timed frames) and ``frame_times_s`` (each frame);
+    ``depth`` (h, w) float32 in [0, 1] (the depth buffer, 1 = background, top row first)
+    and ``camera`` (the camera with the clipping range it was drawn with) when known."""
 
     image: np.ndarray
     mask: np.ndarray
     frame_time_s: float
     frame_times_s: tuple
+    depth: np.ndarray | None = None
+    camera: Camera | None = None
+
+    def surface_points(self) -> np.ndarray:
+        """The model point each pixel shows, (h, w, 3) float32 in world units, NaN where
+        the pixel shows the background: each pixel's ray through its centre
+        (:meth:`Camera.pixel_rays`) out to the eye-space depth its depth value stands for."""
+        if self.depth is None or self.camera is None:
+            raise RenderError("this view was rendered without its depth buffer and camera")
+        h, w = self.depth.shape
+        origin, dirs = self.camera.pixel_rays((w, h))
+        near, far = self.camera.clipping_range
+        ndc = 2.0 * self.depth.astype(np.float64) - 1.0
+        # OpenGL's perspective depth: z_ndc = (f + n - 2 f n / z_eye) / (f - n), inverted.
+        z_eye = 2.0 * far * near / np.maximum(far + near - ndc * (far - near), 1e-300)
+        forward = self.camera.basis()[2]
+        points = origin + dirs * (z_eye / (dirs @ forward))[..., None]
+        points[~self.mask] = np.nan
+        return points.astype(np.float32)
 
 
 def time_frames(window, *, max_frames: int, budget_s: float = 1.0, on_frame=None) -> list[float]:
@@ -67,7 +88,7 @@ def _frame_progress(progress, first_s: float, max_frames: int, budget_s: float):
 
 def render_view(actors, camera: Camera, light: Light, *, size: int = 1024,
                 shadows: bool | ShadowTechnique = True, repeats: int = 3, budget_s: float = 1.0,
-                mode: str = "lit", multi_samples: int = 4, progress=None) -> View:
+                mode: str = "lit", multi_samples: int = 4, progress=None, before_timing=None) -> View:
     """Render ``actors`` off-screen once, read colour and depth, then time re-renders.
 
     ``light``: the key light (:func:`~meshlab_vis.render.light.key_light`) and its fill.
@@ -82,6 +103,9 @@ def render_view(actors, camera: Camera, light: Light, *, size: int = 1024,
     ``repeats`` frames are timed (see :func:`time_frames`); ``repeats=0`` times none.
     ``progress``: a :class:`~meshlab_vis.progress.Progress` whose running stage is told
     how far the frames are (a dense view's frames take seconds each).
+    ``before_timing``: called after the first frame is read and before the timed frames
+    (a view drawn beside other work waits there until the machine is quiet, so the work
+    beside it does not slow the frames it times).
     """
     import pyvista as pv
 
@@ -105,16 +129,21 @@ def render_view(actors, camera: Camera, light: Light, *, size: int = 1024,
                 pl.renderer.AddLight(vl)
         camera.apply(pl.camera)
         pl.renderer.ResetCameraClippingRange()
+        drawn_with = replace(camera, clipping_range=tuple(pl.camera.GetClippingRange()))
         if shadows is True:
             pl.enable_shadows()
         window = pl.ren_win
         first = time.perf_counter()
         window.Render()
         image = read_buffer(window)
-        mask = read_buffer(window, depth=True) < 1.0
+        depth = read_buffer(window, depth=True)
+        mask = depth < 1.0
+        first_s = time.perf_counter() - first
+        if before_timing is not None and repeats > 0:
+            before_timing()
         on_frame = None
         if progress is not None and repeats > 0:
-            on_frame = _frame_progress(progress, time.perf_counter() - first, repeats, budget_s)
+            on_frame = _frame_progress(progress, first_s, repeats, budget_s)
         times = time_frames(window, max_frames=repeats, budget_s=budget_s, on_frame=on_frame) if repeats > 0 else []
     except MeshlabVisError:  # the render's own errors, a cancel from the progress
         raise
@@ -128,7 +157,7 @@ def render_view(actors, camera: Camera, light: Light, *, size: int = 1024,
     if not mask.any():
         raise RenderError("the rendered view is empty: the model is outside the camera's view")
     ft = statistics.median(times) if times else float("nan")
-    return View(image=image, mask=mask, frame_time_s=ft, frame_times_s=tuple(times))
+    return View(image=image, mask=mask, frame_time_s=ft, frame_times_s=tuple(times), depth=depth, camera=drawn_with)
 
 
 def light_depth_image(meshes: list[Mesh], light: Light, size: int = 256) -> np.ndarray:

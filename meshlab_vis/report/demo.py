@@ -11,18 +11,17 @@ import os
 from pathlib import Path
 
 from meshlab_vis.analysis.uv_figures import atlas_image
-from meshlab_vis.bake.images import encode_normals
 from meshlab_vis.defaults import MATERIALS
 from meshlab_vis.io.gltf import write_glb
-from meshlab_vis.io.images import save_map, write_png_atomic
+from meshlab_vis.io.images import ImageWriter, map_png, write_bytes_atomic
 from meshlab_vis.io.npz import save_npz
 from meshlab_vis.io.obj import mtl_text, save_obj
 from meshlab_vis.io.output import staged_output, write_json
-from meshlab_vis.io.srgb import encode_rgba
 from meshlab_vis.pipeline.comparison import COLOUR_VIEWS, PLAIN_VIEWS, colour_views
+from meshlab_vis.render.scene import framing
 from meshlab_vis.report.atlas_sequence import atlas_sequence
 from meshlab_vis.report.figures import heatmap, labelled_row
-from meshlab_vis.report.health import HEALTH_FILES, health_html, write_health
+from meshlab_vis.report.health import HEALTH_FILES, health_html, health_images
 
 _COMMON_FILES = ("comparison.png", "normal_map.png", "atlas.png", "atlas_sequence.png", "lod.obj", "lod.mtl",
                  "lod.npz", "lod.glb", "metrics.json", "report.html",
@@ -49,39 +48,42 @@ def write_demo(result, out_dir: str | os.PathLike, progress=None) -> Path:
     views = result.views
     colour = colour_views(views)
     names = COLOUR_VIEWS if colour else PLAIN_VIEWS
-    with staged_output(out_dir, demo_files(views), inputs=[result.input_path]) as stage:
+    _, light = framing(result.high.V, up=result.options.up)
+    # The images are encoded on the writer's threads while the pictures are drawn here.
+    with staged_output(out_dir, demo_files(views), inputs=[result.input_path]) as stage, ImageWriter() as images:
         (stage / "views").mkdir()
         for name, view in views.items():
-            write_png_atomic(stage / "views" / f"{name}.png", view.image)
+            images.png(stage / "views" / f"{name}.png", view.image)
+        bake = result.lod.bake
+        normal_png = images.submit(map_png, bake.normal_texels)
+        base_png = images.submit(map_png, bake.basecolor_texels) if colour else None
         for name, (error, mask) in result.error_maps.items():
-            write_png_atomic(stage / "views" / f"flip_{name}.png", heatmap(error, mask))
+            images.png(stage / "views" / f"flip_{name}.png", heatmap(error, mask))
         titles = dict(_TITLES, mapped="LOD + base colour + normal map" if colour else _TITLES["mapped"])
         labels = [f"{titles[k]}: {m['high_faces' if k == 'high' else 'low_faces']:,} triangles" for k in names]
         sub = [f"frame {views['high'].frame_time_s * 1000:.0f} ms"] + [
             f"FLIP {m['flip'][k]:.3f}   " + (f"{m['options']['res']}^2 map   " if k in ("mapped", "basecolor") else "")
             + f"frame {views[k].frame_time_s * 1000:.0f} ms" for k in names[1:]]
-        write_png_atomic(stage / "comparison.png", labelled_row([views[k].image for k in names], labels, sub))
-        bake = result.lod.bake
-        normal_rgb = encode_normals(bake.normal_ts)
-        save_map(stage / "normal_map.png", normal_rgb)
-        base_rgb = encode_rgba(bake.basecolor) if colour else None
-        if colour:
-            save_map(stage / "basecolor.png", base_rgb)
+        images.png(stage / "comparison.png", labelled_row([views[k].image for k in names], labels, sub))
         low = result.lod.low
-        write_png_atomic(
-            stage / "atlas.png", atlas_image(low.UV, low.FUV, result.lod.atlas.chart, min(1024, m["options"]["res"]))
-        )
-        write_png_atomic(stage / "atlas_sequence.png",
-                         atlas_sequence(result.high, low, result.lod.atlas.chart, bake,
-                                        size=min(512, m["options"]["view_size"])))
+        images.png(stage / "atlas.png",
+                   atlas_image(low.UV, low.FUV, result.lod.atlas.chart, min(1024, m["options"]["res"])))
+        images.png(stage / "atlas_sequence.png",
+                   atlas_sequence(views["high"], low, result.lod.atlas.chart, bake, light,
+                                  high_faces=result.high.n_faces, size=min(512, m["options"]["view_size"])))
+        for name, image in health_images(bake, low, m["options"]["view_size"]).items():
+            images.png(stage / name, image)
         save_obj(low, stage / "lod.obj", mtllib="lod.mtl", material="lod")
         save_npz(low, stage / "lod.npz")  # with the per-corner tangents the map was baked in
         (stage / "lod.mtl").write_text(mtl_text("lod", "normal_map.png", MATERIALS.surface_color,
                                                 basecolor_map="basecolor.png" if colour else None), encoding="ascii")
-        write_glb(stage / "lod.glb", low, normal_rgb, basecolor_rgb=base_rgb)
-        write_health(stage, bake, low, m["options"]["view_size"])
         write_json(stage / "metrics.json", m)
         (stage / "report.html").write_text(demo_html(m), encoding="utf-8")
+        # The maps' PNGs, encoded once: the files and the GLB's textures.
+        write_bytes_atomic(stage / "normal_map.png", normal_png.result())
+        if colour:
+            write_bytes_atomic(stage / "basecolor.png", base_png.result())
+        write_glb(stage / "lod.glb", low, normal_png.result(), basecolor_rgb=base_png.result() if colour else None)
     return Path(out_dir)
 
 

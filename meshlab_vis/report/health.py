@@ -98,14 +98,19 @@ def health_rows(health: dict) -> list[tuple[str, str]]:
 HEALTH_FILES = ("health_atlas.png", "health_model.png")
 
 
-def write_health(folder, bake, low: Mesh, size: int = 512) -> None:
-    """Write :data:`HEALTH_FILES` of ``bake`` (a ``bake.maps.BakeResult``) on ``low``
-    into ``folder`` (a Path): the atlas picture and the model's two views side by side
-    (each view at most ``size`` pixels)."""
+def health_images(bake, low: Mesh, size: int = 512) -> dict[str, np.ndarray]:
+    """The pictures of :data:`HEALTH_FILES` of ``bake`` (a ``bake.maps.BakeResult``) on
+    ``low``, file name -> (h, w, 3) uint8: the atlas picture and the model's two views
+    side by side (each view at most ``size`` pixels)."""
     covered = bake.coverage > 0
-    write_png_atomic(folder / HEALTH_FILES[0], atlas_health_image(bake.flags, covered))
     views = model_health_views(low, bake.flags, covered, size=min(size, 512))
-    write_png_atomic(folder / HEALTH_FILES[1], np.concatenate(views, axis=1))
+    return {HEALTH_FILES[0]: atlas_health_image(bake.flags, covered), HEALTH_FILES[1]: np.concatenate(views, axis=1)}
+
+
+def write_health(folder, bake, low: Mesh, size: int = 512) -> None:
+    """Write :func:`health_images` into ``folder`` (a Path)."""
+    for name, image in health_images(bake, low, size).items():
+        write_png_atomic(folder / name, image)
 
 
 def health_html(health: dict, rule: str, atlas_src: str = HEALTH_FILES[0], model_src: str = HEALTH_FILES[1]) -> str:

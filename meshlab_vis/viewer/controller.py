@@ -21,7 +21,6 @@ from typing import Protocol
 import numpy as np
 from PySide6.QtCore import QObject, Signal
 
-from meshlab_vis.bake.images import encode_normals
 from meshlab_vis.defaults import VIEWER
 from meshlab_vis.errors import MeshError, MeshlabVisError, OutputError
 from meshlab_vis.geometry.normals import vertex_normals
@@ -29,7 +28,6 @@ from meshlab_vis.geometry.up_axis import UpAxis, check_up, detect_up
 from meshlab_vis.io.gltf import write_glb
 from meshlab_vis.io.obj import write_obj_bundle
 from meshlab_vis.io.read import load_mesh
-from meshlab_vis.io.srgb import encode_rgba
 from meshlab_vis.mesh import Mesh
 from meshlab_vis.pipeline.cache import StageCache
 from meshlab_vis.pipeline.comparison import render_comparison
@@ -318,10 +316,9 @@ class ViewerController(QObject):
                 raise OutputError("nothing to export yet: run the pipeline first")
             if self.high_path is not None and path.resolve() == self.high_path.resolve():
                 raise OutputError(f"{path}: that is the input file; choose another name")
-            rgb = encode_normals(self.lod.bake.normal_ts)
+            rgb = self.lod.bake.normal_texels
             if path.suffix.lower() == ".glb":
-                base = self.lod.bake.basecolor
-                written = [write_glb(path, self.lod.low, rgb, basecolor_rgb=None if base is None else encode_rgba(base))]
+                written = [write_glb(path, self.lod.low, rgb, basecolor_rgb=self.lod.bake.basecolor_texels)]
             else:
                 written = write_obj_bundle(path, self.lod.low, rgb)
         except MeshlabVisError as exc:

@@ -15,9 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Callable
 
-from meshlab_vis.bake.images import encode_normals
 from meshlab_vis.defaults import SHADOWS, VIEWER
-from meshlab_vis.io.srgb import encode_rgba
 from meshlab_vis.render.materials import BaseColorMaterial, NormalMapMaterial, PhongMaterial
 from meshlab_vis.render.shadow_volumes import ShadowVolumes
 from meshlab_vis.render.shadows import KERNELS, PCSS, MultiSampleAreaLight, NoShadows, ShadowMap
@@ -73,7 +71,7 @@ class ShadowEntry:
 
 
 def _normal_rgb(lod):
-    return encode_normals(lod.bake.normal_ts)
+    return lod.bake.normal_texels
 
 
 def _phong(lod, knobs):
@@ -86,7 +84,7 @@ def _normal_map(lod, knobs):
 
 def _base_color(lod, knobs):
     # A model without colour has no base-colour map: its base colour is plain white.
-    base = None if lod.bake.basecolor is None else encode_rgba(lod.bake.basecolor)
+    base = lod.bake.basecolor_texels
     normal = _normal_rgb(lod) if knobs.get("normal_map", True) else None
     return BaseColorMaterial(base_color_map=base, normal_map=normal, strength=float(knobs.get("strength", 1.0)))
 

@@ -85,3 +85,49 @@ def test_faces_are_checked_against_the_input_only_when_it_is_simplified(high):
         replace(SMALL, faces=10**7).validate(high)
     replace(SMALL, faces=10**7).validate()  # no input: nothing to compare with
     assert BY_NAME["simplify"].options == ("faces",)
+
+
+def test_the_original_view_renders_beside_the_chain_and_times_its_frames_after_it(high, monkeypatch):
+    """The dense view starts with the chain, on its own thread; its timed frames wait
+    until the chain needs it (after the bake), so the stages beside it do not slow them;
+    its busy time is reported as "render high"."""
+    import threading
+    import time
+
+    from meshlab_vis.render import offscreen
+
+    events = {}
+    real_time_frames = offscreen.time_frames
+
+    def time_frames(window, **kw):
+        events.setdefault("timed", time.perf_counter())
+        return real_time_frames(window, **kw)
+
+    def callback(stage, fraction, message):
+        if fraction == 0.0:
+            events.setdefault(f"{stage} start", (time.perf_counter(), threading.current_thread().name))
+        if fraction == 1.0:
+            events[f"{stage} end"] = time.perf_counter()
+
+    monkeypatch.setattr(offscreen, "time_frames", time_frames)
+    progress = Progress(callback, stream=None)
+    results = run_stages(high, replace(SMALL, view_size=96, frame_repeats=1), progress=progress)
+    assert results["render"]["high"] is results["original"]
+    assert results["original"].frame_times_s and results["original"].depth is not None
+    assert "render high" in progress.timings and "original" not in progress.timings
+    assert events["timed"] >= events["bake end"]
+    assert "render low start" in events and events["render low start"][0] >= events["timed"]
+
+
+def test_a_failing_chain_leaves_no_background_render_behind(high):
+    import threading
+
+    from meshlab_vis.progress import Cancelled
+
+    def callback(stage, fraction, message):
+        if stage == "atlas":
+            raise Cancelled("stop here")
+
+    with pytest.raises(Cancelled):
+        run_stages(high, replace(SMALL, view_size=96), progress=Progress(callback, stream=None))
+    assert not [t for t in threading.enumerate() if t.name.startswith("original")]

@@ -97,3 +97,27 @@ def test_light_depth_image_of_a_plane_seen_at_an_angle():
     assert depth[covered].min() == 0.0 and depth[covered].max() == pytest.approx(0.9)
     column = depth[:, 32][covered[:, 32]]
     assert column[0] > 0.8 and column[-1] < 0.1 and np.all(np.diff(column) <= 1e-6)
+
+
+def test_surface_points_lie_on_the_rendered_sphere():
+    """Every model pixel's unprojected depth is a point of the sphere it shows (radius 1
+    about the origin), to a small part of a pixel's footprint."""
+    import trimesh
+
+    from meshlab_vis.mesh import as_mesh
+
+    sphere = trimesh.creation.icosphere(subdivisions=5, radius=1.0)
+    mesh = as_mesh(np.asarray(sphere.vertices), np.asarray(sphere.faces))
+    camera, light = framing(mesh.V, up="z")
+    view = render_view([make_actor(mesh, PhongMaterial())], camera, light, size=128, shadows=False,
+                       repeats=0, multi_samples=0)
+    points = view.surface_points()
+    inside = view.mask
+    assert inside.sum() > 0.2 * inside.size
+    assert np.isnan(points[~inside]).all()
+    radius = np.linalg.norm(points[inside], axis=1)
+    # The polygonal sphere's faces lie up to 1 - cos(edge/2) inside the unit sphere.
+    assert np.abs(radius - 1.0).max() < 0.01
+    # Pixels facing the camera show the side nearest it.
+    toward = np.asarray(camera.position) / np.linalg.norm(camera.position)
+    assert (points[inside] @ toward).min() > -0.05

@@ -30,3 +30,14 @@ def test_labelled_row_adds_the_caption_strip():
     row = labelled_row(images, ["a", "b", "c"], ["1", "2", "3"])
     assert row.shape == (100 + caption_height(100, True), 150, 3)
     assert labelled_row(images, ["a", "b", "c"]).shape[0] == 100 + caption_height(100, False)
+
+
+def test_charts_of_points_take_the_nearest_lod_face_and_skip_the_background():
+    from meshlab_vis.mesh import as_mesh
+    from meshlab_vis.report.atlas_sequence import charts_of_points
+
+    # Two triangles far apart, charts 3 and 7.
+    V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [10, 0, 0], [11, 0, 0], [10, 1, 0]], float)
+    low = as_mesh(V, np.array([[0, 1, 2], [3, 4, 5]]))
+    points = np.array([[[0.2, 0.2, 0.0], [10.5, 0.2, 0.1]], [[np.nan] * 3, [9.0, 0.0, 0.0]]])
+    assert charts_of_points(points, low, np.array([3, 7])).tolist() == [[3, 7], [-1, 7]]

@@ -78,16 +78,25 @@ def test_shadow_factories_scale_bias_and_light_with_the_diagonal():
     assert [k for k, e in SHADOW_TECHNIQUES.items() if e.own_material] == ["shadow_volume"]
 
 
+def _lod(normal_ts, basecolor=None):
+    from meshlab_vis.bake.maps import BakeResult
+
+    res = normal_ts.shape[0]
+    return SimpleNamespace(bake=BakeResult(normal_ts=normal_ts, normal_os=None, height=np.zeros((res, res)),
+                                           coverage=np.ones((res, res)), miss=np.zeros((res, res), bool),
+                                           basecolor=basecolor))
+
+
 def test_material_factories():
     normal_ts = np.zeros((4, 4, 3))
     normal_ts[..., 2] = 1.0  # flat: +z everywhere
-    lod = SimpleNamespace(bake=SimpleNamespace(normal_ts=normal_ts))
+    lod = _lod(normal_ts)
     phong = MATERIALS["phong"].build(lod, {"flat": True})
     assert isinstance(phong, PhongMaterial) and phong.flat
     mapped = MATERIALS["normal_map"].build(lod, {"strength": 1.5})
     assert isinstance(mapped, NormalMapMaterial) and mapped.strength == 1.5
-    # Stored as colours: n / 2 + 1/2.
-    assert np.allclose(mapped.normal_map[..., :3], [0.5, 0.5, 1.0])
+    # Stored as colours: n / 2 + 1/2, in 8 bits as the PNG holds them.
+    assert np.allclose(mapped.normal_map[..., :3] / 255.0, [0.5, 0.5, 1.0], atol=0.5 / 255)
     assert not MATERIALS["phong"].needs_maps and MATERIALS["normal_map"].needs_maps
 
 
@@ -106,12 +115,12 @@ def test_base_colour_technique_and_its_default_for_coloured_models():
     normal_ts[..., 2] = 1.0
     base = np.full((4, 4, 3), 0.2140411)  # linear: sRGB 0.5
     entry = MATERIALS["base_color"]
-    lod = SimpleNamespace(bake=SimpleNamespace(normal_ts=normal_ts, basecolor=base))
+    lod = _lod(normal_ts, base)
     material = entry.build(lod, entry.defaults())
     assert isinstance(material, BaseColorMaterial) and material.normal_map is not None
-    np.testing.assert_allclose(material.base_color_map, 0.5, atol=1e-4)  # bound sRGB-encoded
+    np.testing.assert_allclose(material.base_color_map / 255.0, 0.5, atol=0.5 / 255)  # bound sRGB-encoded
     assert entry.build(lod, {**entry.defaults(), "normal_map": False}).normal_map is None
-    plain = entry.build(SimpleNamespace(bake=SimpleNamespace(normal_ts=normal_ts, basecolor=None)), entry.defaults())
+    plain = entry.build(_lod(normal_ts), entry.defaults())
     assert plain.base_color_map is None and plain.factor == (1.0, 1.0, 1.0)  # no colour: white
     assert techniques.default_material(SimpleNamespace(has_color=True)) == "base_color"
     assert techniques.default_material(SimpleNamespace(has_color=False)) == "normal_map"
