@@ -29,7 +29,7 @@ from meshlab_vis.io.obj import mtl_text, save_obj
 from meshlab_vis.io.srgb import encode_rgba
 from meshlab_vis.io.output import staged_output, write_json
 from meshlab_vis.io.read import load_mesh
-from meshlab_vis.mesh import Mesh
+from meshlab_vis.mesh import Mesh, bounds
 from meshlab_vis.pipeline.options import Options
 from meshlab_vis.pipeline.stages import bake_cage, run_stages
 from meshlab_vis.progress import Progress
@@ -81,7 +81,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _default_light(high: Mesh) -> Light:
     """A light above the model, to its left and in front, a fifth of its size across."""
-    lo, hi = high.V.min(0), high.V.max(0)
+    lo, hi = bounds(high.V)
     centre, radius = (lo + hi) / 2, np.linalg.norm(hi - lo) / 2
     return Light("point", position=tuple(centre + radius * np.array([-1.0, 2.5, 1.5])), radius=0.2 * radius)
 

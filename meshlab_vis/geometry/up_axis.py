@@ -28,7 +28,7 @@ import numpy as np
 
 from meshlab_vis.defaults import UP
 from meshlab_vis.errors import OptionError
-from meshlab_vis.mesh import face_areas
+from meshlab_vis.mesh import bounds, face_areas
 
 #: The axes a model can stand on, in index order.
 AXES = ("x", "y", "z")
@@ -89,7 +89,7 @@ def base_scores(V: np.ndarray, F: np.ndarray, *, slab: float = UP.base_slab,
     if not total > 0:
         return np.zeros(3)
     centroid = P.mean(axis=1)
-    lo, hi = V.min(axis=0), V.max(axis=0)
+    lo, hi = bounds(V)
     extent = hi - lo
     cos = np.cos(np.radians(angle))
     scores = np.zeros(3)

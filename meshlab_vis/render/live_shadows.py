@@ -19,7 +19,7 @@ import numpy as np
 from vtkmodules.vtkCommonCore import reference as _ref
 
 from meshlab_vis.geometry.up_axis import axis_frame
-from meshlab_vis.mesh import Mesh, as_mesh
+from meshlab_vis.mesh import Mesh, as_mesh, bounds
 from meshlab_vis.render import _vtk
 from meshlab_vis.render.light import Light
 from meshlab_vis.render.materials import Material
@@ -86,7 +86,7 @@ def ground_plane(V: np.ndarray, *, margin: float = 0.6, up: str = "y") -> Mesh:
     """
     right, normal, front = axis_frame(up)
     k = int(np.argmax(normal))
-    lo, hi = V.min(axis=0), V.max(axis=0)
+    lo, hi = bounds(V)
     center = (lo + hi) / 2
     extent = hi - lo
     half = max(float(extent @ np.abs(right)), float(extent @ np.abs(front)), 1e-9) * (0.5 + margin)

@@ -14,7 +14,7 @@ import numpy as np
 from meshlab_vis.defaults import FRAMING
 from meshlab_vis.errors import OptionError
 from meshlab_vis.geometry.up_axis import axis_frame
-from meshlab_vis.mesh import Mesh
+from meshlab_vis.mesh import Mesh, bounds
 from meshlab_vis.render import _vtk
 from meshlab_vis.render.light import Light, key_light
 from meshlab_vis.render.materials import Material
@@ -35,7 +35,7 @@ def _direction(frame, azimuth: float, elevation: float) -> np.ndarray:
 
 def box_corners(V: np.ndarray) -> np.ndarray:
     """The eight corners of the bounding box of the points ``V`` (n, 3), (8, 3) float."""
-    lo, hi = V.min(axis=0), V.max(axis=0)
+    lo, hi = bounds(V)
     pick = np.array([[i >> 2 & 1, i >> 1 & 1, i & 1] for i in range(8)], dtype=bool)
     return np.where(pick, hi, lo)
 
@@ -95,7 +95,7 @@ def framing(V: np.ndarray, *, up: str = "y", aspect: float = 1.0, azimuth: float
     if not aspect > 0:
         raise OptionError(f"view aspect {aspect}: give the view's width over its height, above 0")
     frame = axis_frame(up)
-    lo, hi = V.min(axis=0), V.max(axis=0)
+    lo, hi = bounds(V)
     center = (lo + hi) / 2
     radius = float(np.linalg.norm(hi - lo)) / 2 or 1.0
     direction = _direction(frame, azimuth, elevation)

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from meshlab_vis.mesh import Mesh, edge_topology
+from meshlab_vis.mesh import Mesh, bounds, edge_topology
 from meshlab_vis.render.light import Light, unit_vector
 
 
@@ -154,7 +154,7 @@ class ShadowScene:
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         V = self.combined()[0]
-        return V.min(axis=0), V.max(axis=0)
+        return bounds(V)
 
     def diagonal(self) -> float:
         lo, hi = self.bounds()

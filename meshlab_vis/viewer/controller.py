@@ -28,7 +28,7 @@ from meshlab_vis.geometry.up_axis import UpAxis, check_up, detect_up
 from meshlab_vis.io.gltf import write_glb
 from meshlab_vis.io.obj import write_obj_bundle
 from meshlab_vis.io.read import load_mesh
-from meshlab_vis.mesh import Mesh
+from meshlab_vis.mesh import Mesh, bounds as mesh_bounds
 from meshlab_vis.pipeline.cache import StageCache
 from meshlab_vis.pipeline.comparison import render_comparison
 from meshlab_vis.pipeline.demo import comparison_result
@@ -281,7 +281,7 @@ class ViewerController(QObject):
                 # Built here, off the window's thread: the actor (its VTK copy of the
                 # arrays), the bounds (all the views' framing needs) and the ground.
                 actor = make_actor(mesh, PhongMaterial())
-                bounds = np.array([mesh.V.min(axis=0), mesh.V.max(axis=0)])
+                bounds = np.array(mesh_bounds(mesh.V))
                 up = detect_up(real, mesh.V, mesh.F, given=given_up)
                 ground = ground_plane(bounds, up=up.axis)
             if fresh and disk is not None:
