@@ -5,7 +5,9 @@ Sizes are the default model's recipe at 2, 3 (the default, 3.6M) and 4 Loop subd
 (0.9M, 3.6M, 14.4M triangles). Each size runs in its own process (so its peak memory is
 its own): it builds the model (time printed, outside the figures), runs the demo (every
 stage, the report written to a temporary folder) and prints the stage times, the wall
-time, the peak resident memory and the simplify stage's memory per input triangle
+time, the demo's peak resident memory (the process's peak reset after the model's build,
+which is printed apart: on 14.4M the build peaks near 4.5 GB) and the simplify stage's
+memory per input triangle
 (resident memory sampled every 20 ms during the stage, above what it started at). Then
 the same input goes through the peers, one after the other, each with the Hausdorff
 distance of its LOD (% of the bounding-box diagonal, the same measure as the stage's):
@@ -46,6 +48,29 @@ def rss_bytes() -> int:
     """This process' resident memory now."""
     with open("/proc/self/statm") as f:
         return int(f.read().split()[1]) * PAGE
+
+
+def reset_peak_rss() -> bool:
+    """Start this process' peak resident memory (``VmHWM``) afresh from what it holds
+    now (Linux: ``/proc/self/clear_refs``); False where that is not possible."""
+    try:
+        with open("/proc/self/clear_refs", "w") as f:
+            f.write("5")
+        return True
+    except OSError:
+        return False
+
+
+def peak_rss_bytes() -> int:
+    """This process' peak resident memory since its start or :func:`reset_peak_rss`."""
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 
 
 class RssSampler:
@@ -151,7 +176,14 @@ def worker(subdivisions: int, faces: int, with_qec: bool) -> dict:
     else:
         high, path = build_default_model(subdivisions=subdivisions), Path("default-model")
     build_s = time.perf_counter() - start
+    build_peak = peak_rss_bytes()
+    # The demo's peak is its own: the model's build (outside the figures) peaks higher
+    # than the demo on the largest input.
+    import gc
+
+    gc.collect()
     rss_model = rss_bytes()
+    reset_peak_rss()
     progress = Progress(stream=None)
     sampler = RssSampler()
     original_stage = progress.stage
@@ -167,7 +199,7 @@ def worker(subdivisions: int, faces: int, with_qec: bool) -> dict:
         with progress.stage("write"):
             write_demo(result, Path(tmp) / "demo")
     wall = time.perf_counter() - start
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    peak = peak_rss_bytes()
     m = result.metrics
     diag = high.bbox_diagonal()
     ours_h = result.lod.hausdorff
@@ -178,7 +210,7 @@ def worker(subdivisions: int, faces: int, with_qec: bool) -> dict:
         rows[name] = (seconds, 100 * h.max / diag, 100 * h.mean / diag, int(F.shape[0]))
     return {
         "faces": high.n_faces, "build_s": build_s, "timings": dict(progress.timings), "wall_s": wall,
-        "peak_gb": peak / 1e9, "model_gb": rss_model / 1e9,
+        "peak_gb": peak / 1e9, "model_gb": rss_model / 1e9, "build_peak_gb": build_peak / 1e9,
         "simplify_bytes_per_triangle": (sampler.peak - sampler.start) / high.n_faces,
         "flip_ratio": m["flip_ratio_mapped_to_low"], "simplify": rows,
     }
@@ -202,7 +234,8 @@ class _Both:
 
 
 def report(r: dict) -> None:
-    print(f"== {r['faces']:,} triangles (model build {r['build_s']:.1f} s, outside the figures)")
+    print(f"== {r['faces']:,} triangles (model build {r['build_s']:.1f} s and {r['build_peak_gb']:.2f} GB peak, "
+          "outside the figures)")
     for name, seconds in r["timings"].items():
         print(f"  {name:<10s} {seconds:7.2f} s")
     print(f"  {'wall':<10s} {r['wall_s']:7.2f} s   peak memory {r['peak_gb']:.2f} GB (model loaded: "

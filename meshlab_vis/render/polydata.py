@@ -32,7 +32,8 @@ TANGENT_ARRAY = "tangent4"
 COLOUR_ARRAY = "colour4"
 
 
-def to_pyvista(mesh: Mesh, *, attributes: bool = True) -> "pv.PolyData":  # noqa: F821
+def to_pyvista(mesh: Mesh, *, attributes: bool = True, points_dtype=np.float64,
+               share_triangles: bool = False) -> "pv.PolyData":  # noqa: F821
     """PyVista polydata of a mesh: its triangles and the attributes the shaders read.
 
     Parameters
@@ -43,6 +44,13 @@ def to_pyvista(mesh: Mesh, *, attributes: bool = True) -> "pv.PolyData":  # noqa
         tangents (``tangent4``) and vertex colours (``colour4``), those it has. False: positions and triangles only, the
         mesh indexed as it is (shadow casters, depth views: VTK then shades each face
         with its geometric normal).
+    points_dtype : numpy dtype
+        The points' type: float64 (as ``mesh.V``), or float32 for a view that draws them
+        (the GPU reads float32; one copy instead of two).
+    share_triangles : bool
+        Let the polydata's triangles share the mesh's ``F`` instead of copying it (for
+        actors that only draw; a dense view then holds one copy of its triangles, 0.35 GB
+        fewer at 14.4M faces). The interop default copies: its users edit the polydata.
 
     Returns
     -------
@@ -65,8 +73,10 @@ def to_pyvista(mesh: Mesh, *, attributes: bool = True) -> "pv.PolyData":  # noqa
         points, faces, uv, tangents = mesh.V, mesh.F, None, None
         normals = mesh.N if attributes else None
         colours = mesh.colors if attributes else None
-    # Copies: the polydata shares no memory with the mesh (the interop's users edit it).
-    poly = pv.PolyData(np.array(points, dtype=np.float64), faces=pv.CellArray.from_regular_cells(faces, deep=True))
+    # Copies by default: the polydata shares no memory with the mesh (the interop's users
+    # edit it); the points are always copied (VTK may write to them, e.g. a shift-scale).
+    cells = pv.CellArray.from_regular_cells(faces, deep=not share_triangles)
+    poly = pv.PolyData(np.array(points, dtype=points_dtype), faces=cells)
     if normals is not None:
         poly.point_data.set_array(np.ascontiguousarray(normals, np.float32), "Normals")
         poly.point_data.active_normals_name = "Normals"

@@ -143,12 +143,11 @@ def make_actor(mesh: Mesh, material: Material, *, attributes: bool = True,
     (``exact_positions``) from float64 ones; each keeps its own, so that no shadow edge
     moves by a pixel.
     """
-    poly = to_pyvista(mesh, attributes=attributes)
+    poly = to_pyvista(mesh, attributes=attributes, points_dtype=np.float64 if exact_positions else np.float32,
+                      share_triangles=True)
     mapper = _vtk.vtkOpenGLPolyDataMapper()
     if exact_positions:
         mapper.SetVBOShiftScaleMethod(0)
-    else:
-        poly.points = poly.points.astype(np.float32)
     mapper.SetInputData(poly)
     mapper.ScalarVisibilityOff()
     if poly.GetPointData().GetArray(TANGENT_ARRAY) is not None:
