@@ -49,13 +49,53 @@ def sample_surface(mesh: Mesh, count: int, seed: int = 0) -> np.ndarray:
     return np.einsum("kc,kcd->kd", b, mesh.V[mesh.F[faces]])
 
 
+class VertexTree:
+    """A k-d tree over a dense mesh's vertices, built on its own thread from the moment
+    it is made (scipy builds without the GIL): the chain starts it with the simplifiers,
+    whose LOD the Hausdorff stage then measures against it (on the default model the
+    build is about half the stage).
+
+    ``tree()`` waits for it and returns the ``scipy.spatial.cKDTree``.
+    """
+
+    def __init__(self, V: np.ndarray):
+        import threading
+
+        from scipy.spatial import cKDTree
+
+        self._tree = None
+        self._error: BaseException | None = None
+
+        def build():
+            try:
+                self._tree = cKDTree(V)
+            except BaseException as exc:  # raised again in tree()
+                self._error = exc
+
+        self._thread = threading.Thread(target=build, name="vertex-tree", daemon=True)
+        self._thread.start()
+
+    def tree(self):
+        self._thread.join()
+        if self._error is not None:
+            raise self._error
+        return self._tree
+
+
+def needs_vertex_tree(high: Mesh) -> bool:
+    """Whether :func:`hausdorff` measures ``high`` with a :class:`VertexTree` (dense
+    meshes; smaller ones get exact distances)."""
+    return high.n_faces > DISTANCE.exact_below
+
+
 def hausdorff(high: Mesh, low: Mesh, *, samples: int = DISTANCE.samples, low_samples: int = DISTANCE.low_samples,
-              seed: int = 0) -> Hausdorff:
+              seed: int = 0, tree: VertexTree | None = None) -> Hausdorff:
     """Symmetric Hausdorff distance between ``high`` (dense) and ``low`` (an LOD).
 
     ``samples`` vertices of ``high`` are measured against ``low`` (cheap); ``low_samples``
     points on ``low`` against ``high`` (each k-d tree query visits the hundreds of dense
-    vertices within the LOD's error, ~40 us each).
+    vertices within the LOD's error, ~40 us each). ``tree``: a :class:`VertexTree` of
+    ``high.V`` already started (else one is built here when ``high`` is dense).
     """
     import igl
     from scipy.spatial import cKDTree
@@ -65,12 +105,12 @@ def hausdorff(high: Mesh, low: Mesh, *, samples: int = DISTANCE.samples, low_sam
     d_hl, _, _ = igl.point_mesh_squared_distance(high.V[take], low.V, low.F)
     d_hl = np.sqrt(np.maximum(d_hl, 0.0))
     pts = sample_surface(low, low_samples, seed)
-    if high.n_faces <= DISTANCE.exact_below:
+    if not needs_vertex_tree(high):
         d_lh, _, _ = igl.point_mesh_squared_distance(pts, high.V, high.F)
         d_lh = np.sqrt(np.maximum(d_lh, 0.0))
         edge = 0.0
     else:
-        d_lh, _ = cKDTree(high.V).query(pts, workers=-1)
+        d_lh, _ = (tree.tree() if tree is not None else cKDTree(high.V)).query(pts, workers=-1)
         e = high.V[high.F[:, 1]] - high.V[high.F[:, 0]]
         edge = float(np.linalg.norm(e[:: max(1, high.n_faces // 100_000)], axis=1).mean())
     both = np.concatenate([d_hl, d_lh])

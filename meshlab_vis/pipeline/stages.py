@@ -36,7 +36,7 @@ from typing import Any, Callable
 
 from meshlab_vis.bake.maps import BakeResult, bake_maps, default_cage
 from meshlab_vis.geometry.atlas import Atlas, build_atlas
-from meshlab_vis.geometry.distance import Hausdorff, hausdorff
+from meshlab_vis.geometry.distance import Hausdorff, VertexTree, hausdorff, needs_vertex_tree
 from meshlab_vis.geometry.normals import vertex_normals
 from meshlab_vis.geometry.rays import RayScene
 from meshlab_vis.geometry.simplify import SimplifyResult, simplify
@@ -66,6 +66,7 @@ class Run:
         self.progress = progress
         self.results = results
         self._scene: RayScene | None = None
+        self._tree: VertexTree | None = None
         #: Set by a background stage's runner: blocks until the chain waits for the stage.
         self.wait_quiet: Callable[[], None] | None = None
 
@@ -73,6 +74,15 @@ class Run:
         """The mesh a stage produced (a stage's result is a mesh or holds one as ``.mesh``)."""
         result = self.results[stage]
         return result if isinstance(result, Mesh) else result.mesh
+
+    def start_vertex_tree(self) -> None:
+        """Start the k-d tree over ``high``'s vertices that the Hausdorff stage measures
+        with (dense inputs), on its own thread beside the simplifiers."""
+        if self._tree is None and needs_vertex_tree(self.high):
+            self._tree = VertexTree(self.high.V)
+
+    def vertex_tree(self) -> VertexTree | None:
+        return self._tree
 
     def start_ray_scene(self) -> None:
         """Start the BVH over ``high`` on Embree's threads: it builds while the earlier
@@ -140,7 +150,7 @@ STAGES: tuple[Stage, ...] = (
           lambda run: simplify(run.high, faces=run.options.faces, progress=run.progress),
           lambda run: f"{run.high.n_faces:,} -> {run.options.faces:,} faces"),
     Stage("hausdorff", ("simplify",), (),
-          lambda run: hausdorff(run.high, run.mesh("simplify")),
+          lambda run: hausdorff(run.high, run.mesh("simplify"), tree=run.vertex_tree()),
           lambda run: ""),
     Stage("atlas", ("simplify",), ("method", "res", "gutter"),
           lambda run: build_atlas(run.mesh("simplify"), method=run.options.method, resolution=run.options.res,
@@ -233,6 +243,8 @@ def run_stages(high: Mesh, options: Options, *, until: str = "compare", given: d
     run = Run(high, options, progress, results)
     if "bake" in to_compute:
         run.start_ray_scene()
+    if "hausdorff" in to_compute:
+        run.start_vertex_tree()
     if cache is not None:
         cache.begin()
     # Background stages start as soon as their inputs are known (not with a cache, which

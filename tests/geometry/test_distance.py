@@ -17,3 +17,15 @@ def test_hausdorff_of_sphere_and_inscribed_polyhedron():
     gap = 1.0 - centroid.min()
     assert d.max == pytest.approx(gap, rel=0.08)
     assert d.mean < d.max
+
+
+def test_a_vertex_tree_started_early_gives_the_same_distance():
+    from data_gen import displaced_sphere
+    from meshlab_vis.geometry.distance import VertexTree, hausdorff, needs_vertex_tree
+    from meshlab_vis.geometry.simplify import simplify
+
+    high = displaced_sphere(subdivisions=8, amplitude=0.02)[0]  # 1.3M faces: the k-d tree's side
+    assert needs_vertex_tree(high)
+    tree = VertexTree(high.V)
+    low = simplify(high, faces=300).mesh
+    assert hausdorff(high, low, tree=tree) == hausdorff(high, low)
