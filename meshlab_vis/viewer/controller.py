@@ -21,7 +21,6 @@ from typing import Protocol
 import numpy as np
 from PySide6.QtCore import QObject, Signal
 
-from meshlab_vis.bake.images import encode_normals
 from meshlab_vis.defaults import VIEWER
 from meshlab_vis.errors import MeshError, MeshlabVisError, OutputError
 from meshlab_vis.geometry.normals import vertex_normals
@@ -29,8 +28,7 @@ from meshlab_vis.geometry.up_axis import UpAxis, check_up, detect_up
 from meshlab_vis.io.gltf import write_glb
 from meshlab_vis.io.obj import write_obj_bundle
 from meshlab_vis.io.read import load_mesh
-from meshlab_vis.io.srgb import encode_rgba
-from meshlab_vis.mesh import Mesh
+from meshlab_vis.mesh import Mesh, bounds as mesh_bounds
 from meshlab_vis.pipeline.cache import StageCache
 from meshlab_vis.pipeline.comparison import render_comparison
 from meshlab_vis.pipeline.demo import comparison_result
@@ -283,7 +281,7 @@ class ViewerController(QObject):
                 # Built here, off the window's thread: the actor (its VTK copy of the
                 # arrays), the bounds (all the views' framing needs) and the ground.
                 actor = make_actor(mesh, PhongMaterial())
-                bounds = np.array([mesh.V.min(axis=0), mesh.V.max(axis=0)])
+                bounds = np.array(mesh_bounds(mesh.V))
                 up = detect_up(real, mesh.V, mesh.F, given=given_up)
                 ground = ground_plane(bounds, up=up.axis)
             if fresh and disk is not None:
@@ -318,10 +316,9 @@ class ViewerController(QObject):
                 raise OutputError("nothing to export yet: run the pipeline first")
             if self.high_path is not None and path.resolve() == self.high_path.resolve():
                 raise OutputError(f"{path}: that is the input file; choose another name")
-            rgb = encode_normals(self.lod.bake.normal_ts)
+            rgb = self.lod.bake.normal_texels
             if path.suffix.lower() == ".glb":
-                base = self.lod.bake.basecolor
-                written = [write_glb(path, self.lod.low, rgb, basecolor_rgb=None if base is None else encode_rgba(base))]
+                written = [write_glb(path, self.lod.low, rgb, basecolor_rgb=self.lod.bake.basecolor_texels)]
             else:
                 written = write_obj_bundle(path, self.lod.low, rgb)
         except MeshlabVisError as exc:
