@@ -477,9 +477,28 @@ class AtlasDensityDefaults:
     #: Utilization (chart area over atlas area) an atlas should reach: where the
     #: packer's density search ends below it, more tries follow (geometry.packing).
     target: float = 0.75
-    #: Utilizations above ``target`` of those tries, densest first (0: the target).
-    #: Each costs up to three packings, only on atlases that end below the target.
+    #: Utilizations above ``target`` of those tries, densest first (0: the target),
+    #: on the search's position grid and on one of half its cell.
     levels: tuple = (0.01, 0.005, 0.0)
+    #: Each such try starts again up to this many times with the chart that fitted
+    #: nowhere moved ahead (only on atlases that end below the target).
+    restarts: int = 8
+    #: Where none fits, tries below the target this far apart (utilization), down to
+    #: the density the search found.
+    step_below: float = 0.01
+    #: Charts whose outline and gutter take more than this many texels per texel of
+    #: their own area (at the density the packer starts from) are merged into the
+    #: neighbour they share the most outline with, where the union still passes the
+    #: chart checks (geometry.atlas) and its minimum-area rectangle (grown by half the
+    #: gutter) is at most ``merge_footprint`` times the two charts' together; up to
+    #: ``merge_rounds`` rounds.
+    merge_overhead: float = 0.1
+    merge_rounds: int = 10
+    merge_footprint: float = 1.15
+    #: A merged chart may stretch up to this much (L2, its own) as long as the atlas's
+    #: area-weighted L2 stays at most ``merge_l2``.
+    merge_stretch: float = 1.03
+    merge_l2: float = 1.012
 
 
 ATLAS_DENSITY = AtlasDensityDefaults()

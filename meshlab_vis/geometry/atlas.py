@@ -18,11 +18,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from meshlab_vis.defaults import ATLAS, DEGENERATE_AREA_REL, MAX_TEXTURE_RES, MIN_TEXTURE_RES
+from meshlab_vis.defaults import ATLAS, ATLAS_DENSITY, DEGENERATE_AREA_REL, MAX_TEXTURE_RES, MIN_TEXTURE_RES
 from meshlab_vis.errors import MeshError, OptionError
 from meshlab_vis.geometry import charts as charting
 from meshlab_vis.geometry.normals import face_normals
-from meshlab_vis.geometry.packing import Placement, pack
+from meshlab_vis.geometry.packing import Placement, boundary_edges, min_area_rotation, pack
 from meshlab_vis.geometry.parametrize import (
     UNFOLD_METHODS,
     boundary_loop,
@@ -84,6 +84,7 @@ class _Chart:
     patch: charting.Patch
     uv: np.ndarray  # (k, 2) model units, area equal to the 3D area
     method: str
+    stretch: float = 1.0  # its own L2 stretch (1 where not measured)
 
 
 def check_atlas_options(method: str, resolution: int, gutter: int) -> None:
@@ -166,12 +167,13 @@ def _preset_chart(patch: charting.Patch, corner_uv: np.ndarray) -> _Chart | None
     return _Chart(patch, scaled, "pymeshlab-voronoi") if valid[0] else None
 
 
-def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | None]:
+def _unfold_charts(patches: list[charting.Patch], method: str,
+                   bound: float = ATLAS.max_chart_stretch) -> list[_Chart | None]:
     """Unfold disk patches; None for those where no candidate is valid (or, for "auto",
     where all stretch too much).
 
     ``"auto"`` (and charts of ``"pymeshlab-voronoi"`` that need a new unfolding) take LSCM
-    where it is valid and, for ``"auto"``, stretches at most ``ATLAS.max_chart_stretch``;
+    where it is valid and, for ``"auto"``, stretches at most ``bound``;
     otherwise SLIM refines the LSCM map (or a uniform harmonic map where LSCM folds),
     unless LSCM stretched more than ``ATLAS.slim_max_start``: SLIM seldom brings such a
     chart under the bound, and splitting it is cheaper. The LSCM maps of all patches come
@@ -194,7 +196,7 @@ def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | 
 
     def accept(found: list[tuple[int, charting.Patch, np.ndarray, np.ndarray | None]], name: str) -> np.ndarray:
         """Check the layouts ``(out index, patch, loop, uv or None)`` together and keep
-        the valid ones that stretch at most ``ATLAS.max_chart_stretch``; the L2 stretch
+        the valid ones that stretch at most ``bound``; the L2 stretch
         of each (inf where invalid or None)."""
         fit = np.full(len(found), np.inf)
         have = [k for k, f in enumerate(found) if f[3] is not None]
@@ -206,8 +208,8 @@ def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | 
         for k, ok, part, stretch in zip(have, valid, parts, l2):
             if ok:
                 fit[k] = stretch
-                if stretch <= ATLAS.max_chart_stretch:
-                    out[found[k][0]] = _Chart(found[k][1], part, name)
+                if stretch <= bound:
+                    out[found[k][0]] = _Chart(found[k][1], part, name, float(stretch))
         return fit
 
     if not auto and method != "pymeshlab-voronoi":
@@ -236,16 +238,17 @@ def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | 
         fit = accept([(i, patch, loop, solved_or_none(lambda: next(steps))) for i, patch, loop, steps, _ in refined], "slim")
         left = ATLAS.slim_iterations - 1 - iteration
         refined = [(*r[:4], stretch) for r, stretch in zip(refined, fit)
-                   if out[r[0]] is None and _slim_hopeful(r[4], stretch, left)]
+                   if out[r[0]] is None and _slim_hopeful(r[4], stretch, left, bound)]
     return out
 
 
-def _slim_hopeful(before: float, after: float, left: int) -> bool:
+def _slim_hopeful(before: float, after: float, left: int, bound: float) -> bool:
     """Whether a chart whose SLIM stretch went from ``before`` to ``after`` in its last
-    iteration (``before`` inf after the first) is worth ``left`` more iterations."""
-    if left <= 0 or after > ATLAS.slim_give_up:
+    iteration (``before`` inf after the first) is worth ``left`` more iterations to
+    reach ``bound``."""
+    if left <= 0 or after > max(ATLAS.slim_give_up, bound):
         return False
-    return not np.isfinite(before) or after - left * max(before - after, 0.0) <= ATLAS.max_chart_stretch
+    return not np.isfinite(before) or after - left * max(before - after, 0.0) <= bound
 
 
 def _initial_charts(mesh: Mesh, usable: np.ndarray) -> int:
@@ -302,6 +305,8 @@ def build_atlas(mesh: Mesh, *, method: str = "auto", resolution: int = ATLAS.res
     seed_chart, corner_uv = _seed_charts(mesh, method, graph, neighbour, usable)
     done = _unfolded_charts(mesh, graph, neighbour, seed_chart, corner_uv, method, float(usable.sum()),
                             progress)
+    if method != "pymeshlab-voronoi":  # MeshLab's charts stay as they are
+        done = _merge_small_charts(mesh, graph, done, method, resolution, gutter, progress)
     progress.update(0.8, "packing")
     placement = _pack_charts(done, graph, neighbour, resolution, gutter)
     UV, FUV, chart = _assemble(mesh.F, done, placement, resolution, bad)
@@ -388,7 +393,7 @@ def _unfolded_charts(mesh: Mesh, graph: charting.FaceGraph, neighbour: np.ndarra
 
 
 def _unfold_round(mesh: Mesh, graph: charting.FaceGraph, pending: list[tuple[np.ndarray, bool]],
-                  corner_uv: np.ndarray | None, method: str) -> tuple[list[charting.Patch], list[_Chart | None]]:
+                  corner_uv: np.ndarray | None, method: str, bound: float = ATLAS.max_chart_stretch) -> tuple[list[charting.Patch], list[_Chart | None]]:
     """One round of unfolding: each pending chart ``(faces, try the preset UVs)`` cut
     out as a patch, and its checked layout (the preset corner UVs where asked for and
     valid, else :func:`_unfold_charts` of all disks together), None where it failed."""
@@ -399,9 +404,110 @@ def _unfold_round(mesh: Mesh, graph: charting.FaceGraph, pending: list[tuple[np.
         pieces.append(piece)
         charts.append(_preset_chart(piece, corner_uv[faces]) if piece.is_disk and preset else None)
     todo = [k for k, piece in enumerate(pieces) if charts[k] is None and piece.is_disk]
-    for k, chart in zip(todo, _unfold_charts([pieces[k] for k in todo], method)):
+    for k, chart in zip(todo, _unfold_charts([pieces[k] for k in todo], method, bound)):
         charts[k] = chart
     return pieces, charts
+
+
+def _chart_overhead(done: list[_Chart], resolution: int, gutter: int) -> np.ndarray:
+    """Texels each chart's outline and gutter take per texel of its area, (c,) float, at
+    the density where the packer's search starts (utilization ``ATLAS.pack_enough``): half
+    a texel along the outline (the texels it crosses) and half the gutter beyond it."""
+    area = np.array([_area(c) for c in done])
+    perimeter = np.array([_outline_length(c) for c in done])
+    return (0.5 + (gutter + 1) // 2) * perimeter / np.maximum(area * _start_density(done, resolution), 1e-300)
+
+
+def _start_density(done: list[_Chart], resolution: int) -> float:
+    """Texels per model unit at utilization ``ATLAS.pack_enough`` (where the packer's
+    search starts)."""
+    total = sum(_area(c) for c in done)
+    return resolution * float(np.sqrt(ATLAS.pack_enough / max(total, 1e-300)))
+
+
+def _footprint(chart: _Chart, density: float, pad: int) -> float:
+    """Texels of a chart's minimum-area bounding rectangle at ``density``, grown by
+    ``pad`` texels on every side."""
+    p = chart.uv @ min_area_rotation(chart.uv).T * density
+    w, h = np.ptp(p, axis=0)
+    return (w + 2 * pad) * (h + 2 * pad)
+
+
+def _merge_small_charts(mesh: Mesh, graph: charting.FaceGraph, done: list[_Chart], method: str,
+                        resolution: int, gutter: int, progress: Progress) -> list[_Chart]:
+    """Merge charts too small for their gutter into neighbours, in rounds.
+
+    A chart whose outline and gutter take more than ``ATLAS_DENSITY.merge_overhead`` texels per
+    texel of its own (:func:`_chart_overhead`) is paired with the neighbour it shares the
+    most outline with (each chart in one pair per round, the pairs that remove the
+    largest share of an outline first); every pair is unfolded anew as one chart
+    (:func:`_unfold_round`, all pairs together) and kept where the union passes the same
+    checks as any chart (a disk, no fold or overlap, for ``"auto"`` its stretch at most
+    ``ATLAS.max_chart_stretch``). Each kept merge takes a gutter's width along the shared
+    outline off the atlas; up to ``ATLAS_DENSITY.merge_rounds`` rounds, until no pair is kept.
+    """
+    tried: set[tuple[int, int, int, int]] = set()
+    for _ in range(ATLAS_DENSITY.merge_rounds):
+        if len(done) < 2:
+            break
+        area = np.array([_area(c) for c in done])
+        stretch = np.array([c.stretch for c in done])
+        # Area-weighted squared stretch the merges may add: the atlas's L2 stays at most
+        # ATLAS_DENSITY.merge_l2 (or where it is, if above).
+        spent, budget = 0.0, max(area.sum() * ATLAS_DENSITY.merge_l2**2 - (area * stretch**2).sum(), 0.0)
+        small = _chart_overhead(done, resolution, gutter) > ATLAS_DENSITY.merge_overhead
+        if not small.any():
+            break
+        label = np.full(mesh.F.shape[0], -1, dtype=np.int64)
+        for c, chart in enumerate(done):
+            label[chart.patch.faces] = c
+        pairs, shared = charting.chart_contacts(mesh.V, mesh.F, graph, label)
+        ident = [(int(c.patch.faces[0]), c.patch.faces.size) for c in done]
+        keep = (small[pairs[:, 0]] | small[pairs[:, 1]]) & np.array(
+            [ident[a] + ident[b] not in tried for a, b in pairs], dtype=bool).reshape(-1)
+        pairs, shared = pairs[keep], shared[keep]
+        if not pairs.size:
+            break
+        outline = np.array([_outline_length(c) for c in done])
+        share = shared / np.minimum(outline[pairs[:, 0]], outline[pairs[:, 1]])
+        busy = np.zeros(len(done), bool)
+        chosen = []
+        for a, b in pairs[np.argsort(-share, kind="stable")]:
+            if not (busy[a] or busy[b]):
+                busy[a] = busy[b] = True
+                chosen.append((a, b))
+        tried.update(ident[a] + ident[b] for a, b in chosen)
+        _, merged = _unfold_round(mesh, graph, [(np.concatenate([done[a].patch.faces, done[b].patch.faces]), False)
+                                                for a, b in chosen], None, method, ATLAS_DENSITY.merge_stretch)
+        gone = np.zeros(len(done), bool)
+        fresh = []
+        density, pad = _start_density(done, resolution), (gutter + 1) // 2
+        for (a, b), chart in zip(chosen, merged):
+            if chart is None or (_footprint(chart, density, pad) > ATLAS_DENSITY.merge_footprint
+                                 * (_footprint(done[a], density, pad) + _footprint(done[b], density, pad))):
+                continue
+            more = area[[a, b]].sum() * chart.stretch**2 - (area[[a, b]] * stretch[[a, b]] ** 2).sum()
+            if spent + more > budget:
+                continue
+            spent += more
+            gone[a] = gone[b] = True
+            fresh.append(chart)
+        if not fresh:
+            break
+        done = [c for c, g in zip(done, gone) if not g] + fresh
+        progress.update(0.8, f"{len(done)} charts after merging")
+    return done
+
+
+def _area(chart: _Chart) -> float:
+    """A chart's area in its layout (model units squared: its 3D area)."""
+    return float(abs(signed_uv_areas(chart.uv, chart.patch.F).sum()) / 2)
+
+
+def _outline_length(chart: _Chart) -> float:
+    """Length of a chart's outline in its layout (model units)."""
+    e = boundary_edges(chart.patch.F)
+    return float(np.linalg.norm(chart.uv[e[:, 0]] - chart.uv[e[:, 1]], axis=1).sum())
 
 
 def _pack_charts(done: list[_Chart], graph: charting.FaceGraph, neighbour: np.ndarray, resolution: int,

@@ -625,3 +625,18 @@ def _bisect(indptr, indices, weight, faces, neighbour, iterations, smoothing):  
                 label = smoothed
         label = _components(indptr, indices, label)
     return label, label.max() + 1
+
+
+def chart_contacts(V: np.ndarray, F: np.ndarray, graph: FaceGraph, label: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Which charts touch and how much: pairs of charts ``(a, b)``, ``a < b``, that share
+    graph edges, (p, 2) int64, and the total 3D length of the edges they share, (p,)
+    float (model units). ``label`` (m,) is the chart of every face, -1 for none."""
+    f, g = graph.pairs[:, 0], graph.pairs[:, 1]
+    a, b = label[f], label[g]
+    across = (a >= 0) & (b >= 0) & (a != b)
+    ends = F.ravel()[graph.corners[across, :, 0]]  # the edge's two ends, as f has them
+    length = np.linalg.norm(V[ends[:, 0]] - V[ends[:, 1]], axis=1)
+    lo, hi = np.minimum(a[across], b[across]), np.maximum(a[across], b[across])
+    key, inverse = np.unique(lo * (int(label.max()) + 1) + hi, return_inverse=True)
+    n = int(label.max()) + 1
+    return np.stack([key // n, key % n], axis=1), np.bincount(inverse, weights=length, minlength=key.size)

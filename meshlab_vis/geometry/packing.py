@@ -204,29 +204,42 @@ class Canvas:
 
 
 def _attempt(items: list[_Item], density: float, resolution: int, pad: int, cell: int,
-             turns: np.ndarray, split, max_splits: int):
+             turns: np.ndarray, split, max_splits: int, restarts: int = 0):
     """Pack every item at one density; the placed pieces, or None if some does not fit.
     An item that fits nowhere is split: ``split(item)`` returns its parts (fewer than two
-    when it cannot split)."""
-    canvas = Canvas(resolution, cell)
-    queue = sorted(items, key=lambda it: -it.area)
-    pieces: list[Piece] = []
-    splits = 0
-    while queue:
-        item = queue.pop(0)
-        found = canvas.place(density * item.points, item.edges, turns, pad)
-        if found is None:
-            parts = split(item) if splits < max_splits else []
-            if len(parts) < 2:
-                return None
-            splits += 1
-            queue.extend(parts)
-            queue.sort(key=lambda it: -it.area)
-            continue
-        t, k, x, y, shift = found
-        R = _QUARTERS[k] @ turns[t] @ item.base
-        pieces.append(Piece(item.chart, item.faces, R, shift + (x, y)))
-    return pieces
+    when it cannot split). Where one still fits nowhere, the packing starts again up to
+    ``restarts`` times with that item's chart moved ahead of the others (largest first
+    among the charts moved so far, then the rest largest first): a chart that is hard
+    to place gets the room before the rest has fragmented it."""
+    first: list[int] = []
+    for _ in range(restarts + 1):
+        canvas = Canvas(resolution, cell)
+        ahead = {c: k for k, c in enumerate(first)}
+        queue = sorted(items, key=lambda it: (ahead.get(it.chart, len(first)), -it.area))
+        pieces: list[Piece] = []
+        splits = 0
+        failed = None
+        while queue:
+            item = queue.pop(0)
+            found = canvas.place(density * item.points, item.edges, turns, pad)
+            if found is None:
+                parts = split(item) if splits < max_splits else []
+                if len(parts) < 2:
+                    failed = item.chart
+                    break
+                splits += 1
+                queue.extend(parts)
+                queue.sort(key=lambda it: (ahead.get(it.chart, len(first)), -it.area))
+                continue
+            t, k, x, y, shift = found
+            R = _QUARTERS[k] @ turns[t] @ item.base
+            pieces.append(Piece(item.chart, item.faces, R, shift + (x, y)))
+        if failed is None:
+            return pieces
+        if failed in ahead:
+            break  # moving it ahead already did not help
+        first.append(failed)
+    return None
 
 
 def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter: int,
@@ -324,18 +337,27 @@ def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter
 
 
 def _search_on(lo, result, full, resolution, pad, cell, rotations, items, split_item, max_splits):
-    """More tries where the search ended below the target utilization: at each of
-    ``ATLAS_DENSITY.levels`` above the target (densest first), packings with the
-    search's grid and rotations, the grid halved, and twice the rotations; the first
-    that fits and is denser than ``lo`` wins. Returns the density and its pieces."""
-    variants = [(cell, rotations), (max(1, cell // 2), rotations), (cell, 2 * rotations)]
-    for level in ATLAS_DENSITY.levels:
-        d = full * np.sqrt(ATLAS_DENSITY.target + level)
+    """More tries where the search ended below the target utilization.
+
+    At each of ``ATLAS_DENSITY.levels`` above the target (densest first), on the
+    search's position grid and then on one of half the cell, a packing restarted up to
+    ``ATLAS_DENSITY.restarts`` times with the charts that fitted nowhere moved ahead
+    (:func:`_attempt`); the first that fits wins. Where none does, the same tries on the
+    search's grid at utilizations below the target, ``ATLAS_DENSITY.step_below`` apart,
+    down to the density found: the first that fits and is denser wins. Returns the
+    density and its pieces."""
+    turns = np.array([_rotation(2 * np.pi * k / rotations) for k in range(rotations // 4)])
+    tries = [(ATLAS_DENSITY.target + level, c) for c in sorted({cell, max(1, cell // 2)}, reverse=True)
+             for level in ATLAS_DENSITY.levels]
+    below = ATLAS_DENSITY.target - ATLAS_DENSITY.step_below
+    while below > (lo / full) ** 2:
+        tries.append((below, cell))
+        below -= ATLAS_DENSITY.step_below
+    for u, c in tries:
+        d = full * np.sqrt(u)
         if d <= lo:
-            break
-        for c, r in variants:
-            turns = np.array([_rotation(2 * np.pi * k / r) for k in range(r // 4)])
-            pieces = _attempt(items, d, resolution, pad, c, turns, split_item, max_splits)
-            if pieces is not None:
-                return d, pieces
+            continue
+        pieces = _attempt(items, d, resolution, pad, c, turns, split_item, max_splits, ATLAS_DENSITY.restarts)
+        if pieces is not None:
+            return d, pieces
     return lo, result
