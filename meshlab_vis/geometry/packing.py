@@ -13,8 +13,8 @@ a grid of ``cell`` texels: masks and occupancy are rounded up to whole cells, an
 row of the grid is scanned left to right by jumps over occupied runs (every row of the
 grid keeps, per cell, its next occupied and next free cell), so a position costs a few
 run tests (a chart is rasterized once per angle; its quarter turns are exact turns of
-that raster); the chart then slides down and left texel by texel as far as the exact
-occupancy allows. Masks are kept as runs of texels per row from the raster on (built
+that raster); the chart then slides down and left texel by texel, in turns, as far as
+the exact occupancy allows. Masks are kept as runs of texels per row from the raster on (built
 from the outline's crossings, grown, reduced to cells, turned and placed run by run), so
 the work follows a chart's outline and rows rather than its area. The loops are compiled
 (:mod:`meshlab_vis.geometry.packing_kernels`); this module is their Python layer. A chart
@@ -25,9 +25,12 @@ unfolding, so its stretch does not change) that are packed in its place, up to
 early at the first density that fits with a utilization of at least ``enough`` (each
 try packs every chart again). Bottom-left fill is not monotone in the density (a denser
 try may fit where a sparser one did not), so where the search ends below the
-utilization ``ATLAS_DENSITY.target`` a few more tries follow, at utilizations from a
-little above the target down to it, each with the position grid halved and with twice
-the rotations as well: the first that fits wins.
+utilization ``ATLAS_DENSITY.target`` more tries follow, at utilizations from a little
+above the target down to it, on the search's grid and on one of half its cell, and then
+below the target in steps down to what the search found: each try packs again with the
+chart that fitted nowhere moved ahead of the others, up to ``ATLAS_DENSITY.restarts``
+times (a chart that is hard to place gets its room before the smaller ones have
+fragmented the square); the first that fits wins.
 """
 
 from __future__ import annotations
