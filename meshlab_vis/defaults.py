@@ -492,7 +492,7 @@ class AtlasDensityDefaults:
     #: chart checks (geometry.atlas) and its minimum-area rectangle (grown by half the
     #: gutter) is at most ``merge_footprint`` times the two charts' together; up to
     #: ``merge_rounds`` rounds.
-    merge_overhead: float = 0.1
+    merge_overhead: float = 0.07
     merge_rounds: int = 10
     merge_footprint: float = 1.15
     #: A merged chart may stretch up to this much (L2, its own) as long as the atlas's

@@ -15,6 +15,7 @@ counter-clockwise, no two charts closer than the gutter.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -85,6 +86,17 @@ class _Chart:
     uv: np.ndarray  # (k, 2) model units, area equal to the 3D area
     method: str
     stretch: float = 1.0  # its own L2 stretch (1 where not measured)
+
+    @cached_property
+    def area(self) -> float:
+        """Its area in its layout (model units squared: its 3D area)."""
+        return float(abs(signed_uv_areas(self.uv, self.patch.F).sum()))
+
+    @cached_property
+    def outline(self) -> float:
+        """Length of its outline in its layout (model units)."""
+        e = boundary_edges(self.patch.F)
+        return float(np.linalg.norm(self.uv[e[:, 0]] - self.uv[e[:, 1]], axis=1).sum())
 
 
 def check_atlas_options(method: str, resolution: int, gutter: int) -> None:
@@ -168,7 +180,7 @@ def _preset_chart(patch: charting.Patch, corner_uv: np.ndarray) -> _Chart | None
 
 
 def _unfold_charts(patches: list[charting.Patch], method: str,
-                   bound: float = ATLAS.max_chart_stretch) -> list[_Chart | None]:
+                   bound: float = ATLAS.max_chart_stretch, refine: bool = True) -> list[_Chart | None]:
     """Unfold disk patches; None for those where no candidate is valid (or, for "auto",
     where all stretch too much).
 
@@ -176,7 +188,7 @@ def _unfold_charts(patches: list[charting.Patch], method: str,
     where it is valid and, for ``"auto"``, stretches at most ``bound``;
     otherwise SLIM refines the LSCM map (or a uniform harmonic map where LSCM folds),
     unless LSCM stretched more than ``ATLAS.slim_max_start``: SLIM seldom brings such a
-    chart under the bound, and splitting it is cheaper. The LSCM maps of all patches come
+    chart under the bound, and splitting it is cheaper (``refine`` False: no SLIM). The LSCM maps of all patches come
     from :func:`lscm_charts` and are checked together, as are each SLIM iteration's.
     """
     out: list[_Chart | None] = [None] * len(patches)
@@ -218,6 +230,8 @@ def _unfold_charts(patches: list[charting.Patch], method: str,
         return out
     starts = lscm_charts([(p.V, p.F, loop) for p, loop in zip(group, loops)])
     fit = accept([(i, patch, loop, start) for i, patch, loop, start in zip(multi, group, loops, starts)], "lscm")
+    if not refine:
+        return out
     refined = []
     for j, (i, patch, loop) in enumerate(zip(multi, group, loops)):
         if out[i] is not None or ATLAS.slim_max_start < fit[j] < np.inf:
@@ -305,10 +319,8 @@ def build_atlas(mesh: Mesh, *, method: str = "auto", resolution: int = ATLAS.res
     seed_chart, corner_uv = _seed_charts(mesh, method, graph, neighbour, usable)
     done = _unfolded_charts(mesh, graph, neighbour, seed_chart, corner_uv, method, float(usable.sum()),
                             progress)
-    if method != "pymeshlab-voronoi":  # MeshLab's charts stay as they are
-        done = _merge_small_charts(mesh, graph, done, method, resolution, gutter, progress)
     progress.update(0.8, "packing")
-    placement = _pack_charts(done, graph, neighbour, resolution, gutter)
+    done, placement = _pack_dense(mesh, graph, neighbour, done, method, resolution, gutter, progress)
     UV, FUV, chart = _assemble(mesh.F, done, placement, resolution, bad)
     n_charts = len(placement.pieces)
     progress.update(1.0, f"{n_charts} charts")
@@ -393,7 +405,8 @@ def _unfolded_charts(mesh: Mesh, graph: charting.FaceGraph, neighbour: np.ndarra
 
 
 def _unfold_round(mesh: Mesh, graph: charting.FaceGraph, pending: list[tuple[np.ndarray, bool]],
-                  corner_uv: np.ndarray | None, method: str, bound: float = ATLAS.max_chart_stretch) -> tuple[list[charting.Patch], list[_Chart | None]]:
+                  corner_uv: np.ndarray | None, method: str, bound: float = ATLAS.max_chart_stretch,
+                  refine: bool = True) -> tuple[list[charting.Patch], list[_Chart | None]]:
     """One round of unfolding: each pending chart ``(faces, try the preset UVs)`` cut
     out as a patch, and its checked layout (the preset corner UVs where asked for and
     valid, else :func:`_unfold_charts` of all disks together), None where it failed."""
@@ -404,7 +417,7 @@ def _unfold_round(mesh: Mesh, graph: charting.FaceGraph, pending: list[tuple[np.
         pieces.append(piece)
         charts.append(_preset_chart(piece, corner_uv[faces]) if piece.is_disk and preset else None)
     todo = [k for k, piece in enumerate(pieces) if charts[k] is None and piece.is_disk]
-    for k, chart in zip(todo, _unfold_charts([pieces[k] for k in todo], method, bound)):
+    for k, chart in zip(todo, _unfold_charts([pieces[k] for k in todo], method, bound, refine)):
         charts[k] = chart
     return pieces, charts
 
@@ -413,15 +426,15 @@ def _chart_overhead(done: list[_Chart], resolution: int, gutter: int) -> np.ndar
     """Texels each chart's outline and gutter take per texel of its area, (c,) float, at
     the density where the packer's search starts (utilization ``ATLAS.pack_enough``): half
     a texel along the outline (the texels it crosses) and half the gutter beyond it."""
-    area = np.array([_area(c) for c in done])
-    perimeter = np.array([_outline_length(c) for c in done])
+    area = np.array([c.area for c in done])
+    perimeter = np.array([c.outline for c in done])
     return (0.5 + (gutter + 1) // 2) * perimeter / np.maximum(area * _start_density(done, resolution), 1e-300)
 
 
 def _start_density(done: list[_Chart], resolution: int) -> float:
     """Texels per model unit at utilization ``ATLAS.pack_enough`` (where the packer's
     search starts)."""
-    total = sum(_area(c) for c in done)
+    total = sum(c.area for c in done)
     return resolution * float(np.sqrt(ATLAS.pack_enough / max(total, 1e-300)))
 
 
@@ -450,7 +463,7 @@ def _merge_small_charts(mesh: Mesh, graph: charting.FaceGraph, done: list[_Chart
     for _ in range(ATLAS_DENSITY.merge_rounds):
         if len(done) < 2:
             break
-        area = np.array([_area(c) for c in done])
+        area = np.array([c.area for c in done])
         stretch = np.array([c.stretch for c in done])
         # Area-weighted squared stretch the merges may add: the atlas's L2 stays at most
         # ATLAS_DENSITY.merge_l2 (or where it is, if above).
@@ -468,7 +481,7 @@ def _merge_small_charts(mesh: Mesh, graph: charting.FaceGraph, done: list[_Chart
         pairs, shared = pairs[keep], shared[keep]
         if not pairs.size:
             break
-        outline = np.array([_outline_length(c) for c in done])
+        outline = np.array([c.outline for c in done])
         share = shared / np.minimum(outline[pairs[:, 0]], outline[pairs[:, 1]])
         busy = np.zeros(len(done), bool)
         chosen = []
@@ -478,7 +491,8 @@ def _merge_small_charts(mesh: Mesh, graph: charting.FaceGraph, done: list[_Chart
                 chosen.append((a, b))
         tried.update(ident[a] + ident[b] for a, b in chosen)
         _, merged = _unfold_round(mesh, graph, [(np.concatenate([done[a].patch.faces, done[b].patch.faces]), False)
-                                                for a, b in chosen], None, method, ATLAS_DENSITY.merge_stretch)
+                                                for a, b in chosen], None, method, ATLAS_DENSITY.merge_stretch,
+                                  refine=True)
         gone = np.zeros(len(done), bool)
         fresh = []
         density, pad = _start_density(done, resolution), (gutter + 1) // 2
@@ -499,19 +513,26 @@ def _merge_small_charts(mesh: Mesh, graph: charting.FaceGraph, done: list[_Chart
     return done
 
 
-def _area(chart: _Chart) -> float:
-    """A chart's area in its layout (model units squared: its 3D area)."""
-    return float(abs(signed_uv_areas(chart.uv, chart.patch.F).sum()) / 2)
-
-
-def _outline_length(chart: _Chart) -> float:
-    """Length of a chart's outline in its layout (model units)."""
-    e = boundary_edges(chart.patch.F)
-    return float(np.linalg.norm(chart.uv[e[:, 0]] - chart.uv[e[:, 1]], axis=1).sum())
+def _pack_dense(mesh: Mesh, graph: charting.FaceGraph, neighbour: np.ndarray, done: list[_Chart], method: str,
+                resolution: int, gutter: int, progress: Progress) -> tuple[list[_Chart], Placement]:
+    """Packing to the target utilization: the charts as they are (:func:`_pack_charts`
+    without the tries past the search); where that ends below ``ATLAS_DENSITY.target``,
+    the small charts merged (:func:`_merge_small_charts`) and packed again with those
+    tries, the denser of the two kept. An atlas that reaches the target at once costs
+    nothing more. Returns the charts packed and their placement."""
+    placement = _pack_charts(done, graph, neighbour, resolution, gutter, search_on=False)
+    total = sum(c.area for c in done)
+    if method == "pymeshlab-voronoi" or placement.density**2 * total >= ATLAS_DENSITY.target * resolution**2:
+        return done, placement  # MeshLab's charts stay as they are
+    merged = _merge_small_charts(mesh, graph, done, method, resolution, gutter, progress)
+    again = _pack_charts(merged, graph, neighbour, resolution, gutter)
+    if again.density**2 * sum(c.area for c in merged) >= placement.density**2 * total:
+        return merged, again
+    return done, placement
 
 
 def _pack_charts(done: list[_Chart], graph: charting.FaceGraph, neighbour: np.ndarray, resolution: int,
-                 gutter: int) -> Placement:
+                 gutter: int, search_on: bool = True) -> Placement:
     """Packing: the charts at one texel density (:func:`pack`); a chart that fits
     nowhere is bisected there and its parts keep its unfolding."""
 
@@ -523,7 +544,7 @@ def _pack_charts(done: list[_Chart], graph: charting.FaceGraph, neighbour: np.nd
     return pack([(c.uv, c.patch.F) for c in done], resolution=resolution, gutter=gutter,
                 rotations=ATLAS.pack_rotations, precision=ATLAS.pack_precision,
                 cell=max(1, -(-resolution // ATLAS.pack_grid)), split=split,
-                max_splits=ATLAS.pack_splits, enough=ATLAS.pack_enough)
+                max_splits=ATLAS.pack_splits, enough=ATLAS.pack_enough, search_on=search_on)
 
 
 def _assemble(F: np.ndarray, done: list[_Chart], placement: Placement, resolution: int,

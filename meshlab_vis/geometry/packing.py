@@ -13,8 +13,8 @@ a grid of ``cell`` texels: masks and occupancy are rounded up to whole cells, an
 row of the grid is scanned left to right by jumps over occupied runs (every row of the
 grid keeps, per cell, its next occupied and next free cell), so a position costs a few
 run tests (a chart is rasterized once per angle; its quarter turns are exact turns of
-that raster); the chart then slides down and left texel by texel, in turns, as far as
-the exact occupancy allows. Masks are kept as runs of texels per row from the raster on (built
+that raster); the chart then slides down and left texel by texel as far as the exact
+occupancy allows. Masks are kept as runs of texels per row from the raster on (built
 from the outline's crossings, grown, reduced to cells, turned and placed run by run), so
 the work follows a chart's outline and rows rather than its area. The loops are compiled
 (:mod:`meshlab_vis.geometry.packing_kernels`); this module is their Python layer. A chart
@@ -248,7 +248,7 @@ def _attempt(items: list[_Item], density: float, resolution: int, pad: int, cell
 def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter: int,
          rotations: int = 4, precision: float = 0.005, cell: int = 1,
          split: Callable[[int, np.ndarray], list[np.ndarray]] | None = None,
-         max_splits: int = 0, enough: float = 1.0) -> Placement:
+         max_splits: int = 0, enough: float = 1.0, search_on: bool = True) -> Placement:
     """Pack charts into a ``resolution``^2 texture at the largest common density.
 
     Parameters
@@ -274,6 +274,9 @@ def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter
         search: no denser one is tried (each try is a whole packing). 1.0 searches on to
         ``precision``. The search starts at utilization ``ATLAS.pack_enough`` whatever
         this is.
+    search_on : bool
+        Whether more tries follow where the search ends below the utilization
+        ``ATLAS_DENSITY.target`` (:func:`_search_on`).
     """
     if gutter < 0:
         raise OptionError(f"the gutter must be >= 0 texels, got {gutter}")
@@ -334,7 +337,7 @@ def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter
             lo, result = mid, pieces
         else:
             hi = mid
-    if (lo / full) ** 2 < ATLAS_DENSITY.target:
+    if search_on and (lo / full) ** 2 < ATLAS_DENSITY.target:
         lo, result = _search_on(lo, result, full, resolution, pad, cell, rotations, items, split_item, max_splits)
     return Placement(tuple(result), float(lo))
 
@@ -357,7 +360,7 @@ def _search_on(lo, result, full, resolution, pad, cell, rotations, items, split_
         tries.append((below, cell))
         below -= ATLAS_DENSITY.step_below
     for u, c in tries:
-        d = full * np.sqrt(u)
+        d = full * np.sqrt(u + 1e-9)  # at least ``u``, whatever the rounding
         if d <= lo:
             continue
         pieces = _attempt(items, d, resolution, pad, c, turns, split_item, max_splits, ATLAS_DENSITY.restarts)

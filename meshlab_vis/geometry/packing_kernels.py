@@ -715,10 +715,8 @@ def place(points, edges, turns, pad, texels, cells, c_occ, c_free, c_used, c_lon
 
     Over the chart's turns and their quarter turns, the lowest, then leftmost cell
     position where its cells overlap none (:func:`lowest_fit`); then the chart slides
-    down, then left, texel by texel, in turns until neither moves it, while it meets no
-    occupied texel (the cells are coarser than the texels: a chart often slides past
-    its cell position into a corner), and is marked in the texels, the cells and the
-    index.
+    down and left texel by texel (up to two cells each) while it meets no occupied
+    texel, and is marked in the texels, the cells and the index.
 
     Parameters
     ----------
@@ -749,8 +747,7 @@ def place(points, edges, turns, pad, texels, cells, c_occ, c_free, c_used, c_lon
         ``turn`` is -1 where the chart fits nowhere.
     """
     G = cells.shape[0]
-    S = texels.shape[0]
-    cell = S // G
+    cell = texels.shape[0] // G
     best, best_t, best_k = G * G, -1, 0
     empty = np.zeros(1, np.int64)
     best_start, best_lo, best_hi, best_w = empty, empty[:0], empty[:0], 0
@@ -781,10 +778,9 @@ def place(points, edges, turns, pad, texels, cells, c_occ, c_free, c_used, c_lon
     h = start.size - 1
     x, y = (best % G) * cell, (best // G) * cell
     # The cells overlap none: nor do the texels. Slide down, then left, texel by texel
-    # while nothing is hit, until neither moves: a step from a clear position can only
-    # hit what the leading texels (those with none below in each column, and the low end
-    # of each row's runs) enter. The frame stops at the border (a turned frame may keep
-    # up to a cell of empty texels below or left of the chart).
+    # (up to two cells) while nothing is hit: a step from a clear position can only hit
+    # what the leading texels (those with none below in each column, and the low end of
+    # each row's runs) enter.
     lead_row = np.empty(2 * lo.size + 1, np.int64)
     lead_lo = np.empty(2 * lo.size + 1, np.int64)
     lead_hi = np.empty(2 * lo.size + 1, np.int64)
@@ -793,33 +789,28 @@ def place(points, edges, turns, pad, texels, cells, c_occ, c_free, c_used, c_lon
         n0 = n_lead
         n_lead = row_minus(start, lo, hi, r, r - 1, lead_lo, lead_hi, n_lead)
         lead_row[n0:n_lead] = r
-    moved = True
-    while moved:
-        moved = False
-        for step in range(S):
-            hit = y == 0
-            for i in range(n_lead):
-                if hit:
-                    break
-                for c in range(x + lead_lo[i], x + lead_hi[i] + 1):
-                    if texels[y + lead_row[i] - 1, c]:
-                        hit = True
-                        break
+    for step in range(2 * cell):
+        hit = y == 0
+        for i in range(n_lead):
             if hit:
                 break
-            y -= 1
-            moved = True
-        for step in range(S):
-            hit = x == 0
-            for r in range(h):
-                for s in range(start[r], start[r + 1]):
-                    hit = hit or texels[y + r, x + lo[s] - 1]
-                if hit:
+            for c in range(x + lead_lo[i], x + lead_hi[i] + 1):
+                if texels[y + lead_row[i] - 1, c]:
+                    hit = True
                     break
+        if hit:
+            break
+        y -= 1
+    for step in range(2 * cell):
+        hit = x == 0
+        for r in range(h):
+            for s in range(start[r], start[r + 1]):
+                hit = hit or texels[y + r, x + lo[s] - 1]
             if hit:
                 break
-            x -= 1
-            moved = True
+        if hit:
+            break
+        x -= 1
     for r in range(h):
         for s in range(start[r], start[r + 1]):
             texels[y + r, x + lo[s]:x + hi[s] + 1] = True

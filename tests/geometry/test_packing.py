@@ -90,27 +90,6 @@ def test_canvas_index_and_placement_match_the_occupancy():
     assert not cells[~canvas.c_used].any()
 
 
-def test_placed_charts_settle_down_and_left():
-    """A placed chart can move neither one texel down nor one texel left without meeting
-    another chart's texels or the border (its frame, rounded to whole cells, may keep
-    less than a cell of empty texels there): it slides past its cell position as far
-    as the exact occupancy allows."""
-    cell = 8
-    canvas = pk.Canvas(128, cell)
-    rng = np.random.default_rng(4)
-    turns = np.eye(2)[None]
-    for seed in range(14):
-        uv, tris = random_chart(seed)
-        edges = pk.boundary_edges(tris)
-        before = canvas.texels.copy()
-        found = canvas.place(uv * rng.uniform(5.0, 12.0), edges, turns, 1)
-        assert found is not None
-        mine = canvas.texels & ~before
-        rows, cols = np.nonzero(mine)
-        assert rows.min() < cell or (before[rows - 1, cols]).any()  # one texel down
-        assert cols.min() < cell or (before[rows, cols - 1]).any()  # one texel left
-
-
 def test_rotations_must_be_quarter_turns():
     uv, tris = random_chart(1)
     with pytest.raises(OptionError, match="multiple of 4"):
