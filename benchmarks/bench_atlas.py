@@ -11,9 +11,9 @@ with the rest.
 
 A second table (``--lods``) covers the 500-face LODs of ``small_lods`` (pymeshlab's
 sample meshes, an analytic sphere, the layered hard cases) at 1024 px, gutter 4:
-utilization, L2 stretch, folds and overlap, and the time against the same atlas with the
-packer's search past its first fit turned off (``ATLAS_DENSITY.target`` 0), measured in
-this run.
+utilization, L2 stretch, folds and overlap, and the time against the same atlas with
+everything past the first packing turned off (``ATLAS_DENSITY.target`` 0: no merging of
+small charts, no tries past the search), measured in this run.
 
 Run: ``.venv/bin/python benchmarks/bench_atlas.py [--repeats 3] [--lods]`` after
 ``pip install -r benchmarks/requirements.txt`` (xatlas is a benchmark-only dependency).
@@ -141,6 +141,7 @@ def lod_table(repeats: int) -> None:
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from small_lods import inputs, lod
 
+    from meshlab_vis.geometry import atlas as atlas_module
     from meshlab_vis.geometry import packing
 
     searching = packing.ATLAS_DENSITY
@@ -153,11 +154,11 @@ def lod_table(repeats: int) -> None:
         low = lod(high)
         rows = {}
         for label, knobs in (("search", searching), ("first", first_fit)):
-            packing.ATLAS_DENSITY = knobs
+            packing.ATLAS_DENSITY = atlas_module.ATLAS_DENSITY = knobs
             t, atlas = best_time(lambda: build_atlas(low, resolution=RES, gutter=GUTTER), repeats)
             m = atlas.mesh
             rows[label] = {"time": t, **measure(m.V, m.F, m.UV, m.FUV)}
-        packing.ATLAS_DENSITY = searching
+        packing.ATLAS_DENSITY = atlas_module.ATLAS_DENSITY = searching
         r, f = rows["search"], rows["first"]
         worst = min(worst, r["utilization"])
         print(f"  {name:20s} {r['utilization']:6.3f} {r['l2']:7.4f} {r['folds']:5d} {r['overlap']:8.2g} "

@@ -486,9 +486,10 @@ class AtlasDensityDefaults:
     #: Where none fits, tries below the target this far apart (utilization), down to
     #: the density the search found.
     step_below: float = 0.01
-    #: Charts whose outline and gutter take more than this many texels per texel of
-    #: their own area (at the density the packer starts from) are merged into the
-    #: neighbour they share the most outline with, where the union still passes the
+    #: Where the first packing ends below ``target``, charts whose outline and gutter
+    #: take more than this many texels per texel of their own area (at the density the
+    #: packer starts from) are merged into the neighbour they share the most outline
+    #: with, and packed again (the denser packing kept), where the union still passes the
     #: chart checks (geometry.atlas) and its minimum-area rectangle (grown by half the
     #: gutter) is at most ``merge_footprint`` times the two charts' together; up to
     #: ``merge_rounds`` rounds.

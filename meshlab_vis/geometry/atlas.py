@@ -8,8 +8,12 @@ overlaps itself or (method ``"auto"``) stretches more than ``ATLAS.max_chart_str
 :func:`~meshlab_vis.geometry.parametrize.lscm_charts`), and packs the charts at one texel
 density with a gutter in texels (:mod:`meshlab_vis.geometry.packing`); a chart that fits
 nowhere in the layout is bisected there and its parts packed with the chart's own
-unfolding (stretch unchanged, one more seam). The result is valid by construction: every face in a chart, every UV triangle
-counter-clockwise, no two charts closer than the gutter.
+unfolding (stretch unchanged, one more seam). Where that packing ends below the
+utilization ``ATLAS_DENSITY.target``, charts too small for their gutter are merged into
+their neighbours (each union unfolded anew and checked like any chart, within a stretch
+budget) and packed again with the packer's restarts (:func:`_pack_dense`). The result
+is valid by construction: every face in a chart, every UV triangle counter-clockwise, no
+two charts closer than the gutter.
 """
 
 from __future__ import annotations
@@ -454,10 +458,14 @@ def _merge_small_charts(mesh: Mesh, graph: charting.FaceGraph, done: list[_Chart
     texel of its own (:func:`_chart_overhead`) is paired with the neighbour it shares the
     most outline with (each chart in one pair per round, the pairs that remove the
     largest share of an outline first); every pair is unfolded anew as one chart
-    (:func:`_unfold_round`, all pairs together) and kept where the union passes the same
-    checks as any chart (a disk, no fold or overlap, for ``"auto"`` its stretch at most
-    ``ATLAS.max_chart_stretch``). Each kept merge takes a gutter's width along the shared
-    outline off the atlas; up to ``ATLAS_DENSITY.merge_rounds`` rounds, until no pair is kept.
+    (:func:`_unfold_round`, all pairs together) and kept where the union passes the
+    checks of any chart (a disk, no fold or overlap; for ``"auto"`` its own stretch at
+    most ``ATLAS_DENSITY.merge_stretch`` while the atlas's area-weighted L2 stays within
+    ``ATLAS_DENSITY.merge_l2``) and its minimum-area rectangle, grown by half the gutter,
+    is at most ``ATLAS_DENSITY.merge_footprint`` times the two charts' (a union that
+    packs worse than its parts is no gain). Each kept merge takes a gutter's width along
+    the shared outline off the atlas; up to ``ATLAS_DENSITY.merge_rounds`` rounds, until
+    no pair is kept.
     """
     tried: set[tuple[int, int, int, int]] = set()
     for _ in range(ATLAS_DENSITY.merge_rounds):
