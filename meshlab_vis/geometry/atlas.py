@@ -184,7 +184,7 @@ def _preset_chart(patch: charting.Patch, corner_uv: np.ndarray) -> _Chart | None
 
 
 def _unfold_charts(patches: list[charting.Patch], method: str,
-                   bound: float = ATLAS.max_chart_stretch, refine: bool = True) -> list[_Chart | None]:
+                   bound: float = ATLAS.max_chart_stretch) -> list[_Chart | None]:
     """Unfold disk patches; None for those where no candidate is valid (or, for "auto",
     where all stretch too much).
 
@@ -192,7 +192,7 @@ def _unfold_charts(patches: list[charting.Patch], method: str,
     where it is valid and, for ``"auto"``, stretches at most ``bound``;
     otherwise SLIM refines the LSCM map (or a uniform harmonic map where LSCM folds),
     unless LSCM stretched more than ``ATLAS.slim_max_start``: SLIM seldom brings such a
-    chart under the bound, and splitting it is cheaper (``refine`` False: no SLIM). The LSCM maps of all patches come
+    chart under the bound, and splitting it is cheaper. The LSCM maps of all patches come
     from :func:`lscm_charts` and are checked together, as are each SLIM iteration's.
     """
     out: list[_Chart | None] = [None] * len(patches)
@@ -234,8 +234,6 @@ def _unfold_charts(patches: list[charting.Patch], method: str,
         return out
     starts = lscm_charts([(p.V, p.F, loop) for p, loop in zip(group, loops)])
     fit = accept([(i, patch, loop, start) for i, patch, loop, start in zip(multi, group, loops, starts)], "lscm")
-    if not refine:
-        return out
     refined = []
     for j, (i, patch, loop) in enumerate(zip(multi, group, loops)):
         if out[i] is not None or ATLAS.slim_max_start < fit[j] < np.inf:
@@ -409,8 +407,8 @@ def _unfolded_charts(mesh: Mesh, graph: charting.FaceGraph, neighbour: np.ndarra
 
 
 def _unfold_round(mesh: Mesh, graph: charting.FaceGraph, pending: list[tuple[np.ndarray, bool]],
-                  corner_uv: np.ndarray | None, method: str, bound: float = ATLAS.max_chart_stretch,
-                  refine: bool = True) -> tuple[list[charting.Patch], list[_Chart | None]]:
+                  corner_uv: np.ndarray | None, method: str,
+                  bound: float = ATLAS.max_chart_stretch) -> tuple[list[charting.Patch], list[_Chart | None]]:
     """One round of unfolding: each pending chart ``(faces, try the preset UVs)`` cut
     out as a patch, and its checked layout (the preset corner UVs where asked for and
     valid, else :func:`_unfold_charts` of all disks together), None where it failed."""
@@ -421,7 +419,7 @@ def _unfold_round(mesh: Mesh, graph: charting.FaceGraph, pending: list[tuple[np.
         pieces.append(piece)
         charts.append(_preset_chart(piece, corner_uv[faces]) if piece.is_disk and preset else None)
     todo = [k for k, piece in enumerate(pieces) if charts[k] is None and piece.is_disk]
-    for k, chart in zip(todo, _unfold_charts([pieces[k] for k in todo], method, bound, refine)):
+    for k, chart in zip(todo, _unfold_charts([pieces[k] for k in todo], method, bound)):
         charts[k] = chart
     return pieces, charts
 
@@ -499,8 +497,7 @@ def _merge_small_charts(mesh: Mesh, graph: charting.FaceGraph, done: list[_Chart
                 chosen.append((a, b))
         tried.update(ident[a] + ident[b] for a, b in chosen)
         _, merged = _unfold_round(mesh, graph, [(np.concatenate([done[a].patch.faces, done[b].patch.faces]), False)
-                                                for a, b in chosen], None, method, ATLAS_DENSITY.merge_stretch,
-                                  refine=True)
+                                                for a, b in chosen], None, method, ATLAS_DENSITY.merge_stretch)
         gone = np.zeros(len(done), bool)
         fresh = []
         density, pad = _start_density(done, resolution), (gutter + 1) // 2
@@ -527,11 +524,14 @@ def _pack_dense(mesh: Mesh, graph: charting.FaceGraph, neighbour: np.ndarray, do
     without the tries past the search); where that ends below ``ATLAS_DENSITY.target``,
     the small charts merged (:func:`_merge_small_charts`) and packed again with those
     tries, the denser of the two kept. An atlas that reaches the target at once costs
-    nothing more. Returns the charts packed and their placement."""
+    nothing more. MeshLab's charts (``"pymeshlab-voronoi"``) stay as they are: one
+    packing with those tries. Returns the charts packed and their placement."""
+    if method == "pymeshlab-voronoi":
+        return done, _pack_charts(done, graph, neighbour, resolution, gutter)
     placement = _pack_charts(done, graph, neighbour, resolution, gutter, search_on=False)
     total = sum(c.area for c in done)
-    if method == "pymeshlab-voronoi" or placement.density**2 * total >= ATLAS_DENSITY.target * resolution**2:
-        return done, placement  # MeshLab's charts stay as they are
+    if placement.density**2 * total >= ATLAS_DENSITY.target * resolution**2:
+        return done, placement
     merged = _merge_small_charts(mesh, graph, done, method, resolution, gutter, progress)
     again = _pack_charts(merged, graph, neighbour, resolution, gutter)
     if again.density**2 * sum(c.area for c in merged) >= placement.density**2 * total:
