@@ -8,21 +8,26 @@ overlaps itself or (method ``"auto"``) stretches more than ``ATLAS.max_chart_str
 :func:`~meshlab_vis.geometry.parametrize.lscm_charts`), and packs the charts at one texel
 density with a gutter in texels (:mod:`meshlab_vis.geometry.packing`); a chart that fits
 nowhere in the layout is bisected there and its parts packed with the chart's own
-unfolding (stretch unchanged, one more seam). The result is valid by construction: every face in a chart, every UV triangle
-counter-clockwise, no two charts closer than the gutter.
+unfolding (stretch unchanged, one more seam). Where that packing ends below the
+utilization ``ATLAS_DENSITY.target``, charts too small for their gutter are merged into
+their neighbours (each union unfolded anew and checked like any chart, within a stretch
+budget) and packed again with the packer's restarts (:func:`_pack_dense`). The result
+is valid by construction: every face in a chart, every UV triangle counter-clockwise, no
+two charts closer than the gutter.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
-from meshlab_vis.defaults import ATLAS, DEGENERATE_AREA_REL, MAX_TEXTURE_RES, MIN_TEXTURE_RES
+from meshlab_vis.defaults import ATLAS, ATLAS_DENSITY, DEGENERATE_AREA_REL, MAX_TEXTURE_RES, MIN_TEXTURE_RES
 from meshlab_vis.errors import MeshError, OptionError
 from meshlab_vis.geometry import charts as charting
 from meshlab_vis.geometry.normals import face_normals
-from meshlab_vis.geometry.packing import Placement, pack
+from meshlab_vis.geometry.packing import Placement, boundary_edges, min_area_rotation, pack
 from meshlab_vis.geometry.parametrize import (
     UNFOLD_METHODS,
     boundary_loop,
@@ -84,6 +89,18 @@ class _Chart:
     patch: charting.Patch
     uv: np.ndarray  # (k, 2) model units, area equal to the 3D area
     method: str
+    stretch: float = 1.0  # its own L2 stretch (1 where not measured)
+
+    @cached_property
+    def area(self) -> float:
+        """Its area in its layout (model units squared: its 3D area)."""
+        return float(abs(signed_uv_areas(self.uv, self.patch.F).sum()))
+
+    @cached_property
+    def outline(self) -> float:
+        """Length of its outline in its layout (model units)."""
+        e = boundary_edges(self.patch.F)
+        return float(np.linalg.norm(self.uv[e[:, 0]] - self.uv[e[:, 1]], axis=1).sum())
 
 
 def check_atlas_options(method: str, resolution: int, gutter: int) -> None:
@@ -166,12 +183,13 @@ def _preset_chart(patch: charting.Patch, corner_uv: np.ndarray) -> _Chart | None
     return _Chart(patch, scaled, "pymeshlab-voronoi") if valid[0] else None
 
 
-def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | None]:
+def _unfold_charts(patches: list[charting.Patch], method: str,
+                   bound: float = ATLAS.max_chart_stretch) -> list[_Chart | None]:
     """Unfold disk patches; None for those where no candidate is valid (or, for "auto",
     where all stretch too much).
 
     ``"auto"`` (and charts of ``"pymeshlab-voronoi"`` that need a new unfolding) take LSCM
-    where it is valid and, for ``"auto"``, stretches at most ``ATLAS.max_chart_stretch``;
+    where it is valid and, for ``"auto"``, stretches at most ``bound``;
     otherwise SLIM refines the LSCM map (or a uniform harmonic map where LSCM folds),
     unless LSCM stretched more than ``ATLAS.slim_max_start``: SLIM seldom brings such a
     chart under the bound, and splitting it is cheaper. The LSCM maps of all patches come
@@ -194,7 +212,7 @@ def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | 
 
     def accept(found: list[tuple[int, charting.Patch, np.ndarray, np.ndarray | None]], name: str) -> np.ndarray:
         """Check the layouts ``(out index, patch, loop, uv or None)`` together and keep
-        the valid ones that stretch at most ``ATLAS.max_chart_stretch``; the L2 stretch
+        the valid ones that stretch at most ``bound``; the L2 stretch
         of each (inf where invalid or None)."""
         fit = np.full(len(found), np.inf)
         have = [k for k, f in enumerate(found) if f[3] is not None]
@@ -206,8 +224,8 @@ def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | 
         for k, ok, part, stretch in zip(have, valid, parts, l2):
             if ok:
                 fit[k] = stretch
-                if stretch <= ATLAS.max_chart_stretch:
-                    out[found[k][0]] = _Chart(found[k][1], part, name)
+                if stretch <= bound:
+                    out[found[k][0]] = _Chart(found[k][1], part, name, float(stretch))
         return fit
 
     if not auto and method != "pymeshlab-voronoi":
@@ -236,16 +254,17 @@ def _unfold_charts(patches: list[charting.Patch], method: str) -> list[_Chart | 
         fit = accept([(i, patch, loop, solved_or_none(lambda: next(steps))) for i, patch, loop, steps, _ in refined], "slim")
         left = ATLAS.slim_iterations - 1 - iteration
         refined = [(*r[:4], stretch) for r, stretch in zip(refined, fit)
-                   if out[r[0]] is None and _slim_hopeful(r[4], stretch, left)]
+                   if out[r[0]] is None and _slim_hopeful(r[4], stretch, left, bound)]
     return out
 
 
-def _slim_hopeful(before: float, after: float, left: int) -> bool:
+def _slim_hopeful(before: float, after: float, left: int, bound: float) -> bool:
     """Whether a chart whose SLIM stretch went from ``before`` to ``after`` in its last
-    iteration (``before`` inf after the first) is worth ``left`` more iterations."""
-    if left <= 0 or after > ATLAS.slim_give_up:
+    iteration (``before`` inf after the first) is worth ``left`` more iterations to
+    reach ``bound``."""
+    if left <= 0 or after > max(ATLAS.slim_give_up, bound):
         return False
-    return not np.isfinite(before) or after - left * max(before - after, 0.0) <= ATLAS.max_chart_stretch
+    return not np.isfinite(before) or after - left * max(before - after, 0.0) <= bound
 
 
 def _initial_charts(mesh: Mesh, usable: np.ndarray) -> int:
@@ -303,7 +322,7 @@ def build_atlas(mesh: Mesh, *, method: str = "auto", resolution: int = ATLAS.res
     done = _unfolded_charts(mesh, graph, neighbour, seed_chart, corner_uv, method, float(usable.sum()),
                             progress)
     progress.update(0.8, "packing")
-    placement = _pack_charts(done, graph, neighbour, resolution, gutter)
+    done, placement = _pack_dense(mesh, graph, neighbour, done, method, resolution, gutter, progress)
     UV, FUV, chart = _assemble(mesh.F, done, placement, resolution, bad)
     n_charts = len(placement.pieces)
     progress.update(1.0, f"{n_charts} charts")
@@ -388,7 +407,8 @@ def _unfolded_charts(mesh: Mesh, graph: charting.FaceGraph, neighbour: np.ndarra
 
 
 def _unfold_round(mesh: Mesh, graph: charting.FaceGraph, pending: list[tuple[np.ndarray, bool]],
-                  corner_uv: np.ndarray | None, method: str) -> tuple[list[charting.Patch], list[_Chart | None]]:
+                  corner_uv: np.ndarray | None, method: str,
+                  bound: float = ATLAS.max_chart_stretch) -> tuple[list[charting.Patch], list[_Chart | None]]:
     """One round of unfolding: each pending chart ``(faces, try the preset UVs)`` cut
     out as a patch, and its checked layout (the preset corner UVs where asked for and
     valid, else :func:`_unfold_charts` of all disks together), None where it failed."""
@@ -399,13 +419,128 @@ def _unfold_round(mesh: Mesh, graph: charting.FaceGraph, pending: list[tuple[np.
         pieces.append(piece)
         charts.append(_preset_chart(piece, corner_uv[faces]) if piece.is_disk and preset else None)
     todo = [k for k, piece in enumerate(pieces) if charts[k] is None and piece.is_disk]
-    for k, chart in zip(todo, _unfold_charts([pieces[k] for k in todo], method)):
+    for k, chart in zip(todo, _unfold_charts([pieces[k] for k in todo], method, bound)):
         charts[k] = chart
     return pieces, charts
 
 
+def _chart_overhead(done: list[_Chart], resolution: int, gutter: int) -> np.ndarray:
+    """Texels each chart's outline and gutter take per texel of its area, (c,) float, at
+    the density where the packer's search starts (utilization ``ATLAS.pack_enough``): half
+    a texel along the outline (the texels it crosses) and half the gutter beyond it."""
+    area = np.array([c.area for c in done])
+    perimeter = np.array([c.outline for c in done])
+    return (0.5 + (gutter + 1) // 2) * perimeter / np.maximum(area * _start_density(done, resolution), 1e-300)
+
+
+def _start_density(done: list[_Chart], resolution: int) -> float:
+    """Texels per model unit at utilization ``ATLAS.pack_enough`` (where the packer's
+    search starts)."""
+    total = sum(c.area for c in done)
+    return resolution * float(np.sqrt(ATLAS.pack_enough / max(total, 1e-300)))
+
+
+def _footprint(chart: _Chart, density: float, pad: int) -> float:
+    """Texels of a chart's minimum-area bounding rectangle at ``density``, grown by
+    ``pad`` texels on every side."""
+    p = chart.uv @ min_area_rotation(chart.uv).T * density
+    w, h = np.ptp(p, axis=0)
+    return (w + 2 * pad) * (h + 2 * pad)
+
+
+def _merge_small_charts(mesh: Mesh, graph: charting.FaceGraph, done: list[_Chart], method: str,
+                        resolution: int, gutter: int, progress: Progress) -> list[_Chart]:
+    """Merge charts too small for their gutter into neighbours, in rounds.
+
+    A chart whose outline and gutter take more than ``ATLAS_DENSITY.merge_overhead`` texels per
+    texel of its own (:func:`_chart_overhead`) is paired with the neighbour it shares the
+    most outline with (each chart in one pair per round, the pairs that remove the
+    largest share of an outline first); every pair is unfolded anew as one chart
+    (:func:`_unfold_round`, all pairs together) and kept where the union passes the
+    checks of any chart (a disk, no fold or overlap; for ``"auto"`` its own stretch at
+    most ``ATLAS_DENSITY.merge_stretch`` while the atlas's area-weighted L2 stays within
+    ``ATLAS_DENSITY.merge_l2``) and its minimum-area rectangle, grown by half the gutter,
+    is at most ``ATLAS_DENSITY.merge_footprint`` times the two charts' (a union that
+    packs worse than its parts is no gain). Each kept merge takes a gutter's width along
+    the shared outline off the atlas; up to ``ATLAS_DENSITY.merge_rounds`` rounds, until
+    no pair is kept.
+    """
+    tried: set[tuple[int, int, int, int]] = set()
+    for _ in range(ATLAS_DENSITY.merge_rounds):
+        if len(done) < 2:
+            break
+        area = np.array([c.area for c in done])
+        stretch = np.array([c.stretch for c in done])
+        # Area-weighted squared stretch the merges may add: the atlas's L2 stays at most
+        # ATLAS_DENSITY.merge_l2 (or where it is, if above).
+        spent, budget = 0.0, max(area.sum() * ATLAS_DENSITY.merge_l2**2 - (area * stretch**2).sum(), 0.0)
+        small = _chart_overhead(done, resolution, gutter) > ATLAS_DENSITY.merge_overhead
+        if not small.any():
+            break
+        label = np.full(mesh.F.shape[0], -1, dtype=np.int64)
+        for c, chart in enumerate(done):
+            label[chart.patch.faces] = c
+        pairs, shared = charting.chart_contacts(mesh.V, mesh.F, graph, label)
+        ident = [(int(c.patch.faces[0]), c.patch.faces.size) for c in done]
+        keep = (small[pairs[:, 0]] | small[pairs[:, 1]]) & np.array(
+            [ident[a] + ident[b] not in tried for a, b in pairs], dtype=bool).reshape(-1)
+        pairs, shared = pairs[keep], shared[keep]
+        if not pairs.size:
+            break
+        outline = np.array([c.outline for c in done])
+        share = shared / np.minimum(outline[pairs[:, 0]], outline[pairs[:, 1]])
+        busy = np.zeros(len(done), bool)
+        chosen = []
+        for a, b in pairs[np.argsort(-share, kind="stable")]:
+            if not (busy[a] or busy[b]):
+                busy[a] = busy[b] = True
+                chosen.append((a, b))
+        tried.update(ident[a] + ident[b] for a, b in chosen)
+        _, merged = _unfold_round(mesh, graph, [(np.concatenate([done[a].patch.faces, done[b].patch.faces]), False)
+                                                for a, b in chosen], None, method, ATLAS_DENSITY.merge_stretch)
+        gone = np.zeros(len(done), bool)
+        fresh = []
+        density, pad = _start_density(done, resolution), (gutter + 1) // 2
+        for (a, b), chart in zip(chosen, merged):
+            if chart is None or (_footprint(chart, density, pad) > ATLAS_DENSITY.merge_footprint
+                                 * (_footprint(done[a], density, pad) + _footprint(done[b], density, pad))):
+                continue
+            more = area[[a, b]].sum() * chart.stretch**2 - (area[[a, b]] * stretch[[a, b]] ** 2).sum()
+            if spent + more > budget:
+                continue
+            spent += more
+            gone[a] = gone[b] = True
+            fresh.append(chart)
+        if not fresh:
+            break
+        done = [c for c, g in zip(done, gone) if not g] + fresh
+        progress.update(0.8, f"{len(done)} charts after merging")
+    return done
+
+
+def _pack_dense(mesh: Mesh, graph: charting.FaceGraph, neighbour: np.ndarray, done: list[_Chart], method: str,
+                resolution: int, gutter: int, progress: Progress) -> tuple[list[_Chart], Placement]:
+    """Packing to the target utilization: the charts as they are (:func:`_pack_charts`
+    without the tries past the search); where that ends below ``ATLAS_DENSITY.target``,
+    the small charts merged (:func:`_merge_small_charts`) and packed again with those
+    tries, the denser of the two kept. An atlas that reaches the target at once costs
+    nothing more. MeshLab's charts (``"pymeshlab-voronoi"``) stay as they are: one
+    packing with those tries. Returns the charts packed and their placement."""
+    if method == "pymeshlab-voronoi":
+        return done, _pack_charts(done, graph, neighbour, resolution, gutter)
+    placement = _pack_charts(done, graph, neighbour, resolution, gutter, search_on=False)
+    total = sum(c.area for c in done)
+    if placement.density**2 * total >= ATLAS_DENSITY.target * resolution**2:
+        return done, placement
+    merged = _merge_small_charts(mesh, graph, done, method, resolution, gutter, progress)
+    again = _pack_charts(merged, graph, neighbour, resolution, gutter)
+    if again.density**2 * sum(c.area for c in merged) >= placement.density**2 * total:
+        return merged, again
+    return done, placement
+
+
 def _pack_charts(done: list[_Chart], graph: charting.FaceGraph, neighbour: np.ndarray, resolution: int,
-                 gutter: int) -> Placement:
+                 gutter: int, search_on: bool = True) -> Placement:
     """Packing: the charts at one texel density (:func:`pack`); a chart that fits
     nowhere is bisected there and its parts keep its unfolding."""
 
@@ -417,7 +552,7 @@ def _pack_charts(done: list[_Chart], graph: charting.FaceGraph, neighbour: np.nd
     return pack([(c.uv, c.patch.F) for c in done], resolution=resolution, gutter=gutter,
                 rotations=ATLAS.pack_rotations, precision=ATLAS.pack_precision,
                 cell=max(1, -(-resolution // ATLAS.pack_grid)), split=split,
-                max_splits=ATLAS.pack_splits, enough=ATLAS.pack_enough)
+                max_splits=ATLAS.pack_splits, enough=ATLAS.pack_enough, search_on=search_on)
 
 
 def _assemble(F: np.ndarray, done: list[_Chart], placement: Placement, resolution: int,

@@ -25,9 +25,12 @@ unfolding, so its stretch does not change) that are packed in its place, up to
 early at the first density that fits with a utilization of at least ``enough`` (each
 try packs every chart again). Bottom-left fill is not monotone in the density (a denser
 try may fit where a sparser one did not), so where the search ends below the
-utilization ``ATLAS_DENSITY.target`` a few more tries follow, at utilizations from a
-little above the target down to it, each with the position grid halved and with twice
-the rotations as well: the first that fits wins.
+utilization ``ATLAS_DENSITY.target`` more tries follow, at utilizations from a little
+above the target down to it, on the search's grid and on one of half its cell, and then
+below the target in steps down to what the search found: each try packs again with the
+chart that fitted nowhere moved ahead of the others, up to ``ATLAS_DENSITY.restarts``
+times (a chart that is hard to place gets its room before the smaller ones have
+fragmented the square); the first that fits wins.
 """
 
 from __future__ import annotations
@@ -204,35 +207,48 @@ class Canvas:
 
 
 def _attempt(items: list[_Item], density: float, resolution: int, pad: int, cell: int,
-             turns: np.ndarray, split, max_splits: int):
+             turns: np.ndarray, split, max_splits: int, restarts: int = 0):
     """Pack every item at one density; the placed pieces, or None if some does not fit.
     An item that fits nowhere is split: ``split(item)`` returns its parts (fewer than two
-    when it cannot split)."""
-    canvas = Canvas(resolution, cell)
-    queue = sorted(items, key=lambda it: -it.area)
-    pieces: list[Piece] = []
-    splits = 0
-    while queue:
-        item = queue.pop(0)
-        found = canvas.place(density * item.points, item.edges, turns, pad)
-        if found is None:
-            parts = split(item) if splits < max_splits else []
-            if len(parts) < 2:
-                return None
-            splits += 1
-            queue.extend(parts)
-            queue.sort(key=lambda it: -it.area)
-            continue
-        t, k, x, y, shift = found
-        R = _QUARTERS[k] @ turns[t] @ item.base
-        pieces.append(Piece(item.chart, item.faces, R, shift + (x, y)))
-    return pieces
+    when it cannot split). Where one still fits nowhere, the packing starts again up to
+    ``restarts`` times with that item's chart moved ahead of the others (largest first
+    among the charts moved so far, then the rest largest first): a chart that is hard
+    to place gets the room before the rest has fragmented it."""
+    first: list[int] = []
+    for _ in range(restarts + 1):
+        canvas = Canvas(resolution, cell)
+        ahead = {c: k for k, c in enumerate(first)}
+        queue = sorted(items, key=lambda it: (ahead.get(it.chart, len(first)), -it.area))
+        pieces: list[Piece] = []
+        splits = 0
+        failed = None
+        while queue:
+            item = queue.pop(0)
+            found = canvas.place(density * item.points, item.edges, turns, pad)
+            if found is None:
+                parts = split(item) if splits < max_splits else []
+                if len(parts) < 2:
+                    failed = item.chart
+                    break
+                splits += 1
+                queue.extend(parts)
+                queue.sort(key=lambda it: (ahead.get(it.chart, len(first)), -it.area))
+                continue
+            t, k, x, y, shift = found
+            R = _QUARTERS[k] @ turns[t] @ item.base
+            pieces.append(Piece(item.chart, item.faces, R, shift + (x, y)))
+        if failed is None:
+            return pieces
+        if failed in ahead:
+            break  # moving it ahead already did not help
+        first.append(failed)
+    return None
 
 
 def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter: int,
          rotations: int = 4, precision: float = 0.005, cell: int = 1,
          split: Callable[[int, np.ndarray], list[np.ndarray]] | None = None,
-         max_splits: int = 0, enough: float = 1.0) -> Placement:
+         max_splits: int = 0, enough: float = 1.0, search_on: bool = True) -> Placement:
     """Pack charts into a ``resolution``^2 texture at the largest common density.
 
     Parameters
@@ -258,6 +274,9 @@ def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter
         search: no denser one is tried (each try is a whole packing). 1.0 searches on to
         ``precision``. The search starts at utilization ``ATLAS.pack_enough`` whatever
         this is.
+    search_on : bool
+        Whether more tries follow where the search ends below the utilization
+        ``ATLAS_DENSITY.target`` (:func:`_search_on`).
     """
     if gutter < 0:
         raise OptionError(f"the gutter must be >= 0 texels, got {gutter}")
@@ -318,24 +337,33 @@ def pack(charts: list[tuple[np.ndarray, np.ndarray]], *, resolution: int, gutter
             lo, result = mid, pieces
         else:
             hi = mid
-    if (lo / full) ** 2 < ATLAS_DENSITY.target:
+    if search_on and (lo / full) ** 2 < ATLAS_DENSITY.target:
         lo, result = _search_on(lo, result, full, resolution, pad, cell, rotations, items, split_item, max_splits)
     return Placement(tuple(result), float(lo))
 
 
 def _search_on(lo, result, full, resolution, pad, cell, rotations, items, split_item, max_splits):
-    """More tries where the search ended below the target utilization: at each of
-    ``ATLAS_DENSITY.levels`` above the target (densest first), packings with the
-    search's grid and rotations, the grid halved, and twice the rotations; the first
-    that fits and is denser than ``lo`` wins. Returns the density and its pieces."""
-    variants = [(cell, rotations), (max(1, cell // 2), rotations), (cell, 2 * rotations)]
-    for level in ATLAS_DENSITY.levels:
-        d = full * np.sqrt(ATLAS_DENSITY.target + level)
+    """More tries where the search ended below the target utilization.
+
+    At each of ``ATLAS_DENSITY.levels`` above the target (densest first), on the
+    search's position grid and then on one of half the cell, a packing restarted up to
+    ``ATLAS_DENSITY.restarts`` times with the charts that fitted nowhere moved ahead
+    (:func:`_attempt`); the first that fits wins. Where none does, the same tries on the
+    search's grid at utilizations below the target, ``ATLAS_DENSITY.step_below`` apart,
+    down to the density found: the first that fits and is denser wins. Returns the
+    density and its pieces."""
+    turns = np.array([_rotation(2 * np.pi * k / rotations) for k in range(rotations // 4)])
+    tries = [(ATLAS_DENSITY.target + level, c) for c in sorted({cell, max(1, cell // 2)}, reverse=True)
+             for level in ATLAS_DENSITY.levels]
+    below = ATLAS_DENSITY.target - ATLAS_DENSITY.step_below
+    while below > (lo / full) ** 2:
+        tries.append((below, cell))
+        below -= ATLAS_DENSITY.step_below
+    for u, c in tries:
+        d = full * np.sqrt(u + 1e-9)  # at least ``u``, whatever the rounding
         if d <= lo:
-            break
-        for c, r in variants:
-            turns = np.array([_rotation(2 * np.pi * k / r) for k in range(r // 4)])
-            pieces = _attempt(items, d, resolution, pad, c, turns, split_item, max_splits)
-            if pieces is not None:
-                return d, pieces
+            continue
+        pieces = _attempt(items, d, resolution, pad, c, turns, split_item, max_splits, ATLAS_DENSITY.restarts)
+        if pieces is not None:
+            return d, pieces
     return lo, result
