@@ -142,7 +142,7 @@ def compare(views: dict) -> tuple[dict, dict]:
 
     def one(name):
         mask = ref.mask | views[name].mask
-        error = flip_map(ref.image, views[name].image)
+        error = flip_map(ref.image, views[name].image, mask)  # the background around both is white
         return mask, error, ssim(ref.image, views[name].image, mask), psnr(ref.image, views[name].image, mask)
 
     with ThreadPoolExecutor(max_workers=max(1, min(len(names), IMAGE_OUTPUT.threads))) as pool:
