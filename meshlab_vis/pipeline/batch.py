@@ -327,6 +327,13 @@ def _message(exc: BaseException) -> str:
     return f"internal error: {type(exc).__name__}: {exc}"
 
 
+def native_threads() -> int:
+    """The threads this process's native work may use: ``$NUMBA_NUM_THREADS`` as the
+    worker's environment sets it (:func:`worker_environment`), else the core count."""
+    wanted = os.environ.get("NUMBA_NUM_THREADS", "")
+    return int(wanted) if wanted.isdigit() and int(wanted) >= 1 else (os.cpu_count() or 1)
+
+
 def limit_threads() -> None:
     """Hold numba's parallel loops to ``$NUMBA_NUM_THREADS`` threads in this process.
 
@@ -368,7 +375,8 @@ def lod_task(loaded: Loaded, options: Options) -> SharedLod:
     limit_threads()
     progress = Progress(stream=None)
     try:
-        given = run_stages(loaded.mesh, options, until="hausdorff", progress=progress)
+        given = run_stages(loaded.mesh, options, until="hausdorff", progress=progress,
+                           overlap=native_threads() > 1)
     except Exception as exc:
         return SharedLod(None, {}, _message(exc))
     return SharedLod(given, dict(progress.timings), None)
@@ -390,8 +398,9 @@ def run_task(loaded: Loaded, lod: SharedLod | None, run: RunSpec, out_dir: str, 
     if lod is not None:
         progress.timings.update(lod.timings)
     try:
+        # A worker held to one thread runs the stages in turn (no view drawn beside them).
         results = run_stages(loaded.mesh, run.options, given=lod.given if lod is not None else None,
-                             progress=progress)
+                             progress=progress, overlap=native_threads() > 1)
         image_metrics, error_maps = results["compare"]
         result = comparison_result(run.options, Path(run.input), loaded.mesh, LodResult.from_results(results),
                                    results["render"], progress, image_metrics=image_metrics,

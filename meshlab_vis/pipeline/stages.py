@@ -110,11 +110,12 @@ class Stage:
     describe : callable(Run) -> str, or None
         The progress line's text; None for a stage that reports its own sub-stages
         (``render`` times each view).
-    background : str or None
-        The progress name of a stage that runs on its own thread, beside the stages
-        before it in the table, from the moment its inputs are known (the original's
-        view, which reads only the input mesh: its seconds of OpenGL overlap the
-        single-threaded simplifiers); None for a stage run in turn.
+    label : str or None
+        The stage's name in the progress and its timings (default ``name``).
+    background : bool
+        Run on its own thread, beside the stages before it in the table, from the
+        moment its inputs are known (the original's view, which reads only the input
+        mesh: its seconds of OpenGL overlap the single-threaded simplifiers).
     """
 
     name: str
@@ -122,7 +123,12 @@ class Stage:
     options: tuple[str, ...]
     compute: Callable[[Run], Any]
     describe: Callable[[Run], str] | None = None
-    background: str | None = None
+    label: str | None = None
+    background: bool = False
+
+    @property
+    def shown_as(self) -> str:
+        return self.label or self.name
 
 
 def bake_cage(high: Mesh, options: Options, distance: Hausdorff | None) -> float:
@@ -167,7 +173,7 @@ STAGES: tuple[Stage, ...] = (
                                       size=run.options.view_size, repeats=run.options.frame_repeats,
                                       shadows=run.options.shadows, multi_samples=run.options.multi_samples,
                                       up=run.options.up, progress=run.progress, before_timing=run.wait_quiet),
-          lambda run: f"{run.options.view_size}x{run.options.view_size}", background="render high"),
+          lambda run: f"{run.options.view_size}x{run.options.view_size}", label="render high", background=True),
     Stage("render", ("original", "tangents", "bake"),
           ("view_size", "frame_repeats", "shadows", "multi_samples", "up"),
           lambda run: render_comparison(run.high, run.results["tangents"], run.results["bake"],
@@ -209,7 +215,7 @@ def needed(until: str, given=()) -> list[str]:
 
 
 def run_stages(high: Mesh, options: Options, *, until: str = "compare", given: dict | None = None,
-               cache=None, mesh_key=None, progress: Progress | None = None) -> dict:
+               cache=None, mesh_key=None, progress: Progress | None = None, overlap: bool = True) -> dict:
     """Run the chain on ``high`` up to the stage ``until``.
 
     Parameters
@@ -225,6 +231,10 @@ def run_stages(high: Mesh, options: Options, *, until: str = "compare", given: d
     progress : Progress or None
         Each stage runs in ``progress.stage(name)``: its wall time lands in
         ``progress.timings``.
+    overlap : bool
+        Run the background stages (the original's view) and the Hausdorff stage's k-d
+        tree beside the others; False runs everything in turn on this thread (a batch
+        worker held to one thread).
 
     Returns
     -------
@@ -243,13 +253,13 @@ def run_stages(high: Mesh, options: Options, *, until: str = "compare", given: d
     run = Run(high, options, progress, results)
     if "bake" in to_compute:
         run.start_ray_scene()
-    if "hausdorff" in to_compute:
+    if "hausdorff" in to_compute and overlap:
         run.start_vertex_tree()
     if cache is not None:
         cache.begin()
     # Background stages start as soon as their inputs are known (not with a cache, which
-    # looks each stage up in turn).
-    beside = _Beside(run) if cache is None else None
+    # looks each stage up in turn, nor without ``overlap``).
+    beside = _Beside(run) if cache is None and overlap else None
     try:
         for name in order:
             if beside is not None:
@@ -259,7 +269,7 @@ def run_stages(high: Mesh, options: Options, *, until: str = "compare", given: d
             def compute(stage=stage):
                 if stage.describe is None:
                     return stage.compute(run)
-                with progress.stage(stage.name, stage.describe(run)):
+                with progress.stage(stage.shown_as, stage.describe(run)):
                     return stage.compute(run)
 
             if beside is not None and name in beside.running:
@@ -291,7 +301,7 @@ class _Beside:
 
         for name in order:
             stage = BY_NAME[name]
-            if stage.background is None or name in self.running or name in results:
+            if not stage.background or name in self.running or name in results:
                 continue
             if all(i in results for i in stage.inputs):
                 job = {"progress": self.run.progress.detached(), "quiet": threading.Event(), "waited": 0.0}
@@ -321,7 +331,7 @@ class _Beside:
             job["pool"].shutdown(wait=True)
         stage = BY_NAME[name]
         busy = time.perf_counter() - job["started"] - job["waited"]
-        self.run.progress.record(stage.background, busy, stage.describe(self.run) if stage.describe else "")
+        self.run.progress.record(stage.shown_as, busy, stage.describe(self.run) if stage.describe else "")
         return result
 
     def stop(self) -> None:

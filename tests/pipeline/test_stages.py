@@ -131,3 +131,10 @@ def test_a_failing_chain_leaves_no_background_render_behind(high):
     with pytest.raises(Cancelled):
         run_stages(high, replace(SMALL, view_size=96), progress=Progress(callback, stream=None))
     assert not [t for t in threading.enumerate() if t.name.startswith("original")]
+
+
+def test_without_overlap_every_stage_runs_in_turn(high):
+    progress = Progress(stream=None)
+    results = run_stages(high, replace(SMALL, view_size=96, frame_repeats=1), progress=progress, overlap=False)
+    assert results["render"]["high"].frame_times_s
+    assert "render high" in progress.timings and "original" not in progress.timings
