@@ -94,8 +94,14 @@ class RssSampler:
 
 
 def peer_runs(high, faces: int, with_qec: bool) -> dict:
-    """name -> (seconds, V, F) for every peer simplifier on ``high``."""
-    from meshlab_vis.geometry.simplify import fast_quadric, quadric_collapse
+    """name -> (seconds, V, F) for every peer simplifier on ``high``, and the stage's own
+    simplifier run alone like them (``ours alone``: in the demo the stage shares the
+    cores with the original's view, the BVH and the k-d tree built beside it)."""
+    from meshlab_vis.geometry.simplify import fast_quadric, quadric_collapse, simplify
+
+    def ours_alone():
+        low = simplify(high, faces=faces).mesh
+        return low.V, low.F
 
     def previous():
         V, F = fast_quadric(high.V, high.F, 50_000)
@@ -123,7 +129,8 @@ def peer_runs(high, faces: int, with_qec: bool) -> dict:
             out = np.load(Path(tmp) / "out.npz")
             return out["V"], out["F"], float(out["seconds"])
 
-    runs = {"previous": previous, "meshoptimizer": meshoptimizer_simplify, "meshlib": meshlib_decimate}
+    runs = {"ours alone": ours_alone, "previous": previous, "meshoptimizer": meshoptimizer_simplify,
+            "meshlib": meshlib_decimate}
     if with_qec:
         runs["qec"] = lambda: quadric_collapse(high.V, high.F, faces)
     out = {}
