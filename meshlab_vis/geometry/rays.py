@@ -28,7 +28,11 @@ CHUNK = 1 << 17
 
 
 def n_threads() -> int:
-    return max(1, os.cpu_count() or 1)
+    """Threads the native work of this process may use (the ray batches, the bake's
+    passes): ``$NUMBA_NUM_THREADS`` when set (a batch worker's ``--native-threads``,
+    which holds numba's loops to the same count), else the core count."""
+    wanted = os.environ.get("NUMBA_NUM_THREADS", "")
+    return int(wanted) if wanted.isdigit() and int(wanted) >= 1 else max(1, os.cpu_count() or 1)
 
 
 def _prepare(origins, directions, tfar):

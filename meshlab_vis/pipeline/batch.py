@@ -327,13 +327,6 @@ def _message(exc: BaseException) -> str:
     return f"internal error: {type(exc).__name__}: {exc}"
 
 
-def native_threads() -> int:
-    """The threads this process's native work may use: ``$NUMBA_NUM_THREADS`` as the
-    worker's environment sets it (:func:`worker_environment`), else the core count."""
-    wanted = os.environ.get("NUMBA_NUM_THREADS", "")
-    return int(wanted) if wanted.isdigit() and int(wanted) >= 1 else (os.cpu_count() or 1)
-
-
 def limit_threads() -> None:
     """Hold numba's parallel loops to ``$NUMBA_NUM_THREADS`` threads in this process.
 
@@ -367,6 +360,7 @@ def load_task(path: str) -> Loaded:
 
 def lod_task(loaded: Loaded, options: Options) -> SharedLod:
     """The ``simplify`` and ``hausdorff`` stages of ``loaded`` for ``options.faces``."""
+    from meshlab_vis.geometry import rays
     from meshlab_vis.pipeline.stages import run_stages
     from meshlab_vis.progress import Progress
 
@@ -376,7 +370,7 @@ def lod_task(loaded: Loaded, options: Options) -> SharedLod:
     progress = Progress(stream=None)
     try:
         given = run_stages(loaded.mesh, options, until="hausdorff", progress=progress,
-                           overlap=native_threads() > 1)
+                           overlap=rays.n_threads() > 1)
     except Exception as exc:
         return SharedLod(None, {}, _message(exc))
     return SharedLod(given, dict(progress.timings), None)
@@ -387,6 +381,7 @@ def run_task(loaded: Loaded, lod: SharedLod | None, run: RunSpec, out_dir: str, 
     run_dir)`` into ``out_dir/runs/<key>`` (which adds its own time to the row as
     ``t_write``); returns the row (an error row on failure)."""
     from meshlab_vis.pipeline.demo import comparison_result
+    from meshlab_vis.geometry import rays
     from meshlab_vis.pipeline.stages import LodResult, run_stages
     from meshlab_vis.progress import Progress
 
@@ -400,7 +395,7 @@ def run_task(loaded: Loaded, lod: SharedLod | None, run: RunSpec, out_dir: str, 
     try:
         # A worker held to one thread runs the stages in turn (no view drawn beside them).
         results = run_stages(loaded.mesh, run.options, given=lod.given if lod is not None else None,
-                             progress=progress, overlap=native_threads() > 1)
+                             progress=progress, overlap=rays.n_threads() > 1)
         image_metrics, error_maps = results["compare"]
         result = comparison_result(run.options, Path(run.input), loaded.mesh, LodResult.from_results(results),
                                    results["render"], progress, image_metrics=image_metrics,
