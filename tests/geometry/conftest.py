@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from data_gen import bunny_path
@@ -17,11 +16,10 @@ def bunny():
 
 @pytest.fixture(scope="module")
 def lod(bunny):
-    import pymeshlab
+    # Every parameter passed (simplify.quadric_collapse): pymeshlab keeps a filter's last
+    # values as the next call's defaults within a process, so a bare call would depend on
+    # which tests ran before it in the same worker.
+    from meshlab_vis.geometry.simplify import quadric_collapse
 
-    ms = pymeshlab.MeshSet()
-    ms.add_mesh(pymeshlab.Mesh(bunny.V, bunny.F.astype(np.int32)))
-    ms.meshing_decimation_quadric_edge_collapse(targetfacenum=500, preservenormal=True,
-                                                preservetopology=True)
-    m = ms.current_mesh()
-    return as_mesh(m.vertex_matrix(), m.face_matrix())
+    V, F = quadric_collapse(bunny.V, bunny.F, 500)
+    return as_mesh(V, F)

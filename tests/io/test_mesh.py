@@ -10,7 +10,7 @@ from meshlab_vis.errors import MeshError
 from meshlab_vis.io.npz import save_npz
 from meshlab_vis.io.obj import save_obj
 from meshlab_vis.io.read import load_mesh
-from meshlab_vis.mesh import as_mesh, face_areas, mesh_stats
+from meshlab_vis.mesh import as_mesh, bounds, face_areas, mesh_stats
 
 
 def write(tmp_path, name, data):
@@ -128,3 +128,19 @@ def test_obj_uvs_survive_a_round_trip_with_seams_welded(tmp_path):
 def test_face_areas():
     mesh = as_mesh([[0, 0, 0], [2, 0, 0], [0, 3, 0]], [[0, 1, 2]])
     assert face_areas(mesh.V, mesh.F)[0] == pytest.approx(3.0)
+
+
+def test_bounds_equal_numpys_and_keep_the_dtype():
+    rng = np.random.default_rng(1)
+    for points in (rng.normal(size=(1000, 3)), rng.normal(size=(7, 2)).astype(np.float32), np.ones((1, 3))):
+        lo, hi = bounds(points)
+        assert lo.dtype == points.dtype and hi.dtype == points.dtype
+        np.testing.assert_array_equal(lo, points.min(axis=0))
+        np.testing.assert_array_equal(hi, points.max(axis=0))
+    with pytest.raises(ValueError):
+        bounds(np.zeros((0, 3)))
+
+
+def test_bbox_diagonal():
+    mesh = as_mesh(np.array([[0, 0, 0], [3, 0, 0], [0, 4, 0]], float), np.array([[0, 1, 2]]))
+    assert mesh.bbox_diagonal() == pytest.approx(5.0)
