@@ -455,11 +455,12 @@ def headless_window() -> str | None:
 
 def worker_environment(native_threads: int) -> dict[str, str]:
     """Environment of a worker process: ``native_threads`` threads for numba, BLAS /
-    OpenMP and Mesa's llvmpipe (so N single-threaded workers use N cores instead of
-    each starting one thread per core), and a render window that needs no X server."""
+    OpenMP, libigl's parallel loops (its distance queries and solvers) and Mesa's
+    llvmpipe (so N single-threaded workers use N cores instead of each starting one
+    thread per core), and a render window that needs no X server."""
     n = str(max(1, int(native_threads)))
     env = {name: n for name in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
-                                "MKL_NUM_THREADS", "LP_NUM_THREADS")}
+                                "MKL_NUM_THREADS", "IGL_NUM_THREADS", "LP_NUM_THREADS")}
     window = headless_window()
     if window:
         env["VTK_DEFAULT_OPENGL_WINDOW"] = window

@@ -103,7 +103,8 @@ def test_workers_get_a_headless_window_and_their_share_of_the_threads(monkeypatc
     monkeypatch.delenv("VTK_DEFAULT_OPENGL_WINDOW")
     assert headless_window() in ("vtkEGLRenderWindow", "vtkOSOpenGLRenderWindow", None)
     env = worker_environment(1)
-    assert env["NUMBA_NUM_THREADS"] == env["LP_NUM_THREADS"] == env["OPENBLAS_NUM_THREADS"] == "1"
+    threads = ("NUMBA_NUM_THREADS", "LP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "IGL_NUM_THREADS")
+    assert {env[name] for name in threads} == {"1"}
     assert native_threads_for(1) == (os.cpu_count() or 1) and native_threads_for(10_000) == 1
 
 
