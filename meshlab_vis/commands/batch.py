@@ -100,6 +100,8 @@ class _client:
             self.cluster = batch.start_local_cluster(self.workers, memory_limit=self.args.memory_limit,
                                                      native_threads=self.args.native_threads)
             self.client = Client(self.cluster)
+        # The workers' own output (Dask's logs, native libraries) goes to OUT/logs.
+        self.client.register_plugin(batch.WorkerLog(self.args.out))
         return self.client
 
     def __exit__(self, *exc):

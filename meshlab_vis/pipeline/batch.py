@@ -505,6 +505,30 @@ class WorkerEnvironment(WorkerPlugin):
             os.environ.setdefault(name, value)
 
 
+class WorkerLog(WorkerPlugin):
+    """A Dask worker plugin that sends the worker process's standard error (its logs,
+    and whatever its native libraries print, down to a crash at exit) to
+    ``OUT/logs/worker-<pid>.log`` instead of the batch command's terminal."""
+
+    name = "meshlab-vis-log"
+
+    def __init__(self, out_dir: str | os.PathLike):
+        self.folder = str(Path(out_dir) / "logs")
+
+    def setup(self, worker):
+        import sys
+
+        try:
+            os.makedirs(self.folder, exist_ok=True)
+            fd = os.open(os.path.join(self.folder, f"worker-{os.getpid()}.log"),
+                         os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
+        except OSError:
+            return  # an output folder this worker cannot reach: keep its own stderr
+        sys.stderr.flush()
+        os.dup2(fd, 2)
+        os.close(fd)
+
+
 @dataclass
 class BatchOutcome:
     """What :func:`run_batch` did: every run's row in grid order, and the counts."""
