@@ -24,15 +24,18 @@ def quantize(img: np.ndarray, bits: int = 8) -> np.ndarray:
     return np.round(np.clip(img, 0.0, 1.0) * top).astype(np.uint8 if bits == 8 else np.uint16)
 
 
-def _write_png16(path: Path, image: np.ndarray) -> None:
+def _png16_bytes(image: np.ndarray) -> bytes:
     # Pillow (behind imageio) cannot write 16-bit colour PNGs; pypng can.
+    import io
+
     import png
 
     h, w = image.shape[:2]
     planes = 1 if image.ndim == 2 else image.shape[2]
     writer = png.Writer(w, h, bitdepth=16, greyscale=planes == 1, alpha=planes in (2, 4))
-    with open(path, "wb") as fh:
-        writer.write(fh, np.ascontiguousarray(image).reshape(h, w * planes))
+    buffer = io.BytesIO()
+    writer.write(buffer, np.ascontiguousarray(image).reshape(h, w * planes))
+    return buffer.getvalue()
 
 
 def write_bytes_atomic(path: str | os.PathLike, data: bytes) -> None:
@@ -49,17 +52,7 @@ def write_bytes_atomic(path: str | os.PathLike, data: bytes) -> None:
 
 def write_png_atomic(path: str | os.PathLike, image: np.ndarray) -> None:
     """Write ``image`` (h, w[, c], uint8/uint16) to ``path`` via a temp file and rename."""
-    if image.dtype == np.uint16:
-        path = Path(path)
-        tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-        try:
-            _write_png16(tmp, image)
-            os.replace(tmp, path)
-        finally:
-            if tmp.exists():
-                tmp.unlink()
-    else:
-        write_bytes_atomic(path, png_bytes(image))
+    write_bytes_atomic(path, _png16_bytes(image) if image.dtype == np.uint16 else png_bytes(image))
 
 
 def save_map(path: str | os.PathLike, texels: np.ndarray, bits: int = 8) -> None:
