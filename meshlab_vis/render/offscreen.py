@@ -122,10 +122,10 @@ def render_view(actors, camera: Camera, light: Light, *, size: int = 1024,
             # The technique adds the key light as VTK light 0; the camera fill comes after.
             # (It hooks itself to the renderer's render events, which keep it alive.)
             LiveShadows(pl.renderer, pl.ren_win, list(actors), [], light.uniform_cone(), technique, mode=mode)
-            for fill in make_lights(light)[1:]:
+            for fill in make_lights(light, camera)[1:]:
                 pl.renderer.AddLight(fill)
         else:
-            for vl in make_lights(light):
+            for vl in make_lights(light, camera):
                 pl.renderer.AddLight(vl)
         camera.apply(pl.camera)
         pl.renderer.ResetCameraClippingRange()

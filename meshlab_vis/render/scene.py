@@ -191,15 +191,30 @@ def vtk_light(light: Light, *, position=None, intensity: float | None = None) ->
     return vl
 
 
-def make_lights(light: Light) -> list:
+def make_lights(light: Light, camera=None) -> list:
     """The VTK lights of a material view: :func:`vtk_light` of ``light`` (VTK light 0),
-    then a camera fill light of intensity ``light.fill`` if it is above 0."""
+    then a fill light of intensity ``light.fill`` along the view if it is above 0.
+
+    Without ``camera`` the fill is a camera light (it follows a camera that moves). With
+    a fixed ``camera`` (a ``render.shadow_scene.Camera``; an off-screen view) it is the
+    same light as a scene light: from the camera's position towards its focal point. VTK
+    moves camera lights before every frame, and its shadow-map baker re-bakes every map
+    when any light has moved, so a camera fill would make each frame of a fixed view
+    bake its shadow maps again (for a dense mesh, most of the frame's time).
+    """
     lights = [vtk_light(light)]
     if light.fill > 0:
         fill = _vtk.vtkLight()
-        fill.SetLightTypeToCameraLight()
-        fill.SetPosition(0.0, 0.0, 1.0)
-        fill.SetFocalPoint(0.0, 0.0, 0.0)
+        if camera is None:
+            fill.SetLightTypeToCameraLight()
+            fill.SetPosition(0.0, 0.0, 1.0)
+            fill.SetFocalPoint(0.0, 0.0, 0.0)
+        else:
+            fill.SetLightTypeToSceneLight()
+            eye, focal = np.asarray(camera.position, float), np.asarray(camera.focal_point, float)
+            # A camera light's (0, 0, 1) -> (0, 0, 0): one unit behind the eye, towards it.
+            fill.SetPosition(*map(float, eye + (eye - focal) / max(np.linalg.norm(eye - focal), 1e-300)))
+            fill.SetFocalPoint(*map(float, eye))
         fill.SetIntensity(light.fill)
         lights.append(fill)
     return lights

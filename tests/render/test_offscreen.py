@@ -4,14 +4,16 @@ depth seen from a light."""
 import numpy as np
 import pytest
 
-from data_gen import flat_plane
+from data_gen import displaced_sphere, flat_plane
 from meshlab_vis.bake.images import encode_normals
 from meshlab_vis.errors import RenderError
 from meshlab_vis.geometry.tangents import compute_tangents
 from meshlab_vis.render.light import Light
 from meshlab_vis.render.materials import NormalMapMaterial, PhongMaterial
 from meshlab_vis.render.offscreen import light_depth_image, render_view
-from meshlab_vis.render.scene import framing, make_actor
+from meshlab_vis.render.readback import read_buffer
+from meshlab_vis.render.scene import framing, make_actor, make_lights
+from meshlab_vis.render.shadows import ShadowMap
 
 SIZE = 160
 
@@ -78,6 +80,47 @@ def test_frame_time_is_measured(plane, view_setup):
     camera, light = view_setup
     view = render_view([make_actor(plane, PhongMaterial())], camera, light, size=96, repeats=2)
     assert len(view.frame_times_s) == 2 and view.frame_time_s > 0
+
+
+def test_timed_frames_reuse_the_shadow_map(view_setup):
+    """Only the first frame of a fixed view bakes its shadow map: the timed frames
+    measure what an interactive frame costs while only the eye moves (the fill light
+    must not count as a light that moved)."""
+    mesh = displaced_sphere(subdivisions=3, amplitude=0.02, frequency=5.0)[0]
+    camera, light = framing(mesh.V)
+    assert light.fill > 0
+    technique = ShadowMap(256, "1")
+    view = render_view([make_actor(mesh, PhongMaterial())], camera, light, size=64, shadows=technique,
+                       repeats=4, budget_s=60.0)
+    assert len(view.frame_times_s) == 4
+    assert technique.bakes == 1
+
+
+@pytest.mark.parametrize("shadows", [False, True])
+def test_a_fixed_views_fill_lights_as_the_camera_fill_does(shadows):
+    """``make_lights(light, camera)`` puts the fill where a camera light of that camera
+    is: the same pixels as VTK's camera light."""
+    import pyvista as pv
+
+    mesh = displaced_sphere(subdivisions=3, amplitude=0.05, frequency=5.0)[0]
+    camera, light = framing(mesh.V)
+    images = []
+    for lights in (make_lights(light), make_lights(light, camera)):
+        assert lights[1].LightTypeIsCameraLight() == (len(images) == 0)
+        pl = pv.Plotter(off_screen=True, window_size=(96, 96), lighting="none")
+        try:
+            pl.renderer.AddActor(make_actor(mesh, PhongMaterial()))
+            for vl in lights:
+                pl.renderer.AddLight(vl)
+            camera.apply(pl.camera)
+            if shadows:
+                pl.enable_shadows()
+            pl.ren_win.Render()
+            images.append(read_buffer(pl.ren_win).astype(int))
+        finally:
+            pl.close()
+    assert images[0].std() > 5  # something lit
+    assert np.abs(images[0] - images[1]).max() <= 1
 
 
 def test_mask_mode_needs_a_shadow_technique(plane, view_setup):
