@@ -196,11 +196,12 @@ def make_lights(light: Light, camera=None) -> list:
     then a fill light of intensity ``light.fill`` along the view if it is above 0.
 
     Without ``camera`` the fill is a camera light (it follows a camera that moves). With
-    a fixed ``camera`` (a ``render.shadow_scene.Camera``; an off-screen view) it is the
-    same light as a scene light: from the camera's position towards its focal point. VTK
-    moves camera lights before every frame, and its shadow-map baker re-bakes every map
-    when any light has moved, so a camera fill would make each frame of a fixed view
-    bake its shadow maps again (for a dense mesh, most of the frame's time).
+    a fixed ``camera`` (a ``render.shadow_scene.Camera``; an off-screen view) it lights
+    the same pixels as a scene light: a point light far behind the eye on the view axis,
+    which VTK neither moves before each frame nor gives a shadow map (it gives one to
+    every directional light and re-bakes all of them whenever any light has moved, so a
+    camera fill made each frame of a fixed view bake two maps again: for a dense mesh,
+    most of the frame's time). Fills cast no shadow (see ``Light.fill``).
     """
     lights = [vtk_light(light)]
     if light.fill > 0:
@@ -212,8 +213,12 @@ def make_lights(light: Light, camera=None) -> list:
         else:
             fill.SetLightTypeToSceneLight()
             eye, focal = np.asarray(camera.position, float), np.asarray(camera.focal_point, float)
-            # A camera light's (0, 0, 1) -> (0, 0, 0): one unit behind the eye, towards it.
-            fill.SetPosition(*map(float, eye + (eye - focal) / max(np.linalg.norm(eye - focal), 1e-300)))
+            back = (eye - focal) / max(np.linalg.norm(eye - focal), 1e-300)
+            # 10^6 view distances away: parallel to the view axis to within 1e-6 rad.
+            fill.SetPositional(True)
+            fill.SetConeAngle(180.0)
+            fill.SetAttenuationValues(1.0, 0.0, 0.0)
+            fill.SetPosition(*map(float, eye + back * 1e6 * max(np.linalg.norm(eye - focal), 1e-300)))
             fill.SetFocalPoint(*map(float, eye))
         fill.SetIntensity(light.fill)
         lights.append(fill)

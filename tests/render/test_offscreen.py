@@ -98,8 +98,8 @@ def test_timed_frames_reuse_the_shadow_map(view_setup):
 
 @pytest.mark.parametrize("shadows", [False, True])
 def test_a_fixed_views_fill_lights_as_the_camera_fill_does(shadows):
-    """``make_lights(light, camera)`` puts the fill where a camera light of that camera
-    is: the same pixels as VTK's camera light."""
+    """``make_lights(light, camera)`` lights a fixed view as VTK's camera fill does:
+    the same pixels."""
     import pyvista as pv
 
     mesh = displaced_sphere(subdivisions=3, amplitude=0.05, frequency=5.0)[0]
@@ -120,7 +120,13 @@ def test_a_fixed_views_fill_lights_as_the_camera_fill_does(shadows):
         finally:
             pl.close()
     assert images[0].std() > 5  # something lit
-    assert np.abs(images[0] - images[1]).max() <= 1
+    diff = np.abs(images[0] - images[1])
+    if not shadows:
+        assert diff.max() <= 1
+    else:
+        # VTK gave the camera fill a shadow map of its own (the fill casts none now):
+        # its self-shadowing speckles differ, a few pixels by a few levels.
+        assert (diff > 1).mean() < 0.005 and diff.max() <= 8
 
 
 def test_mask_mode_needs_a_shadow_technique(plane, view_setup):
