@@ -22,8 +22,15 @@ class DemoDefaults:
     samples: int = 4
     view_size: int = 1024
     gutter: int = 4
-    #: Most timed frames per view (timing stops after one second; the median is kept).
+    #: Most timed frames per view (the median is kept); timing stops once
+    #: ``frame_budget_s`` seconds are spent: a 500-triangle view times all of them, the
+    #: 3.6M-triangle original one (about 0.9 s on llvmpipe; a frame that long varies
+    #: little, and a second one would add its time to the demo's).
     frame_repeats: int = 10
+    frame_budget_s: float = 0.5
+    #: Nice value of the thread that draws the original's view beside the chain (and of
+    #: the rasterizer threads it starts): the chain's stages come first on the cores.
+    background_nice: int = 10
     #: MSAA samples per pixel of the demo's views (the same for all three). Off: on
     #: llvmpipe 4x MSAA doubles the 3.6M-triangle view's frame time, and FLIP is the same.
     multi_samples: int = 0

@@ -29,12 +29,14 @@ distance and the atlas, which use one core.
 
 from __future__ import annotations
 
+import os
 import threading
 import time
 from dataclasses import dataclass
 from typing import Any, Callable
 
 from meshlab_vis.bake.maps import BakeResult, bake_maps, default_cage
+from meshlab_vis.defaults import DEMO
 from meshlab_vis.geometry.atlas import Atlas, build_atlas
 from meshlab_vis.geometry.distance import Hausdorff, VertexTree, hausdorff, needs_vertex_tree
 from meshlab_vis.geometry.normals import vertex_normals
@@ -282,6 +284,19 @@ def run_stages(high: Mesh, options: Options, *, until: str = "compare", given: d
     return results
 
 
+def _lowered(compute, run: "Run"):
+    """``compute(run)`` on a thread whose scheduling priority is lowered to
+    ``DEMO.background_nice`` first. The threads a native library starts from it (Mesa's
+    llvmpipe rasterizer threads, made with the view's GL context) inherit the value, so
+    the stages of the chain, which the wall time waits for, come first on the cores and
+    the view beside them uses what they leave free."""
+    try:
+        os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), DEMO.background_nice)
+    except (AttributeError, OSError):  # not Linux, or not allowed: the view just shares the cores
+        pass
+    return compute(run)
+
+
 class _Beside:
     """The background stages of one :func:`run_stages` call, each on its own thread with
     a detached progress (``Progress.detached``), joined where the chain reaches them.
@@ -310,7 +325,7 @@ class _Beside:
                 own.wait_quiet = lambda job=job: self._wait(job)
                 job["pool"] = ThreadPoolExecutor(max_workers=1, thread_name_prefix=name)
                 job["started"] = time.perf_counter()
-                job["future"] = job["pool"].submit(stage.compute, own)
+                job["future"] = job["pool"].submit(_lowered, stage.compute, own)
                 self.running[name] = job
 
     @staticmethod

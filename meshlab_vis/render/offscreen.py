@@ -9,6 +9,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from meshlab_vis.defaults import DEMO
 from meshlab_vis.errors import MeshlabVisError, RenderError
 from meshlab_vis.mesh import Mesh
 from meshlab_vis.render.light import Light
@@ -54,10 +55,10 @@ class View:
         return points.astype(np.float32)
 
 
-def time_frames(window, *, max_frames: int, budget_s: float = 1.0, on_frame=None) -> list[float]:
+def time_frames(window, *, max_frames: int, budget_s: float = DEMO.frame_budget_s, on_frame=None) -> list[float]:
     """Time full re-renders of ``window``: at least one frame, then more until
     ``max_frames`` or until ``budget_s`` seconds are spent (a 3.6M-triangle view costs
-    seconds per frame, a 500-triangle view milliseconds). ``on_frame(times)`` is called
+    most of a second per frame, a 500-triangle view milliseconds). ``on_frame(times)`` is called
     after each frame (progress)."""
     times: list[float] = []
     spent = 0.0
@@ -87,7 +88,7 @@ def _frame_progress(progress, first_s: float, max_frames: int, budget_s: float):
 
 
 def render_view(actors, camera: Camera, light: Light, *, size: int = 1024,
-                shadows: bool | ShadowTechnique = True, repeats: int = 3, budget_s: float = 1.0,
+                shadows: bool | ShadowTechnique = True, repeats: int = 3, budget_s: float = DEMO.frame_budget_s,
                 mode: str = "lit", multi_samples: int = 4, progress=None, before_timing=None) -> View:
     """Render ``actors`` off-screen once, read colour and depth, then time re-renders.
 
