@@ -42,7 +42,7 @@ from meshlab_vis.io.output import staged_output, write_json
 from meshlab_vis.io.read import load_mesh
 from meshlab_vis.progress import Progress
 from meshlab_vis.report.atlas_sequence import atlas_sequence
-from meshlab_vis.report.figures import labelled_row
+from meshlab_vis.report.figures import labelled_row, resize_box
 
 SINGLE_FILES = ("uv.obj", "atlas.json", "uv_layout.png", "charts.png", "checker.png", "sheet.png",
                 "atlas_sequence.png")
@@ -131,7 +131,7 @@ def _write_single(args, original, atlas, summary: dict, progress) -> None:
         charts_views = fig.render_views(shown, fig.filled(charts_tex, covered), size=VIEW_SIZE, up=up)
         checker_views = fig.render_views(shown, fig.filled(checker_tex, covered), size=VIEW_SIZE, up=up)
         base = fig.render_views(shown, None, size=VIEW_SIZE, azimuths=(30.0,), up=up)[0]
-        raw = np.asarray(_resize(fig.display(checker_tex), VIEW_SIZE))
+        raw = resize_box(fig.display(checker_tex), VIEW_SIZE)
         sheet = labelled_row(
             [charts_views[0], base, raw, checker_views[0]],
             ["charts on the mesh", "base mesh", "atlas before pull-push filling", "textured base mesh"],
@@ -168,12 +168,6 @@ def _colour_sequence(original, shown, atlas, up: str) -> np.ndarray:
     camera, light = framing(source.V, up=up)
     seen = render_view(original_actors(source), camera, light, size=VIEW_SIZE, shadows=False, repeats=0)
     return atlas_sequence(seen, low, atlas.chart, bake, light, high_faces=source.n_faces, size=VIEW_SIZE)
-
-
-def _resize(image: np.ndarray, size: int):
-    from PIL import Image
-
-    return Image.fromarray(image).resize((size, size), Image.Resampling.BOX)
 
 
 #: Columns of the comparison table: (heading, key path in the summary, format).

@@ -15,7 +15,7 @@ from meshlab_vis.render.light import Light
 from meshlab_vis.render.materials import BaseColorMaterial, NormalMapMaterial, PhongMaterial
 from meshlab_vis.render.offscreen import View, render_view
 from meshlab_vis.render.scene import make_actor
-from meshlab_vis.report.figures import labelled_row
+from meshlab_vis.report.figures import labelled_row, resize_box
 
 
 def charts_of_points(points: np.ndarray, low: Mesh, chart: np.ndarray) -> np.ndarray:
@@ -75,9 +75,9 @@ def atlas_sequence(original: View, low: Mesh, chart: np.ndarray, bake, light: Li
         return render_view([actor], camera, light, size=size, shadows=False, repeats=0).image
 
     panels = [
-        _resized(charts_panel(original, low, chart, palette), size),
+        resize_box(charts_panel(original, low, chart, palette), size),
         shot(make_actor(low, PhongMaterial())),
-        _resized(raw, size),
+        resize_box(raw, size),
         shot(make_actor(low, textured)),
     ]
     return labelled_row(panels,
@@ -85,12 +85,3 @@ def atlas_sequence(original: View, low: Mesh, chart: np.ndarray, bake, light: Li
                          "(d) textured base mesh"],
                         [f"{n_charts} charts, {high_faces:,} faces", f"{low.n_faces:,} faces",
                          f"{bake.coverage.shape[0]} px, covered texels only", what])
-
-
-def _resized(image: np.ndarray, size: int) -> np.ndarray:
-    """``image`` (h, w, 3) uint8 box-filtered to (size, size, 3)."""
-    from PIL import Image
-
-    if image.shape[:2] == (size, size):
-        return image
-    return np.asarray(Image.fromarray(image).resize((size, size), Image.Resampling.BOX))

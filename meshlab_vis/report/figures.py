@@ -54,6 +54,16 @@ def downsample(image: np.ndarray, max_side: int) -> np.ndarray:
     return np.round(blocks.mean(axis=(1, 3))).astype(np.uint8)
 
 
+def resize_box(image: np.ndarray, size: int) -> np.ndarray:
+    """``image`` (h, w, c) uint8 box-filtered (Pillow's BOX) to (size, size, c); as is
+    when it has that size already."""
+    from PIL import Image
+
+    if image.shape[:2] == (size, size):
+        return image
+    return np.asarray(Image.fromarray(image).resize((size, size), Image.Resampling.BOX))
+
+
 def _font(size: int):
     from PIL import ImageFont
 
