@@ -24,11 +24,11 @@ from meshlab_vis.commands.inputs import MESH_HELP, add_input_options
 from meshlab_vis.defaults import BAKE, BAKE_RULE, BAKE_RULES, DEMO, MATERIALS, OUT
 from meshlab_vis.geometry.normals import vertex_normals
 from meshlab_vis.io.gltf import write_glb
-from meshlab_vis.io.images import save_map, write_png_atomic
+from meshlab_vis.io.images import map_png, save_map, write_bytes_atomic, write_png_atomic
 from meshlab_vis.io.obj import mtl_text, save_obj
-from meshlab_vis.io.srgb import encode_rgba
 from meshlab_vis.io.output import staged_output, write_json
 from meshlab_vis.io.read import load_mesh
+from meshlab_vis.io.srgb import encode_rgba
 from meshlab_vis.mesh import Mesh, bounds
 from meshlab_vis.pipeline.options import Options
 from meshlab_vis.pipeline.stages import bake_cage, run_stages
@@ -135,6 +135,11 @@ def run(args) -> int:
     if normal_name not in files:
         files.append(normal_name)
     with staged_output(args.out, files, inputs=[args.high, args.low]) as stage:
+        # The exported model's maps (8-bit, OpenGL +Y), PNG-encoded once from the bake's
+        # cached texels: the GLB's textures, and the same files where the options match.
+        normal_png = map_png(result.normal_texels)
+        base_png = map_png(result.basecolor_texels) if result.basecolor is not None else None
+        exported = {"normal": normal_png if args.green == "opengl" else None, "basecolor": base_png}
         images = {
             "normal": lambda: encode_normals(result.normal_ts, green=args.green),
             "object_normal": lambda: encode_normals(result.normal_os, green=args.green),
@@ -144,15 +149,16 @@ def run(args) -> int:
             "basecolor": lambda: encode_rgba(result.basecolor),
         }
         for name in args.maps:
-            save_map(stage / f"{name}.png", images[name](), bits=args.bits)
-        normal_rgb = encode_normals(result.normal_ts)
+            if args.bits == 8 and exported.get(name) is not None:
+                write_bytes_atomic(stage / f"{name}.png", exported[name])
+            else:
+                save_map(stage / f"{name}.png", images[name](), bits=args.bits)
         if normal_name == "lod_normal.png":
-            save_map(stage / normal_name, normal_rgb)
-        base_rgb = encode_rgba(result.basecolor) if result.basecolor is not None else None
-        write_glb(stage / "lod.glb", low, normal_rgb, basecolor_rgb=base_rgb)
+            write_bytes_atomic(stage / normal_name, normal_png)
+        write_glb(stage / "lod.glb", low, normal_png, basecolor_rgb=base_png)
         save_obj(low, stage / "lod.obj", mtllib="lod.mtl", material="lod")
         (stage / "lod.mtl").write_text(mtl_text("lod", normal_name, MATERIALS.surface_color,
-                                                basecolor_map="basecolor.png" if base_rgb is not None else None),
+                                                basecolor_map="basecolor.png" if base_png is not None else None),
                                        encoding="ascii")
         write_png_atomic(stage / "mask.png", coverage_image(result.coverage, result.miss))
         write_png_atomic(stage / "health.png", atlas_health_image(result.flags, result.coverage > 0))

@@ -132,6 +132,45 @@ def test_bake_command_writes_maps_and_json(tmp_path, capsys):
     assert info["height_range"][0] == pytest.approx(-0.03, abs=3e-3)
 
 
+def _glb_image(path, index: int) -> bytes:
+    from meshlab_vis.io.gltf import unpack_glb
+
+    doc, binary = unpack_glb(path.read_bytes())
+    view = doc["bufferViews"][doc["images"][index]["bufferView"]]
+    return binary[view.get("byteOffset", 0):view.get("byteOffset", 0) + view["byteLength"]]
+
+
+@pytest.mark.parametrize("options", [(), ("--green", "directx", "--bits", "16")])
+def test_bake_command_exports_the_maps_it_writes(tmp_path, capsys, options):
+    """The GLB's normal texture is the OpenGL 8-bit map: the same bytes as ``normal.png``
+    with the default options, and as ``lod_normal.png`` (which the MTL names) when the
+    options ask for another ``normal.png``, which then holds the DirectX 16-bit map."""
+    from data_gen import displaced_plane, flat_plane
+    from meshlab_vis.io.images import load_map
+    from meshlab_vis.io.npz import save_npz
+    from meshlab_vis.io.obj import save_obj
+
+    high, _ = displaced_plane(n=64, amplitude=0.03)
+    save_npz(high, tmp_path / "high.npz")
+    save_obj(flat_plane(4), tmp_path / "low.obj")
+    out = tmp_path / "bake"
+    code = main(["bake", str(tmp_path / "high.npz"), str(tmp_path / "low.obj"), "--maps", "normal", "--res", "32",
+                 "--samples", "1", "--out", str(out), "--quiet", *options])
+    assert code == 0, capsys.readouterr().err
+    texture = _glb_image(out / "lod.glb", 0)
+    exported = "lod_normal.png" if options else "normal.png"
+    assert (out / exported).read_bytes() == texture
+    assert f"norm {exported}" in (out / "lod.mtl").read_text()
+    opengl = load_map(out / exported)
+    if options:
+        assert (out / "normal.png").read_bytes()[24] == 16  # the IHDR's bit depth
+        directx = load_map(out / "normal.png")
+        np.testing.assert_allclose(directx[..., 1], 1 - opengl[..., 1], atol=1 / 255)
+        np.testing.assert_allclose(directx[..., [0, 2]], opengl[..., [0, 2]], atol=1 / 255)
+    else:
+        assert not (out / "lod_normal.png").exists()
+
+
 def test_bake_command_refuses_meshes_that_do_not_overlap(tmp_path, capsys):
     from data_gen import displaced_plane, flat_plane
     from meshlab_vis.io.npz import save_npz
