@@ -102,6 +102,7 @@ class _client:
             self.client = Client(self.cluster)
         # The workers' own output (Dask's logs, native libraries) goes to OUT/logs.
         self.client.register_plugin(batch.WorkerLog(self.args.out))
+        self.client.register_plugin(batch.WorkerMainThread())
         return self.client
 
     def __exit__(self, *exc):

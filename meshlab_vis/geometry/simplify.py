@@ -76,6 +76,29 @@ class SimplifyResult:
     candidates: dict = field(default_factory=dict)
 
 
+_MAIN_THREAD_MESHSET: list = []
+
+
+def init_pymeshlab_on_main_thread() -> None:
+    """Create pymeshlab's process-wide state (its first ``MeshSet``: its Qt plugins) on
+    the calling thread, which must be one that lives until the process exits (the main
+    thread). Call it before pymeshlab runs on any other thread.
+
+    pymeshlab's plugins are Qt objects that belong to the thread that loaded them. Loaded
+    on a thread that ends before the process (a batch worker's task thread, the viewer's
+    job thread), their destructors at exit write into that thread's freed Qt data, and
+    glibc aborts the process ("malloc_consolidate(): unaligned fastbin chunk detected").
+    """
+    if not _MAIN_THREAD_MESHSET:
+        import numba
+        import pymeshlab
+
+        _MAIN_THREAD_MESHSET.append(pymeshlab.MeshSet())
+        # pymeshlab's plugins bring an older libtbb: numba's first parallel loop would try
+        # its TBB layer on it and warn before taking OpenMP, its choice without pymeshlab.
+        numba.config.THREADING_LAYER_PRIORITY = ["omp", "workqueue", "tbb"]
+
+
 def quadric_collapse(V: np.ndarray, F: np.ndarray, faces: int, *, weights: np.ndarray | None = None,
                      **parameters) -> tuple[np.ndarray, np.ndarray]:
     """pymeshlab's quadric edge collapse to ``faces`` faces.

@@ -505,6 +505,20 @@ class WorkerEnvironment(WorkerPlugin):
             os.environ.setdefault(name, value)
 
 
+class WorkerMainThread(WorkerPlugin):
+    """A Dask worker plugin that sets up pymeshlab on the worker's main thread (the one
+    that runs its event loop and lives until the process exits) before any task runs
+    it on the task thread (:func:`~meshlab_vis.geometry.simplify.init_pymeshlab_on_main_thread`:
+    set up on a task thread, pymeshlab's state made the worker process abort at exit)."""
+
+    name = "meshlab-vis-main-thread"
+
+    def setup(self, worker):
+        from meshlab_vis.geometry.simplify import init_pymeshlab_on_main_thread
+
+        init_pymeshlab_on_main_thread()
+
+
 class WorkerLog(WorkerPlugin):
     """A Dask worker plugin that sends the worker process's standard error (its logs,
     and whatever its native libraries print, down to a crash at exit) to

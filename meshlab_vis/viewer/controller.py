@@ -24,6 +24,7 @@ from PySide6.QtCore import QObject, Signal
 from meshlab_vis.defaults import VIEWER
 from meshlab_vis.errors import MeshError, MeshlabVisError, OutputError
 from meshlab_vis.geometry.normals import vertex_normals
+from meshlab_vis.geometry.simplify import init_pymeshlab_on_main_thread
 from meshlab_vis.geometry.up_axis import UpAxis, check_up, detect_up
 from meshlab_vis.io.gltf import write_glb
 from meshlab_vis.io.obj import write_obj_bundle
@@ -39,21 +40,6 @@ from meshlab_vis.render.materials import PhongMaterial
 from meshlab_vis.render.scene import framing, make_actor
 from meshlab_vis.report.demo import write_demo
 from meshlab_vis.viewer.worker import Job
-
-_MAIN_THREAD_MESHSET = []
-
-
-def init_pymeshlab_on_main_thread() -> None:
-    """Create pymeshlab's process-wide state on the main thread.
-
-    Its first ``MeshSet`` sets up static state that the process frees at exit; set up on
-    a worker thread (the pipeline's simplification), that state lives in the thread's
-    heap and glibc aborts at exit ("malloc_consolidate(): unaligned fastbin chunk").
-    """
-    if not _MAIN_THREAD_MESHSET:
-        import pymeshlab
-
-        _MAIN_THREAD_MESHSET.append(pymeshlab.MeshSet())
 
 
 def _file_key(path) -> tuple:

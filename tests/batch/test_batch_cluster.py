@@ -193,6 +193,7 @@ def test_the_command_killed_mid_grid_resumes_only_what_is_missing(meshes, tmp_pa
     done = {p.parent.name: p.stat().st_mtime_ns for p in out.glob("runs/*/row.json")}
     assert 1 <= len(done) < 4, first.stderr.read().decode()[-2000:]
 
+    logs_before = set((out / "logs").glob("*.log"))
     second = subprocess.run(command + ["--resume"], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
     assert second.returncode == 3, second.stderr[-2000:]  # bad.ply's rows failed, the rest succeeded
     summary = json.loads((out / "batch.json").read_text())
@@ -202,3 +203,6 @@ def test_the_command_killed_mid_grid_resumes_only_what_is_missing(meshes, tmp_pa
     table = pq.read_table(out / "results.parquet")
     assert table.num_rows == 8 and sorted(set(table.column("status").to_pylist())) == ["error", "ok"]
     assert "error:" not in second.stderr and "Traceback" not in second.stderr
+    # The resumed batch's workers said nothing and exited cleanly (no abort at exit).
+    logs = set((out / "logs").glob("*.log")) - logs_before
+    assert len(logs) == 2 and all(log.read_text() == "" for log in logs), [log.read_text() for log in logs]

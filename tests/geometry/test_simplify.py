@@ -55,3 +55,40 @@ def test_fitting_moves_vertices_closer():
     # move outward, so the flat faces straddle it instead of cutting inside).
     r = np.linalg.norm(fitted, axis=1)
     assert np.abs(r - 1.0).max() < 0.05 and np.median(r) > 1.0
+
+
+_THREAD_SCRIPT = """
+import threading, sys
+import numpy as np
+from data_gen import displaced_sphere
+from meshlab_vis.geometry.rays import RayScene
+from meshlab_vis.geometry.simplify import init_pymeshlab_on_main_thread, quadric_collapse
+if sys.argv[1] == "init":
+    init_pymeshlab_on_main_thread()
+mesh = displaced_sphere(subdivisions=3, amplitude=0.02, frequency=5.0)[0]
+def work():  # what a batch worker's task thread does: simplify, then trace
+    quadric_collapse(mesh.V, mesh.F, 200)
+    scene = RayScene(mesh.V, mesh.F)
+    scene.wait()
+    scene.intersect(np.zeros((100, 3)), np.random.default_rng(0).normal(size=(100, 3)))
+thread = threading.Thread(target=work)
+thread.start()
+thread.join()
+print("done")
+"""
+
+
+def test_pymeshlab_set_up_on_the_main_thread_lets_a_worker_thread_use_it_and_end():
+    """pymeshlab used first on a thread that ends before the process (a batch worker's
+    task thread): with its state set up on the main thread first, the process exits
+    cleanly (set up on the ending thread, glibc aborted the process at exit)."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    done = subprocess.run([sys.executable, "-c", _THREAD_SCRIPT, "init"], cwd=root, capture_output=True, text=True,
+                          timeout=300, env={**os.environ, "PYTHONPATH": str(root)})
+    assert done.returncode == 0 and done.stdout.strip() == "done", done.stderr[-2000:]
+    assert "malloc" not in done.stderr and "Warning" not in done.stderr
