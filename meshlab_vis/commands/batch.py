@@ -37,7 +37,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--memory-limit", default=BATCH.memory_limit,
                    help=f"memory per local worker, e.g. 4GiB (default {BATCH.memory_limit}: memory / workers)")
     p.add_argument("--native-threads", type=positive_int, default=None,
-                   help="threads per worker for numba, BLAS and llvmpipe (default: cores / workers locally, "
+                   help="threads per worker for numba, BLAS, libigl, llvmpipe and the image threads (default: cores / workers locally, "
                         "1 on a cluster's workers)")
     p.add_argument("--quiet", action="store_true", help="no progress display")
 

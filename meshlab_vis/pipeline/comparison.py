@@ -17,6 +17,7 @@ from meshlab_vis.analysis.image_metrics import flip_map, psnr, ssim
 from meshlab_vis.bake.colour import vertex_colours_of
 from meshlab_vis.bake.maps import BakeResult
 from meshlab_vis.defaults import DEMO, IMAGE_OUTPUT
+from meshlab_vis.geometry.rays import n_threads
 from meshlab_vis.mesh import Mesh, as_mesh
 from meshlab_vis.progress import Progress, silent
 from meshlab_vis.render.materials import BaseColorMaterial, NormalMapMaterial, PhongMaterial
@@ -145,7 +146,7 @@ def compare(views: dict) -> tuple[dict, dict]:
         error = flip_map(ref.image, views[name].image, mask)  # the background around both is white
         return mask, error, ssim(ref.image, views[name].image, mask), psnr(ref.image, views[name].image, mask)
 
-    with ThreadPoolExecutor(max_workers=max(1, min(len(names), IMAGE_OUTPUT.threads))) as pool:
+    with ThreadPoolExecutor(max_workers=max(1, min(len(names), IMAGE_OUTPUT.threads, n_threads()))) as pool:
         done = dict(zip(names, pool.map(one, names)))
     out: dict = {"flip": {}, "ssim": {}, "psnr": {}}
     maps = {}

@@ -11,7 +11,8 @@ import os
 from pathlib import Path
 
 from meshlab_vis.analysis.uv_figures import atlas_image
-from meshlab_vis.defaults import MATERIALS
+from meshlab_vis.defaults import IMAGE_OUTPUT, MATERIALS
+from meshlab_vis.geometry.rays import n_threads
 from meshlab_vis.io.gltf import write_glb
 from meshlab_vis.io.images import ImageWriter, map_png, write_bytes_atomic
 from meshlab_vis.io.npz import save_npz
@@ -49,8 +50,10 @@ def write_demo(result, out_dir: str | os.PathLike, progress=None) -> Path:
     colour = colour_views(views)
     names = COLOUR_VIEWS if colour else PLAIN_VIEWS
     _, light = framing(result.high.V, up=result.options.up)
-    # The images are encoded on the writer's threads while the pictures are drawn here.
-    with staged_output(out_dir, demo_files(views), inputs=[result.input_path]) as stage, ImageWriter() as images:
+    # The images are encoded on the writer's threads while the pictures are drawn here
+    # (one thread in a process held to one native thread: a batch worker's share).
+    writer = ImageWriter(min(IMAGE_OUTPUT.threads, n_threads()))
+    with staged_output(out_dir, demo_files(views), inputs=[result.input_path]) as stage, writer as images:
         (stage / "views").mkdir()
         for name, view in views.items():
             images.png(stage / "views" / f"{name}.png", view.image)
