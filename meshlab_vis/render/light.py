@@ -27,7 +27,7 @@ from meshlab_vis.geometry.tangents import perpendicular_frame
 #: The kinds of :class:`Light`.
 KINDS = ("directional", "spot", "point")
 
-#: Intensity of the camera fill light that comes with a material view's key light
+#: Intensity of the fill light (along the view) that comes with a material view's key light
 #: (:func:`key_light`), and the key light's spot falloff (``defaults.FRAMING``).
 KEY_FILL = FRAMING.key_fill
 KEY_EXPONENT = FRAMING.key_exponent
@@ -81,9 +81,9 @@ class Light:
         key light uses :data:`KEY_EXPONENT`; the two are kept apart so every image stays
         as it was drawn (see :meth:`uniform_cone`).
     fill : float
-        Intensity of a camera fill light drawn with this light in the material views
-        (:func:`meshlab_vis.render.scene.make_lights`; 0 = none). Fills cast no shadow;
-        the shadow techniques draw only the light itself.
+        Intensity of a fill light along the view drawn with this light in the material
+        views (:func:`meshlab_vis.render.scene.make_lights`; 0 = none). Fills cast no
+        shadow; the shadow techniques draw only the light itself.
     """
 
     kind: str = "directional"
