@@ -153,6 +153,16 @@ def _bake_message(run: Run) -> str:
     return f"{maps} {o.res}x{o.res}, {o.samples} samples/texel"
 
 
+#: The options every view depends on (the original's and the LOD's alike), and how they
+#: reach ``pipeline.comparison``'s renderers.
+VIEW_OPTIONS = ("view_size", "frame_repeats", "shadows", "multi_samples", "up")
+
+
+def _view_arguments(o: Options) -> dict:
+    """The :data:`VIEW_OPTIONS` of ``o`` as the renderers' keyword arguments."""
+    return dict(size=o.view_size, repeats=o.frame_repeats, shadows=o.shadows, multi_samples=o.multi_samples, up=o.up)
+
+
 STAGES: tuple[Stage, ...] = (
     Stage("simplify", (), ("faces",),
           lambda run: simplify(run.high, faces=run.options.faces, progress=run.progress),
@@ -170,18 +180,14 @@ STAGES: tuple[Stage, ...] = (
     Stage("bake", ("tangents", "hausdorff"),
           ("samples", "cage", "ao_rays", "light", "object_space", "bake_rule", "basecolor"),
           _bake, _bake_message),
-    Stage("original", (), ("view_size", "frame_repeats", "shadows", "multi_samples", "up", "basecolor"),
+    Stage("original", (), (*VIEW_OPTIONS, "basecolor"),
           lambda run: render_original(run.high, colour=run.options.basecolor and run.high.has_color,
-                                      size=run.options.view_size, repeats=run.options.frame_repeats,
-                                      shadows=run.options.shadows, multi_samples=run.options.multi_samples,
-                                      up=run.options.up, progress=run.progress, before_timing=run.wait_quiet),
+                                      **_view_arguments(run.options), progress=run.progress,
+                                      before_timing=run.wait_quiet),
           lambda run: f"{run.options.view_size}x{run.options.view_size}", label="render high", background=True),
-    Stage("render", ("original", "tangents", "bake"),
-          ("view_size", "frame_repeats", "shadows", "multi_samples", "up"),
+    Stage("render", ("original", "tangents", "bake"), VIEW_OPTIONS,
           lambda run: render_comparison(run.high, run.results["tangents"], run.results["bake"],
-                                        size=run.options.view_size, repeats=run.options.frame_repeats,
-                                        shadows=run.options.shadows, multi_samples=run.options.multi_samples,
-                                        up=run.options.up, original=run.results["original"],
+                                        **_view_arguments(run.options), original=run.results["original"],
                                         scene=run.ray_scene() if run.results["bake"].basecolor is not None else None,
                                         progress=run.progress)),
     Stage("compare", ("render",), (),
