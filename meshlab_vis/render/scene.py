@@ -213,12 +213,11 @@ def make_lights(light: Light, camera=None) -> list:
         else:
             fill.SetLightTypeToSceneLight()
             eye, focal = np.asarray(camera.position, float), np.asarray(camera.focal_point, float)
-            back = (eye - focal) / max(np.linalg.norm(eye - focal), 1e-300)
-            # 10^6 view distances away: parallel to the view axis to within 1e-6 rad.
             fill.SetPositional(True)
             fill.SetConeAngle(180.0)
             fill.SetAttenuationValues(1.0, 0.0, 0.0)
-            fill.SetPosition(*map(float, eye + back * 1e6 * max(np.linalg.norm(eye - focal), 1e-300)))
+            # 10^6 view distances behind the eye: parallel to the view axis to within 1e-6 rad.
+            fill.SetPosition(*map(float, eye + 1e6 * (eye - focal)))
             fill.SetFocalPoint(*map(float, eye))
         fill.SetIntensity(light.fill)
         lights.append(fill)
