@@ -540,7 +540,7 @@ class ImageOutputDefaults:
     png_compress_level: int = 1
     #: Threads that encode and write a report's images at once, and that compare the
     #: views at once (zlib, FLIP and SSIM release the GIL); at most the process's native
-    #: threads (``geometry.rays.n_threads``: one in a batch worker held to one).
+    #: threads (``pipeline.comparison.image_threads``).
     threads: int = 2
 
 

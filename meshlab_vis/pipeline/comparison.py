@@ -129,6 +129,13 @@ def _scene(high: Mesh):
     return scene
 
 
+def image_threads() -> int:
+    """Threads that compare views or encode a report's images at once:
+    ``IMAGE_OUTPUT.threads``, at most the process's native threads (one in a batch
+    worker held to one)."""
+    return max(1, min(IMAGE_OUTPUT.threads, n_threads()))
+
+
 def compare(views: dict) -> tuple[dict, dict]:
     """FLIP, SSIM and PSNR of every view against ``high`` over the model's pixels (the
     union of both views' masks), the views compared at once on ``IMAGE_OUTPUT``'s
@@ -146,7 +153,7 @@ def compare(views: dict) -> tuple[dict, dict]:
         error = flip_map(ref.image, views[name].image, mask)  # the background around both is white
         return mask, error, ssim(ref.image, views[name].image, mask), psnr(ref.image, views[name].image, mask)
 
-    with ThreadPoolExecutor(max_workers=max(1, min(len(names), IMAGE_OUTPUT.threads, n_threads()))) as pool:
+    with ThreadPoolExecutor(max_workers=max(1, min(len(names), image_threads()))) as pool:
         done = dict(zip(names, pool.map(one, names)))
     out: dict = {"flip": {}, "ssim": {}, "psnr": {}}
     maps = {}

@@ -11,14 +11,13 @@ import os
 from pathlib import Path
 
 from meshlab_vis.analysis.uv_figures import atlas_image
-from meshlab_vis.defaults import IMAGE_OUTPUT, MATERIALS
-from meshlab_vis.geometry.rays import n_threads
+from meshlab_vis.defaults import MATERIALS
 from meshlab_vis.io.gltf import write_glb
 from meshlab_vis.io.images import ImageWriter, map_png, write_bytes_atomic
 from meshlab_vis.io.npz import save_npz
 from meshlab_vis.io.obj import mtl_text, save_obj
 from meshlab_vis.io.output import staged_output, write_json
-from meshlab_vis.pipeline.comparison import COLOUR_VIEWS, PLAIN_VIEWS, colour_views
+from meshlab_vis.pipeline.comparison import COLOUR_VIEWS, PLAIN_VIEWS, colour_views, image_threads
 from meshlab_vis.render.scene import framing
 from meshlab_vis.report.atlas_sequence import atlas_sequence
 from meshlab_vis.report.figures import heatmap, labelled_row
@@ -52,7 +51,7 @@ def write_demo(result, out_dir: str | os.PathLike, progress=None) -> Path:
     _, light = framing(result.high.V, up=result.options.up)
     # The images are encoded on the writer's threads while the pictures are drawn here
     # (one thread in a process held to one native thread: a batch worker's share).
-    writer = ImageWriter(min(IMAGE_OUTPUT.threads, n_threads()))
+    writer = ImageWriter(image_threads())
     with staged_output(out_dir, demo_files(views), inputs=[result.input_path]) as stage, writer as images:
         (stage / "views").mkdir()
         for name, view in views.items():
