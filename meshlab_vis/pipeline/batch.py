@@ -336,9 +336,10 @@ def limit_threads() -> None:
     """
     import numba
 
-    wanted = os.environ.get("NUMBA_NUM_THREADS", "")
-    if wanted.isdigit() and int(wanted) >= 1:
-        numba.set_num_threads(min(int(wanted), numba.config.NUMBA_NUM_THREADS))
+    from meshlab_vis.geometry import rays
+
+    if "NUMBA_NUM_THREADS" in os.environ:
+        numba.set_num_threads(min(rays.n_threads(), numba.config.NUMBA_NUM_THREADS))
 
 
 def load_task(path: str) -> Loaded:
