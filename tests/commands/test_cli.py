@@ -132,20 +132,13 @@ def test_bake_command_writes_maps_and_json(tmp_path, capsys):
     assert info["height_range"][0] == pytest.approx(-0.03, abs=3e-3)
 
 
-def _glb_image(path, index: int) -> bytes:
-    from meshlab_vis.io.gltf import unpack_glb
-
-    doc, binary = unpack_glb(path.read_bytes())
-    view = doc["bufferViews"][doc["images"][index]["bufferView"]]
-    return binary[view.get("byteOffset", 0):view.get("byteOffset", 0) + view["byteLength"]]
-
-
 @pytest.mark.parametrize("options", [(), ("--green", "directx", "--bits", "16")])
 def test_bake_command_exports_the_maps_it_writes(tmp_path, capsys, options):
     """The GLB's normal texture is the OpenGL 8-bit map: the same bytes as ``normal.png``
     with the default options, and as ``lod_normal.png`` (which the MTL names) when the
     options ask for another ``normal.png``, which then holds the DirectX 16-bit map."""
     from data_gen import displaced_plane, flat_plane
+    from meshlab_vis.io.gltf import read_glb_mesh
     from meshlab_vis.io.images import load_map
     from meshlab_vis.io.npz import save_npz
     from meshlab_vis.io.obj import save_obj
@@ -157,7 +150,7 @@ def test_bake_command_exports_the_maps_it_writes(tmp_path, capsys, options):
     code = main(["bake", str(tmp_path / "high.npz"), str(tmp_path / "low.obj"), "--maps", "normal", "--res", "32",
                  "--samples", "1", "--out", str(out), "--quiet", *options])
     assert code == 0, capsys.readouterr().err
-    texture = _glb_image(out / "lod.glb", 0)
+    texture = read_glb_mesh((out / "lod.glb").read_bytes())["normal_png"]
     exported = "lod_normal.png" if options else "normal.png"
     assert (out / exported).read_bytes() == texture
     assert f"norm {exported}" in (out / "lod.mtl").read_text()
