@@ -120,7 +120,7 @@ def render_view(actors, camera: Camera, light: Light, *, size: int = 1024,
         for actor in actors:
             pl.renderer.AddActor(actor)
         if technique is not None:
-            # The technique adds the key light as VTK light 0; the camera fill comes after.
+            # The technique adds the key light as VTK light 0; the fill comes after.
             # (It hooks itself to the renderer's render events, which keep it alive.)
             LiveShadows(pl.renderer, pl.ren_win, list(actors), [], light.uniform_cone(), technique, mode=mode)
             for fill in make_lights(light, camera)[1:]:
